@@ -1,0 +1,73 @@
+cmake_minimum_required(VERSION 3.16)
+project(extract_qd LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(catkin REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES extract_qd_core
+)
+
+set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
+
+# ROS-free core: algorithm, operators, tasks and the in-process runner. No ROS header in here.
+add_library(extract_qd_core
+  src/core/individual.cpp
+  src/core/grid.cpp
+  src/core/operators.cpp
+  src/core/config.cpp
+  src/core/algorithm.cpp
+  src/core/metrics.cpp
+  src/tasks/task.cpp
+  src/tasks/arm.cpp
+  src/runner/thread_pool.cpp
+  src/runner/experiment.cpp
+  src/runner/outputs.cpp
+)
+target_include_directories(extract_qd_core PUBLIC include)
+target_link_libraries(extract_qd_core PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads)
+target_compile_options(extract_qd_core PRIVATE ${EQD_WARNINGS})
+target_compile_definitions(extract_qd_core PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+
+add_executable(eqd_run src/runner/eqd_run_main.cpp)
+target_link_libraries(eqd_run extract_qd_core)
+target_compile_options(eqd_run PRIVATE ${EQD_WARNINGS})
+
+install(TARGETS extract_qd_core eqd_run
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/extract_qd/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# Benchmarks (Google Benchmark); bench/run builds and runs them.
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  file(GLOB EQD_BENCH_SOURCES ${PROJECT_SOURCE_DIR}/bench/*_bench.cpp)
+  foreach(source ${EQD_BENCH_SOURCES})
+    get_filename_component(name ${source} NAME_WE)
+    add_executable(${name} EXCLUDE_FROM_ALL ${source})
+    target_link_libraries(${name} extract_qd_core benchmark::benchmark)
+    target_compile_options(${name} PRIVATE ${EQD_WARNINGS})
+  endforeach()
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  file(GLOB EQD_UNIT_TESTS ${PROJECT_SOURCE_DIR}/test/unit/*_test.cpp)
+  catkin_add_gtest(eqd_unit_tests ${EQD_UNIT_TESTS})
+  if(TARGET eqd_unit_tests)
+    target_link_libraries(eqd_unit_tests extract_qd_core)
+    target_compile_options(eqd_unit_tests PRIVATE ${EQD_WARNINGS})
+    target_compile_definitions(eqd_unit_tests PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+  endif()
+endif()

@@ -1,0 +1,7 @@
+# Defaults of the `run` section, used when neither --config, --set nor a flag sets them.
+run:
+  seed: 0                    # run seed: selection, variation, extraction and all noise derive from it
+  generations: 1000          # generations including the random initial one
+  reevaluations: 512         # R: samples per elite for the corrected archive (tasks without ground truth)
+  threads: 0                 # evaluation threads; 0 = every core
+  output: output             # folder for metrics.csv, summary.json, corrected_archive.csv

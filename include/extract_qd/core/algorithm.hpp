@@ -1,0 +1,123 @@
+#pragma once
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/extraction.hpp"
+#include "extract_qd/core/grid.hpp"
+#include "extract_qd/core/metrics.hpp"
+#include "extract_qd/core/selection.hpp"
+#include "extract_qd/core/variation.hpp"
+
+namespace eqd {
+
+// One evaluation request: `samples` independent rollouts of `genotype`, noise from `noise_seed`.
+struct Job {
+  std::uint64_t id = 0;
+  std::uint64_t generation = 0;
+  Vector genotype;
+  std::uint32_t samples = 1;
+  std::uint64_t noise_seed = 0;
+  bool reevaluation = false;  // an extracted elite (true) or a new offspring (false)
+};
+
+// What a worker returns for one job.
+struct EvaluationResult {
+  std::uint64_t job_id = 0;
+  bool ok = true;             // false: the evaluation failed (error says why)
+  std::string error;
+  std::vector<double> fitness;      // one per sample
+  std::vector<double> descriptors;  // samples x descriptor dimension, row-major
+};
+
+enum class TellStatus {
+  kAccepted,
+  kEvaluationFailed,  // accepted as a failure: the job closes, its individual gets no sample
+  kUnknownId,
+  kDuplicate,
+  kStale,
+  kWrongSampleCount,
+  kWrongDescriptorDimension,
+  kNonFinite,
+};
+const char* to_string(TellStatus status);
+
+struct TellOutcome {
+  std::uint64_t job_id;
+  TellStatus status;
+  std::string reason;  // empty when accepted
+  bool rejected() const { return status != TellStatus::kAccepted && status != TellStatus::kEvaluationFailed; }
+};
+
+// Per-generation evaluation split, fixed at start.
+struct Budget {
+  std::uint64_t sampling_size;
+  std::uint64_t samples_per_offspring;
+  std::uint64_t max_extracts;
+  std::uint64_t offspring;  // per generation
+};
+
+// Checks the configuration against the container; throws std::invalid_argument naming the numbers.
+Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity);
+
+std::shared_ptr<const DepthOrdering> make_depth_ordering(const AlgorithmConfig& config);
+std::shared_ptr<const Selection> make_selection(const AlgorithmConfig& config);
+std::shared_ptr<const Variation> make_variation(const AlgorithmConfig& config);
+std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config);
+
+// The Extract-QD ask/tell loop. Not thread-safe: one owner drives it.
+class ExtractQD {
+ public:
+  ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed);
+
+  // Opens the next generation: extracted elites (one sample each) then offspring (N samples).
+  const std::vector<Job>& ask();
+  // Results in any order and grouping. Closes the generation when every job is answered.
+  std::vector<TellOutcome> tell(const std::vector<EvaluationResult>& results);
+
+  bool generation_open() const { return open_; }
+  std::vector<const Job*> pending_jobs() const;
+  std::uint64_t generation() const { return generation_; }  // generations closed so far
+  std::uint64_t evaluations() const { return evaluations_; }
+  const GridContainer& container() const { return container_; }
+  const Budget& budget() const { return budget_; }
+  const AlgorithmConfig& config() const { return config_; }
+  const TaskSpec& task() const { return task_; }
+  const GenerationMetrics& last_metrics() const { return last_metrics_; }
+  const std::map<TellStatus, std::uint64_t>& rejection_counts() const { return rejections_; }
+
+ private:
+  TellOutcome validate(const EvaluationResult& result) const;
+  void close_generation();
+
+  AlgorithmConfig config_;
+  TaskSpec task_;
+  std::uint64_t seed_;
+  Rng rng_;
+  std::shared_ptr<const Selection> selection_;
+  std::shared_ptr<const Variation> variation_;
+  std::shared_ptr<const Extraction> extraction_;
+  GridContainer container_;
+  Budget budget_;
+
+  bool open_ = false;
+  std::uint64_t generation_ = 0;
+  std::uint64_t next_job_id_ = 1;
+  std::uint64_t first_job_of_generation_ = 1;
+  std::uint64_t evaluations_ = 0;
+  std::vector<Job> jobs_;
+  std::unordered_map<std::uint64_t, std::size_t> job_index_;  // id -> position in jobs_
+  std::vector<EvaluationResult> answers_;                     // by position in jobs_
+  std::vector<bool> answered_;
+  std::size_t unanswered_ = 0;
+  std::vector<std::unique_ptr<Individual>> extracted_;  // aligned with the first jobs_
+  std::vector<std::uint64_t> offspring_parent_;         // aligned with the remaining jobs_
+  GenerationMetrics last_metrics_;
+  std::map<TellStatus, std::uint64_t> rejections_;
+};
+
+}  // namespace eqd

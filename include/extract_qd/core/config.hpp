@@ -1,0 +1,83 @@
+#pragma once
+// Reading validated configuration from YAML. Every error names the offending key.
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <initializer_list>
+#include <string>
+#include <vector>
+
+#include "extract_qd/core/individual.hpp"
+
+namespace eqd {
+
+YAML::Node load_yaml_file(const std::string& path);
+
+// Overlays `overlay` onto `base` (maps merged recursively, other values replaced).
+void merge_yaml(YAML::Node base, const YAML::Node& overlay);
+
+// Applies "a.b.c=value" (value parsed as YAML, so 3 is a number and [1,2] a list).
+void apply_override(YAML::Node root, const std::string& assignment);
+
+// Typed access to one YAML map, reporting errors as `prefix.key`.
+class ConfigReader {
+ public:
+  ConfigReader(YAML::Node node, std::string prefix);
+
+  bool has(const std::string& key) const;
+  std::string string(const std::string& key, const std::string& fallback) const;
+  std::string choice(const std::string& key, const std::string& fallback,
+                     std::initializer_list<const char*> allowed) const;
+  double real(const std::string& key, double fallback) const;
+  double real_in(const std::string& key, double fallback, double lo, double hi) const;
+  std::uint64_t count(const std::string& key, std::uint64_t fallback, std::uint64_t minimum = 0) const;
+  ConfigReader child(const std::string& key) const;  // empty map when absent
+
+  // Throws std::invalid_argument naming the first key not in `known`.
+  void reject_unknown(std::initializer_list<const char*> known) const;
+  std::string path(const std::string& key) const;
+
+ private:
+  YAML::Node node_;
+  std::string prefix_;
+};
+
+struct VariationConfig {
+  std::string type = "iso_line_dd";  // gaussian | iso_line_dd
+  double sigma = 0.05;               // gaussian
+  double sigma_iso = 0.005;          // iso_line_dd
+  double sigma_line = 0.05;          // iso_line_dd
+};
+
+struct ExtractionConfig {
+  std::string type = "none";        // none | random_exponential | whole_container
+  double proportion = 0.25;         // random_exponential: share of sampling_size
+  std::uint64_t max_extracts = 2048;  // random_exponential: cap on the share
+};
+
+struct AlgorithmConfig {
+  std::string name = "custom";
+  std::uint64_t sampling_size = 1024;
+  std::uint64_t samples = 1;  // N, samples of a new offspring's first evaluation
+  std::uint64_t depth = 1;
+  std::string depth_ordering = "fitness";
+  std::string selection = "uniform";
+  VariationConfig variation;
+  ExtractionConfig extraction;
+  FitnessEstimator fitness_estimator = FitnessEstimator::kMedian;
+  std::uint64_t sample_buffer_size = 500;
+
+  static AlgorithmConfig from_yaml(const YAML::Node& node, const std::string& prefix = "algorithm");
+};
+
+struct RunConfig {
+  std::uint64_t seed = 0;
+  std::uint64_t generations = 1000;
+  std::uint64_t reevaluations = 512;
+  std::uint64_t threads = 0;  // 0: every core
+  std::string output = "output";
+
+  static RunConfig from_yaml(const YAML::Node& node, const std::string& prefix = "run");
+};
+
+}  // namespace eqd

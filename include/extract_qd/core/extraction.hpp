@@ -1,0 +1,49 @@
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "extract_qd/core/grid.hpp"
+#include "extract_qd/core/random.hpp"
+
+namespace eqd {
+
+// Chooses elites to leave the container for one more sample each.
+class Extraction {
+ public:
+  virtual ~Extraction() = default;
+  virtual std::string name() const = 0;
+  // Upper bound of extracts per generation, for budget accounting at start.
+  virtual std::size_t max_extracts(const GridContainer& container) const = 0;
+  virtual std::vector<std::unique_ptr<Individual>> extract(GridContainer& container, Rng& rng) const = 0;
+};
+
+class NoExtraction final : public Extraction {
+ public:
+  std::string name() const override { return "none"; }
+  std::size_t max_extracts(const GridContainer&) const override { return 0; }
+  std::vector<std::unique_ptr<Individual>> extract(GridContainer&, Rng&) const override { return {}; }
+};
+
+// EME: `count` elites drawn without replacement over all slots, weight exp(-depth rank).
+class RandomExponentialExtraction final : public Extraction {
+ public:
+  explicit RandomExponentialExtraction(std::size_t count);
+  std::string name() const override { return "random_exponential"; }
+  std::size_t max_extracts(const GridContainer& container) const override;
+  std::vector<std::unique_ptr<Individual>> extract(GridContainer& container, Rng& rng) const override;
+  std::size_t count() const { return count_; }
+
+ private:
+  std::size_t count_;
+};
+
+// Archive-Sampling: the whole container, every generation.
+class WholeContainerExtraction final : public Extraction {
+ public:
+  std::string name() const override { return "whole_container"; }
+  std::size_t max_extracts(const GridContainer& container) const override { return container.capacity(); }
+  std::vector<std::unique_ptr<Individual>> extract(GridContainer& container, Rng& rng) const override;
+};
+
+}  // namespace eqd

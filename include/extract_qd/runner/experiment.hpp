@@ -1,0 +1,84 @@
+#pragma once
+// Composing an experiment from YAML and running it in one process.
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "extract_qd/core/algorithm.hpp"
+#include "extract_qd/core/metrics.hpp"
+#include "extract_qd/runner/thread_pool.hpp"
+#include "extract_qd/tasks/task.hpp"
+
+namespace eqd {
+
+// Directory holding algorithms/ and tasks/ YAML: $EXTRACT_QD_CONFIG_DIR, else the package's config/.
+std::string config_directory();
+
+struct ExperimentRequest {
+  std::string task;                    // config/tasks/<task>.yaml
+  std::string algorithm;               // config/algorithms/<algorithm>.yaml
+  std::string config_file;             // optional overlay
+  std::vector<std::string> overrides;  // KEY=VALUE, applied last
+};
+
+struct Experiment {
+  YAML::Node root;  // the merged tree: algorithm, task, run
+  AlgorithmConfig algorithm;
+  RunConfig run;
+  std::shared_ptr<Task> task;
+};
+
+// Loads preset and task files, overlays the config file and overrides, validates every section.
+Experiment compose_experiment(const ExperimentRequest& request);
+// Validates an already merged tree (used by the ROS nodes on rosparam contents too).
+Experiment experiment_from_tree(YAML::Node root);
+
+// Evaluates jobs in parallel with one task worker per thread.
+class Evaluator {
+ public:
+  Evaluator(std::shared_ptr<const Task> task, std::size_t threads);
+  std::vector<EvaluationResult> evaluate(const std::vector<Job>& jobs);
+  std::size_t threads() const { return pool_.size(); }
+
+ private:
+  std::shared_ptr<const Task> task_;
+  ThreadPool pool_;
+  std::vector<std::unique_ptr<TaskWorker>> workers_;
+};
+
+// One job of R samples per top-layer elite, seeded from (run seed, elite id).
+std::vector<Job> corrected_archive_jobs(const GridContainer& container, std::uint64_t reevaluations,
+                                        std::uint64_t run_seed);
+// Corrected archive from ground truth (when the task has it) or from re-evaluation results
+// aligned with corrected_archive_jobs(). Failed re-evaluations drop that elite.
+CorrectedArchive correct_archive(const GridContainer& container, const Task& task,
+                                 const std::vector<EvaluationResult>* reevaluations);
+
+struct RunProgress {
+  const GenerationMetrics& metrics;
+  std::uint64_t generations_total;
+  double elapsed_s;
+};
+
+struct RunOutput {
+  std::vector<GenerationMetrics> history;
+  std::vector<double> elapsed_s;  // per generation, since start
+  CorrectedArchive corrected;
+  double optimisation_s = 0.0;
+  double correction_s = 0.0;
+  std::uint64_t rejected_results = 0;
+};
+
+// Runs run.generations generations, then builds the corrected archive.
+RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Evaluator& evaluator,
+                         const std::function<void(const RunProgress&)>& on_generation = {});
+
+// Writes metrics.csv, summary.json and corrected_archive.csv into `directory` (created if needed).
+void write_outputs(const std::string& directory, const Experiment& experiment, const ExtractQD& algorithm,
+                   const RunOutput& output);
+
+}  // namespace eqd

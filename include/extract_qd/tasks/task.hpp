@@ -1,0 +1,39 @@
+#pragma once
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "extract_qd/core/algorithm.hpp"
+#include "extract_qd/core/types.hpp"
+
+namespace eqd {
+
+// Evaluates jobs. One worker per thread: workers may hold mutable simulator state.
+class TaskWorker {
+ public:
+  virtual ~TaskWorker() = default;
+  // Never throws for bad genotypes or unstable rollouts: returns ok=false with a reason.
+  virtual EvaluationResult evaluate(std::uint64_t job_id, const Vector& genotype, std::uint32_t samples,
+                                    std::uint64_t noise_seed) = 0;
+  EvaluationResult evaluate(const Job& job) { return evaluate(job.id, job.genotype, job.samples, job.noise_seed); }
+};
+
+class Task {
+ public:
+  virtual ~Task() = default;
+  virtual const TaskSpec& spec() const = 0;
+  virtual std::unique_ptr<TaskWorker> make_worker() const = 0;
+  virtual bool has_ground_truth() const { return false; }
+  // Noise-free fitness and descriptor; only when has_ground_truth().
+  virtual void ground_truth(const Vector& genotype, double& fitness, Vector& descriptor) const;
+};
+
+// Known task names, for messages and --help.
+std::vector<std::string> task_names();
+// Builds the task named by `task.name` from its config section; throws std::invalid_argument naming the key.
+std::unique_ptr<Task> make_task(const YAML::Node& task_section, const std::string& prefix = "task");
+
+}  // namespace eqd

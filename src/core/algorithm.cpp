@@ -1,0 +1,250 @@
+#include "extract_qd/core/algorithm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace eqd {
+
+const char* to_string(TellStatus status) {
+  switch (status) {
+    case TellStatus::kAccepted: return "accepted";
+    case TellStatus::kEvaluationFailed: return "evaluation_failed";
+    case TellStatus::kUnknownId: return "unknown_id";
+    case TellStatus::kDuplicate: return "duplicate";
+    case TellStatus::kStale: return "stale";
+    case TellStatus::kWrongSampleCount: return "wrong_sample_count";
+    case TellStatus::kWrongDescriptorDimension: return "wrong_descriptor_dimension";
+    case TellStatus::kNonFinite: return "non_finite";
+  }
+  return "unknown";
+}
+
+std::shared_ptr<const DepthOrdering> make_depth_ordering(const AlgorithmConfig& config) {
+  if (config.depth_ordering == "fitness") return std::make_shared<FitnessRankOrdering>();
+  throw std::invalid_argument("config key 'algorithm.depth_ordering': unknown value '" + config.depth_ordering + "'");
+}
+
+std::shared_ptr<const Selection> make_selection(const AlgorithmConfig& config) {
+  if (config.selection == "uniform") return std::make_shared<UniformTopSelection>();
+  throw std::invalid_argument("config key 'algorithm.selection': unknown value '" + config.selection + "'");
+}
+
+std::shared_ptr<const Variation> make_variation(const AlgorithmConfig& config) {
+  const VariationConfig& v = config.variation;
+  if (v.type == "gaussian") return std::make_shared<GaussianVariation>(v.sigma);
+  if (v.type == "iso_line_dd") return std::make_shared<IsoLineDDVariation>(v.sigma_iso, v.sigma_line);
+  throw std::invalid_argument("config key 'algorithm.variation.type': unknown value '" + v.type + "'");
+}
+
+std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config) {
+  const ExtractionConfig& e = config.extraction;
+  if (e.type == "none") return std::make_shared<NoExtraction>();
+  if (e.type == "whole_container") return std::make_shared<WholeContainerExtraction>();
+  if (e.type == "random_exponential") {
+    const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
+    return std::make_shared<RandomExponentialExtraction>(std::min(share, e.max_extracts));
+  }
+  throw std::invalid_argument("config key 'algorithm.extraction.type': unknown value '" + e.type + "'");
+}
+
+Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
+  Budget b{};
+  b.sampling_size = config.sampling_size;
+  b.samples_per_offspring = config.samples;
+  const ExtractionConfig& e = config.extraction;
+  std::string why;
+  if (e.type == "whole_container") {
+    b.max_extracts = capacity;
+    why = "the whole container (" + std::to_string(capacity) + " slots = cells x depth " + std::to_string(config.depth) + ")";
+  } else if (e.type == "random_exponential") {
+    const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
+    b.max_extracts = std::min<std::uint64_t>(std::min(share, e.max_extracts), capacity);
+    why = std::to_string(b.max_extracts) + " extracted elites (proportion " + std::to_string(e.proportion) +
+          " of sampling_size, capped at " + std::to_string(e.max_extracts) + ")";
+  } else {
+    b.max_extracts = 0;
+    why = "no extraction";
+  }
+  if (b.max_extracts + b.samples_per_offspring > b.sampling_size) {
+    std::ostringstream msg;
+    msg << "budget cannot be met for algorithm '" << config.name << "': extraction '" << e.type << "' re-evaluates "
+        << why << " with one sample each, so " << b.max_extracts << " + " << b.samples_per_offspring
+        << " samples for even one offspring exceed sampling_size " << b.sampling_size
+        << "; raise algorithm.sampling_size or shrink the container (cells or algorithm.depth)";
+    throw std::invalid_argument(msg.str());
+  }
+  b.offspring = (b.sampling_size - b.max_extracts) / b.samples_per_offspring;
+  return b;
+}
+
+namespace {
+GridContainer make_container(const AlgorithmConfig& config, const TaskSpec& task) {
+  return GridContainer(GridGeometry(task.descriptor, task.cells_per_dimension), config.depth,
+                       make_depth_ordering(config));
+}
+}  // namespace
+
+ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
+    : config_(std::move(config)),
+      task_(std::move(task)),
+      seed_(seed),
+      rng_(purpose_seed(seed, SeedPurpose::kAlgorithm)),
+      selection_(make_selection(config_)),
+      variation_(make_variation(config_)),
+      extraction_(make_extraction(config_)),
+      container_(make_container(config_, task_)),
+      budget_(plan_budget(config_, container_.capacity())) {
+  if (task_.genotype.dimension() == 0) throw std::invalid_argument("task genotype dimension must be at least 1");
+  if (config_.samples > 0xFFFFFFFFULL) throw std::invalid_argument("config key 'algorithm.samples' is too large");
+}
+
+const std::vector<Job>& ExtractQD::ask() {
+  if (open_) throw std::logic_error("ask(): generation " + std::to_string(generation_) + " still has " +
+                                    std::to_string(unanswered_) + " unanswered jobs");
+  jobs_.clear();
+  job_index_.clear();
+  offspring_parent_.clear();
+  first_job_of_generation_ = next_job_id_;
+  const std::uint64_t noise_root = purpose_seed(seed_, SeedPurpose::kEvaluationNoise);
+
+  // Parents are chosen before extraction, from the full container (Archive-Sampling empties it).
+  std::vector<Vector> children;
+  children.reserve(budget_.offspring);
+  if (container_.size() == 0) {
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    const Bounds& g = task_.genotype;
+    for (std::uint64_t i = 0; i < budget_.offspring; ++i) {
+      Vector x(g.lower.size());
+      for (Eigen::Index k = 0; k < x.size(); ++k) x[k] = g.lower[k] + unit(rng_) * (g.upper[k] - g.lower[k]);
+      children.push_back(std::move(x));
+      offspring_parent_.push_back(kNoParent);
+    }
+  } else {
+    const std::size_t per_child = variation_->parents_per_offspring();
+    const auto parents = selection_->select(container_, budget_.offspring * per_child, rng_);
+    std::vector<const Vector*> group(per_child);
+    for (std::uint64_t i = 0; i < budget_.offspring; ++i) {
+      for (std::size_t p = 0; p < per_child; ++p) group[p] = &parents[i * per_child + p]->genotype;
+      children.push_back(variation_->vary(group, task_.genotype, rng_));
+      offspring_parent_.push_back(parents[i * per_child]->id);
+    }
+  }
+  extracted_ = extraction_->extract(container_, rng_);
+
+  auto add_job = [&](const Vector& genotype, std::uint32_t samples, bool reevaluation) {
+    Job job;
+    job.id = next_job_id_++;
+    job.generation = generation_;
+    job.genotype = genotype;
+    job.samples = samples;
+    job.noise_seed = derive_seed(noise_root, job.id);
+    job.reevaluation = reevaluation;
+    job_index_.emplace(job.id, jobs_.size());
+    jobs_.push_back(std::move(job));
+  };
+  for (const auto& elite : extracted_) add_job(elite->genotype, 1, true);
+  for (const Vector& child : children) add_job(child, static_cast<std::uint32_t>(budget_.samples_per_offspring), false);
+
+  answers_.assign(jobs_.size(), EvaluationResult{});
+  answered_.assign(jobs_.size(), false);
+  unanswered_ = jobs_.size();
+  open_ = true;
+  return jobs_;
+}
+
+std::vector<const Job*> ExtractQD::pending_jobs() const {
+  std::vector<const Job*> out;
+  if (!open_) return out;
+  for (std::size_t i = 0; i < jobs_.size(); ++i)
+    if (!answered_[i]) out.push_back(&jobs_[i]);
+  return out;
+}
+
+TellOutcome ExtractQD::validate(const EvaluationResult& r) const {
+  auto reject = [&](TellStatus s, std::string reason) { return TellOutcome{r.job_id, s, std::move(reason)}; };
+  const std::string id = "job " + std::to_string(r.job_id);
+  if (r.job_id == 0 || r.job_id >= next_job_id_) return reject(TellStatus::kUnknownId, id + " was never issued");
+  if (!open_ || r.job_id < first_job_of_generation_)
+    return reject(TellStatus::kStale, id + " belongs to a generation that is already closed");
+  const std::size_t pos = job_index_.at(r.job_id);
+  if (answered_[pos]) return reject(TellStatus::kDuplicate, id + " was already answered");
+  if (!r.ok) return TellOutcome{r.job_id, TellStatus::kEvaluationFailed, r.error.empty() ? "evaluation failed" : r.error};
+  const Job& job = jobs_[pos];
+  if (r.fitness.size() != job.samples)
+    return reject(TellStatus::kWrongSampleCount, id + " asked for " + std::to_string(job.samples) + " samples, got " +
+                                                     std::to_string(r.fitness.size()) + " fitness values");
+  const std::size_t dim = task_.descriptor.dimension();
+  if (r.descriptors.size() != job.samples * dim)
+    return reject(TellStatus::kWrongDescriptorDimension,
+                  id + " needs " + std::to_string(job.samples) + " descriptors of dimension " + std::to_string(dim) +
+                      " (" + std::to_string(job.samples * dim) + " values), got " + std::to_string(r.descriptors.size()));
+  for (double f : r.fitness)
+    if (!std::isfinite(f)) return reject(TellStatus::kNonFinite, id + " has a non-finite fitness");
+  for (double d : r.descriptors)
+    if (!std::isfinite(d)) return reject(TellStatus::kNonFinite, id + " has a non-finite descriptor");
+  return TellOutcome{r.job_id, TellStatus::kAccepted, {}};
+}
+
+std::vector<TellOutcome> ExtractQD::tell(const std::vector<EvaluationResult>& results) {
+  std::vector<TellOutcome> outcomes;
+  outcomes.reserve(results.size());
+  for (const EvaluationResult& r : results) {
+    TellOutcome o = validate(r);
+    if (o.rejected()) {
+      ++rejections_[o.status];
+    } else {
+      const std::size_t pos = job_index_.at(r.job_id);
+      answers_[pos] = r;
+      answered_[pos] = true;
+      --unanswered_;
+    }
+    outcomes.push_back(std::move(o));
+  }
+  if (open_ && unanswered_ == 0) close_generation();
+  return outcomes;
+}
+
+void ExtractQD::close_generation() {
+  const std::size_t dim = task_.descriptor.dimension();
+  std::vector<std::unique_ptr<Individual>> batch;
+  batch.reserve(jobs_.size());
+  std::uint64_t extracted = 0;
+  std::uint64_t offspring = 0;
+  // jobs_ is in ascending id order, so arrival order never matters.
+  for (std::size_t pos = 0; pos < jobs_.size(); ++pos) {
+    const Job& job = jobs_[pos];
+    const EvaluationResult& r = answers_[pos];
+    evaluations_ += job.samples;
+    std::unique_ptr<Individual> who;
+    if (pos < extracted_.size()) {
+      who = std::move(extracted_[pos]);  // a failed re-evaluation returns the elite unchanged
+      ++extracted;
+    } else {
+      if (!r.ok) continue;  // a failed offspring is dropped
+      who = std::make_unique<Individual>(job.id, job.genotype, dim, config_.sample_buffer_size,
+                                         offspring_parent_[pos - extracted_.size()], generation_);
+      ++offspring;
+    }
+    if (r.ok) {
+      for (std::size_t s = 0; s < job.samples; ++s) who->samples.add(r.fitness[s], &r.descriptors[s * dim]);
+      who->recompute_estimates(config_.fitness_estimator);
+    }
+    batch.push_back(std::move(who));
+  }
+  extracted_.clear();
+  const InsertSummary summary = container_.insert(std::move(batch), rng_);
+
+  last_metrics_ = illusory_metrics(container_, task_.fitness_offset);
+  last_metrics_.generation = generation_;
+  last_metrics_.evaluations = evaluations_;
+  last_metrics_.extracted = extracted;
+  last_metrics_.offspring = offspring;
+  last_metrics_.new_cells = summary.count(InsertStatus::kNewCell);
+  last_metrics_.new_tops = summary.count(InsertStatus::kNewTop);
+  ++generation_;
+  open_ = false;
+}
+
+}  // namespace eqd

@@ -1,0 +1,212 @@
+#include "extract_qd/core/config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace eqd {
+
+YAML::Node load_yaml_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument("cannot open configuration file '" + path + "'");
+  try {
+    YAML::Node node = YAML::LoadFile(path);
+    if (node.IsNull()) return YAML::Node(YAML::NodeType::Map);
+    if (!node.IsMap()) throw std::invalid_argument("configuration file '" + path + "' must hold a YAML map");
+    return node;
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("malformed YAML in '" + path + "': " + e.what());
+  }
+}
+
+void merge_yaml(YAML::Node base, const YAML::Node& overlay) {
+  if (!overlay || overlay.IsNull()) return;
+  if (!overlay.IsMap()) throw std::invalid_argument("configuration overlay must be a YAML map");
+  for (const auto& entry : overlay) {
+    const std::string key = entry.first.as<std::string>();
+    if (entry.second.IsMap() && base[key] && base[key].IsMap()) {
+      merge_yaml(base[key], entry.second);
+    } else {
+      base[key] = YAML::Clone(entry.second);
+    }
+  }
+}
+
+void apply_override(YAML::Node root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument("--set expects KEY=VALUE (for example algorithm.depth=4), got '" + assignment + "'");
+  const std::string key = assignment.substr(0, eq);
+  const std::string value = assignment.substr(eq + 1);
+  YAML::Node parsed;
+  try {
+    parsed = YAML::Load(value);
+  } catch (const YAML::Exception& e) {
+    throw std::invalid_argument("--set " + key + ": value '" + value + "' is not valid YAML");
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (part.empty()) throw std::invalid_argument("--set: malformed key '" + key + "'");
+    parts.push_back(part);
+  }
+  // Walk down with fresh handles: reassigning a yaml-cpp Node would rebind, not descend.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    YAML::Node next = chain.back()[parts[i]];
+    if (next.IsDefined() && !next.IsNull() && !next.IsMap())
+      throw std::invalid_argument("--set " + key + ": '" + parts[i] + "' is not a section");
+    if (!next.IsDefined() || next.IsNull()) chain.back()[parts[i]] = YAML::Node(YAML::NodeType::Map);
+    chain.push_back(chain.back()[parts[i]]);
+  }
+  chain.back()[parts.back()] = parsed;
+}
+
+ConfigReader::ConfigReader(YAML::Node node, std::string prefix) : node_(std::move(node)), prefix_(std::move(prefix)) {
+  if (node_.IsDefined() && !node_.IsNull() && !node_.IsMap())
+    throw std::invalid_argument("config key '" + prefix_ + "' must be a map of keys");
+}
+
+std::string ConfigReader::path(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }
+
+bool ConfigReader::has(const std::string& key) const {
+  return node_.IsDefined() && node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
+}
+
+std::string ConfigReader::string(const std::string& key, const std::string& fallback) const {
+  if (!has(key)) return fallback;
+  const YAML::Node v = node_[key];
+  if (!v.IsScalar()) throw std::invalid_argument("config key '" + path(key) + "' must be a string");
+  return v.as<std::string>();
+}
+
+std::string ConfigReader::choice(const std::string& key, const std::string& fallback,
+                                 std::initializer_list<const char*> allowed) const {
+  const std::string value = string(key, fallback);
+  std::string list;
+  for (const char* a : allowed) {
+    if (value == a) return value;
+    list += std::string(list.empty() ? "" : ", ") + a;
+  }
+  throw std::invalid_argument("config key '" + path(key) + "': unknown value '" + value + "' (choose one of: " +
+                              list + ")");
+}
+
+double ConfigReader::real(const std::string& key, double fallback) const {
+  if (!has(key)) return fallback;
+  const YAML::Node v = node_[key];
+  double out = 0.0;
+  try {
+    if (!v.IsScalar()) throw YAML::Exception(YAML::Mark(), "not a scalar");
+    out = v.as<double>();
+  } catch (const YAML::Exception&) {
+    throw std::invalid_argument("config key '" + path(key) + "' must be a number, got '" +
+                                (v.IsScalar() ? v.as<std::string>() : std::string("a non-scalar")) + "'");
+  }
+  if (!std::isfinite(out)) throw std::invalid_argument("config key '" + path(key) + "' must be finite");
+  return out;
+}
+
+double ConfigReader::real_in(const std::string& key, double fallback, double lo, double hi) const {
+  const double v = real(key, fallback);
+  if (v < lo || v > hi) {
+    std::ostringstream msg;
+    msg << "config key '" << path(key) << "' must lie in [" << lo << ", " << hi << "], got " << v;
+    throw std::invalid_argument(msg.str());
+  }
+  return v;
+}
+
+std::uint64_t ConfigReader::count(const std::string& key, std::uint64_t fallback, std::uint64_t minimum) const {
+  std::uint64_t out = fallback;
+  if (has(key)) {
+    const YAML::Node v = node_[key];
+    const std::string text = v.IsScalar() ? v.as<std::string>() : std::string("a non-scalar");
+    bool ok = v.IsScalar() && !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+    if (ok) {
+      try {
+        out = std::stoull(text);
+      } catch (const std::exception&) {
+        ok = false;
+      }
+    }
+    if (!ok) throw std::invalid_argument("config key '" + path(key) + "' must be a non-negative integer, got '" + text + "'");
+  }
+  if (out < minimum)
+    throw std::invalid_argument("config key '" + path(key) + "' must be at least " + std::to_string(minimum) +
+                                ", got " + std::to_string(out));
+  return out;
+}
+
+ConfigReader ConfigReader::child(const std::string& key) const {
+  if (!has(key)) return ConfigReader(YAML::Node(YAML::NodeType::Map), path(key));
+  return ConfigReader(node_[key], path(key));
+}
+
+void ConfigReader::reject_unknown(std::initializer_list<const char*> known) const {
+  if (!node_.IsDefined() || !node_.IsMap()) return;
+  for (const auto& entry : node_) {
+    const std::string key = entry.first.as<std::string>();
+    bool found = false;
+    for (const char* k : known) found = found || key == k;
+    if (!found) {
+      std::string list;
+      for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
+      throw std::invalid_argument("unknown config key '" + path(key) + "' (known keys here: " + list + ")");
+    }
+  }
+}
+
+AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
+  ConfigReader r(node, prefix);
+  r.reject_unknown({"name", "sampling_size", "samples", "depth", "depth_ordering", "selection", "variation",
+                    "extraction", "fitness_estimator", "sample_buffer_size"});
+  AlgorithmConfig c;
+  c.name = r.string("name", c.name);
+  c.sampling_size = r.count("sampling_size", c.sampling_size, 1);
+  c.samples = r.count("samples", c.samples, 1);
+  c.depth = r.count("depth", c.depth, 1);
+  c.depth_ordering = r.choice("depth_ordering", c.depth_ordering, {"fitness"});
+  c.selection = r.choice("selection", c.selection, {"uniform"});
+  c.fitness_estimator =
+      r.choice("fitness_estimator", "median", {"median", "mean"}) == "mean" ? FitnessEstimator::kMean
+                                                                           : FitnessEstimator::kMedian;
+  c.sample_buffer_size = r.count("sample_buffer_size", c.sample_buffer_size, 1);
+
+  const ConfigReader v = r.child("variation");
+  c.variation.type = v.choice("type", c.variation.type, {"gaussian", "iso_line_dd"});
+  if (c.variation.type == "gaussian") {
+    v.reject_unknown({"type", "sigma"});
+  } else {
+    v.reject_unknown({"type", "sigma_iso", "sigma_line"});
+  }
+  c.variation.sigma = v.real_in("sigma", c.variation.sigma, 0.0, 1e9);
+  c.variation.sigma_iso = v.real_in("sigma_iso", c.variation.sigma_iso, 0.0, 1e9);
+  c.variation.sigma_line = v.real_in("sigma_line", c.variation.sigma_line, 0.0, 1e9);
+
+  const ConfigReader e = r.child("extraction");
+  c.extraction.type = e.choice("type", c.extraction.type, {"none", "random_exponential", "whole_container"});
+  if (c.extraction.type == "random_exponential") {
+    e.reject_unknown({"type", "proportion", "max_extracts"});
+  } else {
+    e.reject_unknown({"type"});
+  }
+  c.extraction.proportion = e.real_in("proportion", c.extraction.proportion, 0.0, 1.0);
+  c.extraction.max_extracts = e.count("max_extracts", c.extraction.max_extracts, 0);
+  return c;
+}
+
+RunConfig RunConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
+  ConfigReader r(node, prefix);
+  r.reject_unknown({"seed", "generations", "reevaluations", "threads", "output"});
+  RunConfig c;
+  c.seed = r.count("seed", c.seed);
+  c.generations = r.count("generations", c.generations, 1);
+  c.reevaluations = r.count("reevaluations", c.reevaluations, 1);
+  c.threads = r.count("threads", c.threads);
+  c.output = r.string("output", c.output);
+  return c;
+}
+
+}  // namespace eqd

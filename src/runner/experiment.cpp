@@ -1,0 +1,158 @@
+#include "extract_qd/runner/experiment.hpp"
+
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+#ifndef EXTRACT_QD_SOURCE_CONFIG_DIR
+#define EXTRACT_QD_SOURCE_CONFIG_DIR "config"
+#endif
+
+namespace eqd {
+
+std::string config_directory() {
+  if (const char* env = std::getenv("EXTRACT_QD_CONFIG_DIR"); env && *env) return env;
+  return EXTRACT_QD_SOURCE_CONFIG_DIR;
+}
+
+namespace {
+
+std::string named_file(const std::string& kind, const std::string& name) {
+  if (name.empty()) throw std::invalid_argument("no " + kind + " given");
+  if (name.find('/') != std::string::npos || name.find("..") != std::string::npos)
+    throw std::invalid_argument(kind + " name '" + name + "' must be a plain name");
+  const std::string dir = config_directory() + "/" + (kind == "task" ? "tasks" : "algorithms");
+  const std::string path = dir + "/" + name + ".yaml";
+  if (!std::filesystem::exists(path)) {
+    std::string known;
+    if (std::filesystem::is_directory(dir)) {
+      for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+        if (entry.path().extension() == ".yaml") known += (known.empty() ? "" : ", ") + entry.path().stem().string();
+      }
+    }
+    throw std::invalid_argument("unknown " + kind + " '" + name + "': no " + path + " (known: " + known + ")");
+  }
+  return path;
+}
+
+}  // namespace
+
+Experiment experiment_from_tree(YAML::Node root) {
+  ConfigReader top(root, "");
+  top.reject_unknown({"algorithm", "task", "run"});
+  Experiment e;
+  e.root = root;
+  e.algorithm = AlgorithmConfig::from_yaml(root["algorithm"], "algorithm");
+  e.run = RunConfig::from_yaml(root["run"], "run");
+  e.task = make_task(root["task"], "task");
+  // Refuse an impossible budget now, before any work.
+  const GridGeometry geometry(e.task->spec().descriptor, e.task->spec().cells_per_dimension);
+  plan_budget(e.algorithm, geometry.num_cells() * e.algorithm.depth);
+  return e;
+}
+
+Experiment compose_experiment(const ExperimentRequest& request) {
+  YAML::Node root(YAML::NodeType::Map);
+  const std::string run_defaults = config_directory() + "/run_defaults.yaml";
+  if (std::filesystem::exists(run_defaults)) merge_yaml(root, load_yaml_file(run_defaults));
+  merge_yaml(root, load_yaml_file(named_file("algorithm", request.algorithm)));
+  merge_yaml(root, load_yaml_file(named_file("task", request.task)));
+  if (!request.config_file.empty()) merge_yaml(root, load_yaml_file(request.config_file));
+  for (const std::string& assignment : request.overrides) apply_override(root, assignment);
+  return experiment_from_tree(root);
+}
+
+Evaluator::Evaluator(std::shared_ptr<const Task> task, std::size_t threads)
+    : task_(std::move(task)), pool_(resolve_thread_count(threads)) {
+  for (std::size_t i = 0; i < pool_.size(); ++i) workers_.push_back(task_->make_worker());
+}
+
+std::vector<EvaluationResult> Evaluator::evaluate(const std::vector<Job>& jobs) {
+  std::vector<EvaluationResult> results(jobs.size());
+  pool_.parallel_for(jobs.size(), [&](std::size_t i, std::size_t slot) {
+    try {
+      results[i] = workers_[slot]->evaluate(jobs[i]);
+    } catch (const std::exception& e) {
+      results[i] = EvaluationResult{};
+      results[i].job_id = jobs[i].id;
+      results[i].ok = false;
+      results[i].error = std::string("worker threw: ") + e.what();
+    }
+  });
+  return results;
+}
+
+std::vector<Job> corrected_archive_jobs(const GridContainer& container, std::uint64_t reevaluations,
+                                        std::uint64_t run_seed) {
+  const std::uint64_t root = purpose_seed(run_seed, SeedPurpose::kReevaluation);
+  std::vector<Job> jobs;
+  for (std::size_t c = 0; c < container.cells().size(); ++c) {
+    const Individual* top = container.top(c);
+    if (!top) continue;
+    Job job;
+    job.id = jobs.size() + 1;
+    job.genotype = top->genotype;
+    job.samples = static_cast<std::uint32_t>(reevaluations);
+    job.noise_seed = derive_seed(root, top->id);
+    job.reevaluation = true;
+    jobs.push_back(std::move(job));
+  }
+  return jobs;
+}
+
+CorrectedArchive correct_archive(const GridContainer& container, const Task& task,
+                                 const std::vector<EvaluationResult>* reevaluations) {
+  const std::size_t dim = task.spec().descriptor.dimension();
+  std::vector<CorrectedEntry> entries;
+  std::size_t k = 0;
+  for (std::size_t c = 0; c < container.cells().size(); ++c) {
+    const Individual* top = container.top(c);
+    if (!top) continue;
+    CorrectedEntry entry{top, 0.0, Vector()};
+    if (task.has_ground_truth()) {
+      task.ground_truth(top->genotype, entry.fitness, entry.descriptor);
+    } else {
+      if (!reevaluations || k >= reevaluations->size())
+        throw std::invalid_argument("corrected archive: missing re-evaluation results");
+      const EvaluationResult& r = (*reevaluations)[k++];
+      if (!r.ok || r.fitness.empty() || r.descriptors.size() != r.fitness.size() * dim) continue;
+      median_estimate(r.fitness, r.descriptors, dim, entry.fitness, entry.descriptor);
+    }
+    entries.push_back(std::move(entry));
+  }
+  return build_corrected_archive(entries, container.geometry(), task.spec().fitness_offset);
+}
+
+RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Evaluator& evaluator,
+                         const std::function<void(const RunProgress&)>& on_generation) {
+  using Clock = std::chrono::steady_clock;
+  RunOutput out;
+  const auto start = Clock::now();
+  const auto seconds_since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
+  while (algorithm.generation() < experiment.run.generations) {
+    const std::vector<Job>& jobs = algorithm.ask();
+    const std::vector<EvaluationResult> results = evaluator.evaluate(jobs);
+    for (const TellOutcome& o : algorithm.tell(results)) out.rejected_results += o.rejected() ? 1 : 0;
+    if (algorithm.generation_open())
+      throw std::logic_error("generation did not close: some results were rejected");
+    out.history.push_back(algorithm.last_metrics());
+    out.elapsed_s.push_back(seconds_since(start));
+    if (on_generation) on_generation({out.history.back(), experiment.run.generations, out.elapsed_s.back()});
+  }
+  out.optimisation_s = seconds_since(start);
+
+  const auto correction_start = Clock::now();
+  if (experiment.task->has_ground_truth()) {
+    out.corrected = correct_archive(algorithm.container(), *experiment.task, nullptr);
+  } else {
+    const auto jobs = corrected_archive_jobs(algorithm.container(), experiment.run.reevaluations, experiment.run.seed);
+    const auto results = evaluator.evaluate(jobs);
+    out.corrected = correct_archive(algorithm.container(), *experiment.task, &results);
+  }
+  out.correction_s = seconds_since(correction_start);
+  return out;
+}
+
+}  // namespace eqd

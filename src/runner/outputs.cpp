@@ -1,0 +1,113 @@
+// metrics.csv, summary.json and corrected_archive.csv: the files every run leaves behind.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <stdexcept>
+
+#include "extract_qd/runner/experiment.hpp"
+
+namespace eqd {
+
+namespace {
+
+std::string number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream s;
+  s << std::setprecision(10) << v;
+  return s.str();
+}
+
+std::string quoted(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') {
+      out += "\\n";
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::ofstream open_for_write(const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw std::runtime_error("cannot write '" + path + "'");
+  return out;
+}
+
+}  // namespace
+
+void write_outputs(const std::string& directory, const Experiment& experiment, const ExtractQD& algorithm,
+                   const RunOutput& output) {
+  std::filesystem::create_directories(directory);
+  {
+    std::ofstream csv = open_for_write(directory + "/metrics.csv");
+    csv << "generation,evaluations,illusory_qd_score,coverage,max_fitness,average_samples,extracted,offspring,"
+           "elapsed_s\n";
+    for (std::size_t i = 0; i < output.history.size(); ++i) {
+      const GenerationMetrics& m = output.history[i];
+      csv << m.generation << ',' << m.evaluations << ',' << number(m.illusory_qd_score) << ',' << number(m.coverage)
+          << ',' << number(m.max_fitness) << ',' << number(m.average_samples) << ',' << m.extracted << ','
+          << m.offspring << ',' << number(output.elapsed_s[i]) << '\n';
+    }
+  }
+  {
+    std::ofstream csv = open_for_write(directory + "/corrected_archive.csv");
+    const std::size_t ddim = experiment.task->spec().descriptor.dimension();
+    const std::size_t gdim = experiment.task->spec().genotype.dimension();
+    csv << "cell,id,fitness";
+    for (std::size_t d = 0; d < ddim; ++d) csv << ",descriptor_" << d;
+    csv << ",illusory_fitness";
+    for (std::size_t d = 0; d < ddim; ++d) csv << ",illusory_descriptor_" << d;
+    csv << ",samples";
+    for (std::size_t g = 0; g < gdim; ++g) csv << ",gene_" << g;
+    csv << '\n';
+    for (const CorrectedElite& e : output.corrected.elites) {
+      csv << e.cell << ',' << e.id << ',' << number(e.fitness);
+      for (Eigen::Index d = 0; d < e.descriptor.size(); ++d) csv << ',' << number(e.descriptor[d]);
+      csv << ',' << number(e.illusory_fitness);
+      for (Eigen::Index d = 0; d < e.illusory_descriptor.size(); ++d) csv << ',' << number(e.illusory_descriptor[d]);
+      csv << ',' << e.samples;
+      for (Eigen::Index g = 0; g < e.genotype.size(); ++g) csv << ',' << number(e.genotype[g]);
+      csv << '\n';
+    }
+  }
+  {
+    const GenerationMetrics last = output.history.empty() ? GenerationMetrics{} : output.history.back();
+    const Budget& b = algorithm.budget();
+    std::ofstream json = open_for_write(directory + "/summary.json");
+    json << "{\n"
+         << "  \"algorithm\": " << quoted(experiment.algorithm.name) << ",\n"
+         << "  \"task\": " << quoted(experiment.task->spec().name) << ",\n"
+         << "  \"seed\": " << experiment.run.seed << ",\n"
+         << "  \"generations\": " << algorithm.generation() << ",\n"
+         << "  \"evaluations\": " << algorithm.evaluations() << ",\n"
+         << "  \"sampling_size\": " << b.sampling_size << ",\n"
+         << "  \"samples_per_offspring\": " << b.samples_per_offspring << ",\n"
+         << "  \"offspring_per_generation\": " << b.offspring << ",\n"
+         << "  \"max_extracts_per_generation\": " << b.max_extracts << ",\n"
+         << "  \"depth\": " << experiment.algorithm.depth << ",\n"
+         << "  \"cells\": " << algorithm.container().geometry().num_cells() << ",\n"
+         << "  \"corrected_with\": "
+         << quoted(experiment.task->has_ground_truth() ? "ground_truth"
+                                                       : std::to_string(experiment.run.reevaluations) + "_reevaluations")
+         << ",\n"
+         << "  \"corrected_qd_score\": " << number(output.corrected.qd_score) << ",\n"
+         << "  \"corrected_coverage\": " << number(output.corrected.coverage) << ",\n"
+         << "  \"corrected_max_fitness\": " << number(output.corrected.max_fitness) << ",\n"
+         << "  \"illusory_qd_score\": " << number(last.illusory_qd_score) << ",\n"
+         << "  \"illusory_coverage\": " << number(last.coverage) << ",\n"
+         << "  \"illusory_max_fitness\": " << number(last.max_fitness) << ",\n"
+         << "  \"average_samples\": " << number(last.average_samples) << ",\n"
+         << "  \"fitness_offset\": " << number(experiment.task->spec().fitness_offset) << ",\n"
+         << "  \"rejected_results\": " << output.rejected_results << ",\n"
+         << "  \"optimisation_s\": " << number(output.optimisation_s) << ",\n"
+         << "  \"correction_s\": " << number(output.correction_s) << "\n"
+         << "}\n";
+  }
+}
+
+}  // namespace eqd

@@ -28,6 +28,7 @@ add_library(extract_qd_core
   src/core/config.cpp
   src/core/algorithm.cpp
   src/core/metrics.cpp
+  src/core/checkpoint.cpp
   src/tasks/task.cpp
   src/tasks/arm.cpp
   src/runner/thread_pool.cpp

@@ -1,6 +1,9 @@
 #include "extract_qd/core/config.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -31,6 +34,58 @@ void merge_yaml(YAML::Node base, const YAML::Node& overlay) {
       base[key] = YAML::Clone(entry.second);
     }
   }
+}
+
+namespace {
+void canonical_into(const YAML::Node& node, const std::string& indent, std::string& out) {
+  if (node.IsMap()) {
+    // Sort the keys, never the Nodes: assigning a yaml-cpp Node writes through to the tree.
+    std::vector<std::string> keys;
+    for (const auto& e : node) keys.push_back(e.first.as<std::string>());
+    std::sort(keys.begin(), keys.end());
+    for (const std::string& key : keys) {
+      const YAML::Node value = node[key];
+      out += indent + key + ":";
+      if (value.IsMap()) {
+        out += "\n";
+        canonical_into(value, indent + "  ", out);
+      } else {
+        out += " ";
+        canonical_into(value, indent, out);
+      }
+    }
+  } else if (node.IsSequence()) {
+    out += "[";
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      if (i) out += ", ";
+      std::string item;
+      canonical_into(node[i], "", item);
+      if (!item.empty() && item.back() == '\n') item.pop_back();
+      out += item;
+    }
+    out += "]\n";
+  } else if (node.IsScalar()) {
+    // Numbers in one canonical spelling, so 0.5 from a file and 0.50 from rosparam agree.
+    const std::string text = node.as<std::string>();
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (!text.empty() && end && *end == '\0') {
+      char buffer[40];
+      std::snprintf(buffer, sizeof(buffer), "%.17g", value);
+      out += std::string(buffer) + "\n";
+    } else {
+      out += text + "\n";
+    }
+  } else {
+    out += "~\n";
+  }
+}
+}  // namespace
+
+std::string canonical_yaml(const YAML::Node& node) {
+  std::string out;
+  canonical_into(node, "", out);
+  return out;
 }
 
 void apply_override(YAML::Node root, const std::string& assignment) {
@@ -199,13 +254,15 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
 
 RunConfig RunConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
   ConfigReader r(node, prefix);
-  r.reject_unknown({"seed", "generations", "reevaluations", "threads", "output"});
+  r.reject_unknown({"seed", "generations", "reevaluations", "threads", "output", "checkpoint_every", "resume_from"});
   RunConfig c;
   c.seed = r.count("seed", c.seed);
   c.generations = r.count("generations", c.generations, 1);
   c.reevaluations = r.count("reevaluations", c.reevaluations, 1);
   c.threads = r.count("threads", c.threads);
   c.output = r.string("output", c.output);
+  c.checkpoint_every = r.count("checkpoint_every", c.checkpoint_every);
+  c.resume_from = r.string("resume_from", c.resume_from);
   return c;
 }
 

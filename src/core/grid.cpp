@@ -144,6 +144,16 @@ std::vector<GridContainer::Slot> GridContainer::take_all() {
   return out;
 }
 
+void GridContainer::restore_cell(std::size_t cell_index, std::vector<Slot> members) {
+  Cell& cell = cells_.at(cell_index);
+  if (!cell.empty()) throw std::logic_error("grid: restore_cell on a non-empty cell");
+  if (members.size() > depth_) throw std::runtime_error("checkpoint cell holds more individuals than the depth");
+  if (members.empty()) return;
+  size_ += members.size();
+  ++filled_cells_;
+  cell = std::move(members);
+}
+
 std::vector<std::size_t> GridContainer::filled_cell_indices() const {
   std::vector<std::size_t> out;
   out.reserve(filled_cells_);

@@ -15,7 +15,8 @@ namespace {
 const char* kUsage =
     "usage:\n"
     "  eqd_run --task TASK --algorithm PRESET [--config FILE] [--set KEY=VALUE ...] [--seed N]\n"
-    "          [--generations G] [--sampling-size S] [--reevaluations R] [--threads T] [--output DIR] [--quiet]\n"
+    "          [--generations G] [--sampling-size S] [--reevaluations R] [--threads T] [--output DIR]\n"
+    "          [--checkpoint-every K] [--resume CHECKPOINT] [--quiet]\n"
     "  eqd_run --task TASK --evaluate G1,G2,... [--seed N] [--config FILE] [--set KEY=VALUE ...]\n"
     "\n"
     "Presets live in config/algorithms/, tasks in config/tasks/ (EXTRACT_QD_CONFIG_DIR overrides the folder).\n"
@@ -53,6 +54,8 @@ Arguments parse(int argc, char** argv) {
     else if (flag == "--reevaluations") a.flag_overrides.push_back("run.reevaluations=" + value);
     else if (flag == "--threads") a.flag_overrides.push_back("run.threads=" + value);
     else if (flag == "--output") a.flag_overrides.push_back("run.output=" + value);
+    else if (flag == "--checkpoint-every") a.flag_overrides.push_back("run.checkpoint_every=" + value);
+    else if (flag == "--resume") a.flag_overrides.push_back("run.resume_from=" + value);
     else if (flag == "--evaluate") a.evaluate = value;
     else throw std::invalid_argument("unknown option " + flag + "\n" + kUsage);
   }
@@ -142,7 +145,11 @@ int run(const Arguments& a) {
                  100.0 * p.metrics.coverage, p.metrics.max_fitness, p.metrics.average_samples, rate, left,
                  tty ? (last ? "\n" : "  ") : "\n");
   };
-  const eqd::RunOutput out = eqd::run_in_process(e, algorithm, evaluator, progress);
+  eqd::RunOutput resumed = eqd::resume_if_requested(e, algorithm);
+  if (!e.run.resume_from.empty())
+    std::fprintf(stderr, "eqd_run: resumed from %s at generation %llu\n", e.run.resume_from.c_str(),
+                 static_cast<unsigned long long>(algorithm.generation()));
+  const eqd::RunOutput out = eqd::run_in_process(e, algorithm, evaluator, progress, std::move(resumed));
   eqd::write_outputs(e.run.output, e, algorithm, out);
   std::printf("corrected QD-score %.4f (coverage %.1f%%, max fitness %.4f; illusory QD-score %.4f, average samples %.1f)"
               " in %.1f s; wrote %s/summary.json\n",

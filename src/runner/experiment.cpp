@@ -51,6 +51,16 @@ Experiment experiment_from_tree(YAML::Node root) {
   return e;
 }
 
+std::string experiment_fingerprint(const Experiment& experiment) {
+  YAML::Node key(YAML::NodeType::Map);
+  key["algorithm"] = experiment.root["algorithm"];
+  key["task"] = experiment.root["task"];
+  key["seed"] = experiment.run.seed;
+  return canonical_yaml(key);
+}
+
+std::string checkpoint_path(const Experiment& experiment) { return experiment.run.output + "/checkpoint.eqd"; }
+
 Experiment compose_experiment(const ExperimentRequest& request) {
   YAML::Node root(YAML::NodeType::Map);
   const std::string run_defaults = config_directory() + "/run_defaults.yaml";
@@ -123,14 +133,34 @@ CorrectedArchive correct_archive(const GridContainer& container, const Task& tas
   return build_corrected_archive(entries, container.geometry(), task.spec().fitness_offset);
 }
 
-RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Evaluator& evaluator,
-                         const std::function<void(const RunProgress&)>& on_generation) {
-  using Clock = std::chrono::steady_clock;
+RunOutput resume_if_requested(const Experiment& experiment, ExtractQD& algorithm) {
   RunOutput out;
+  if (experiment.run.resume_from.empty()) return out;
+  CheckpointHistory history;
+  load_checkpoint(experiment.run.resume_from, algorithm, history, experiment_fingerprint(experiment));
+  out.history = std::move(history.metrics);
+  out.elapsed_s = std::move(history.elapsed_s);
+  out.rejected_results = history.rejected_results;
+  return out;
+}
+
+void save_run_checkpoint(const Experiment& experiment, const ExtractQD& algorithm, const RunOutput& output) {
+  std::filesystem::create_directories(experiment.run.output);
+  save_checkpoint(checkpoint_path(experiment), algorithm,
+                  CheckpointHistory{output.history, output.elapsed_s, output.rejected_results},
+                  experiment_fingerprint(experiment));
+}
+
+RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Evaluator& evaluator,
+                         const std::function<void(const RunProgress&)>& on_generation, RunOutput output) {
+  using Clock = std::chrono::steady_clock;
+  RunOutput out = std::move(output);
+  const double already = out.elapsed_s.empty() ? 0.0 : out.elapsed_s.back();
   const auto start = Clock::now();
   const auto seconds_since = [](Clock::time_point t) {
     return std::chrono::duration<double>(Clock::now() - t).count();
   };
+  const std::uint64_t every = experiment.run.checkpoint_every;
   while (algorithm.generation() < experiment.run.generations) {
     const std::vector<Job>& jobs = algorithm.ask();
     const std::vector<EvaluationResult> results = evaluator.evaluate(jobs);
@@ -138,10 +168,11 @@ RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Eva
     if (algorithm.generation_open())
       throw std::logic_error("generation did not close: some results were rejected");
     out.history.push_back(algorithm.last_metrics());
-    out.elapsed_s.push_back(seconds_since(start));
+    out.elapsed_s.push_back(already + seconds_since(start));
+    if (every > 0 && algorithm.generation() % every == 0) save_run_checkpoint(experiment, algorithm, out);
     if (on_generation) on_generation({out.history.back(), experiment.run.generations, out.elapsed_s.back()});
   }
-  out.optimisation_s = seconds_since(start);
+  out.optimisation_s = already + seconds_since(start);
 
   const auto correction_start = Clock::now();
   if (experiment.task->has_ground_truth()) {

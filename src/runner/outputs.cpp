@@ -1,5 +1,6 @@
-// metrics.csv, summary.json and corrected_archive.csv: the files every run leaves behind.
+// metrics.csv, summary.json, corrected_archive.csv and archive.csv: the files every run leaves behind.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -17,6 +18,14 @@ std::string number(double v) {
   std::ostringstream s;
   s << std::setprecision(10) << v;
   return s.str();
+}
+
+// Round-trip precision: archives of two runs compare equal as text exactly when they are equal.
+std::string exact(double v) {
+  if (!std::isfinite(v)) return "nan";
+  char buffer[40];
+  std::snprintf(buffer, sizeof(buffer), "%.17g", v);
+  return buffer;
 }
 
 std::string quoted(const std::string& text) {
@@ -39,6 +48,27 @@ std::ofstream open_for_write(const std::string& path) {
 }
 
 }  // namespace
+
+void write_archive_csv(const std::string& path, const GridContainer& container) {
+  std::ofstream csv = open_for_write(path);
+  const std::size_t ddim = container.geometry().dimension();
+  csv << "cell,depth_rank,id,parent_id,birth_generation,fitness,fitness_median,fitness_mean";
+  for (std::size_t d = 0; d < ddim; ++d) csv << ",descriptor_" << d;
+  csv << ",descriptor_spread,samples,genotype\n";
+  for (std::size_t c = 0; c < container.cells().size(); ++c) {
+    const auto& cell = container.cells()[c];
+    for (std::size_t rank = 0; rank < cell.size(); ++rank) {
+      const Individual& who = *cell[rank];
+      csv << c << ',' << rank << ',' << who.id << ',' << who.parent_id << ',' << who.birth_generation << ','
+          << exact(who.estimates.fitness) << ',' << exact(who.estimates.fitness_median) << ','
+          << exact(who.estimates.fitness_mean);
+      for (Eigen::Index d = 0; d < who.estimates.descriptor.size(); ++d) csv << ',' << exact(who.estimates.descriptor[d]);
+      csv << ',' << exact(who.estimates.descriptor_spread) << ',' << who.samples.total_received() << ',';
+      for (Eigen::Index g = 0; g < who.genotype.size(); ++g) csv << (g ? " " : "") << exact(who.genotype[g]);
+      csv << '\n';
+    }
+  }
+}
 
 void write_outputs(const std::string& directory, const Experiment& experiment, const ExtractQD& algorithm,
                    const RunOutput& output) {
@@ -75,6 +105,7 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
       csv << '\n';
     }
   }
+  write_archive_csv(directory + "/archive.csv", algorithm.container());
   {
     const GenerationMetrics last = output.history.empty() ? GenerationMetrics{} : output.history.back();
     const Budget& b = algorithm.budget();

@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <iosfwd>
 #include <map>
 #include <memory>
 #include <string>
@@ -89,6 +90,10 @@ class ExtractQD {
   const TaskSpec& task() const { return task_; }
   const GenerationMetrics& last_metrics() const { return last_metrics_; }
   const std::map<TellStatus, std::uint64_t>& rejection_counts() const { return rejections_; }
+
+  // Whole optimiser state between generations (see checkpoint.hpp); throws if a generation is open.
+  void write_state(std::ostream& out) const;
+  void read_state(std::istream& in);
 
  private:
   TellOutcome validate(const EvaluationResult& result) const;

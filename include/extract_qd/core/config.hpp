@@ -16,6 +16,9 @@ YAML::Node load_yaml_file(const std::string& path);
 // Overlays `overlay` onto `base` (maps merged recursively, other values replaced).
 void merge_yaml(YAML::Node base, const YAML::Node& overlay);
 
+// Deterministic text of a YAML tree with map keys sorted, for fingerprints and logs.
+std::string canonical_yaml(const YAML::Node& node);
+
 // Applies "a.b.c=value" (value parsed as YAML, so 3 is a number and [1,2] a list).
 void apply_override(YAML::Node root, const std::string& assignment);
 
@@ -76,6 +79,8 @@ struct RunConfig {
   std::uint64_t reevaluations = 512;
   std::uint64_t threads = 0;  // 0: every core
   std::string output = "output";
+  std::uint64_t checkpoint_every = 0;  // generations between checkpoints; 0 = never
+  std::string resume_from;             // checkpoint file to continue from; empty = fresh start
 
   static RunConfig from_yaml(const YAML::Node& node, const std::string& prefix = "run");
 };

@@ -52,6 +52,8 @@ class GridContainer {
   // Removes and returns the individual at (cell, rank); lower ranks shift up.
   Slot take(std::size_t cell, std::size_t rank);
   std::vector<Slot> take_all();
+  // Puts individuals back into an empty cell in the given order (checkpoint restore only).
+  void restore_cell(std::size_t cell, std::vector<Slot> members);
 
   const GridGeometry& geometry() const { return geometry_; }
   std::size_t depth() const { return depth_; }

@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <iosfwd>
 #include <limits>
 #include <vector>
 
@@ -24,6 +25,9 @@ class SampleBuffer {
   // Held samples, in no particular order (estimates are order-free).
   const std::vector<double>& fitness_values() const { return fitness_; }
   const double* descriptor_at(std::size_t slot) const { return &descriptors_[slot * dimension_]; }
+
+  void write(std::ostream& out) const;
+  void read(std::istream& in);  // replaces the contents; dimension and capacity must match
 
  private:
   std::size_t dimension_;

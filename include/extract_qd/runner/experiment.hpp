@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "extract_qd/core/algorithm.hpp"
+#include "extract_qd/core/checkpoint.hpp"
 #include "extract_qd/core/metrics.hpp"
 #include "extract_qd/runner/thread_pool.hpp"
 #include "extract_qd/tasks/task.hpp"
@@ -34,6 +35,10 @@ struct Experiment {
 
 // Loads preset and task files, overlays the config file and overrides, validates every section.
 Experiment compose_experiment(const ExperimentRequest& request);
+// Identifies what a checkpoint may be resumed into: algorithm and task sections and the seed.
+std::string experiment_fingerprint(const Experiment& experiment);
+std::string checkpoint_path(const Experiment& experiment);  // OUTPUT/checkpoint.eqd
+
 // Validates an already merged tree (used by the ROS nodes on rosparam contents too).
 Experiment experiment_from_tree(YAML::Node root);
 
@@ -66,18 +71,26 @@ struct RunProgress {
 
 struct RunOutput {
   std::vector<GenerationMetrics> history;
-  std::vector<double> elapsed_s;  // per generation, since start
+  std::vector<double> elapsed_s;  // per generation, since the run first started
   CorrectedArchive corrected;
   double optimisation_s = 0.0;
   double correction_s = 0.0;
   std::uint64_t rejected_results = 0;
 };
 
-// Runs run.generations generations, then builds the corrected archive.
-RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Evaluator& evaluator,
-                         const std::function<void(const RunProgress&)>& on_generation = {});
+// Restores run.resume_from into a fresh `algorithm` when set; returns the history so far.
+RunOutput resume_if_requested(const Experiment& experiment, ExtractQD& algorithm);
 
-// Writes metrics.csv, summary.json and corrected_archive.csv into `directory` (created if needed).
+// Runs up to run.generations generations (checkpointing every run.checkpoint_every), then
+// builds the corrected archive. `output` carries the history of a resumed run.
+RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Evaluator& evaluator,
+                         const std::function<void(const RunProgress&)>& on_generation = {}, RunOutput output = {});
+
+// Saves a checkpoint of `algorithm` and the history in `output` to checkpoint_path().
+void save_run_checkpoint(const Experiment& experiment, const ExtractQD& algorithm, const RunOutput& output);
+
+// Writes metrics.csv, summary.json, corrected_archive.csv and archive.csv (the illusory archive, full depth) into `directory` (created if needed).
+void write_archive_csv(const std::string& path, const GridContainer& container);
 void write_outputs(const std::string& directory, const Experiment& experiment, const ExtractQD& algorithm,
                    const RunOutput& output);
 

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Installs every Debian package extract_qd needs (build, run, tests, benchmarks). Idempotent:
+# apt runs only when something is missing.
+set -euo pipefail
+packages=(
+  build-essential cmake pkg-config
+  catkin python3-catkin-pkg python3-empy python3-nose
+  ros-core-dev ros-message-generation ros-message-runtime ros-std-msgs
+  python3-rospy python3-rostest python3-rosbag python3-roslaunch python3-rosservice python3-rostopic
+  python3-rosnode python3-rosmsg rosbash
+  libeigen3-dev libyaml-cpp-dev libgtest-dev googletest libbenchmark-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install_deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install_deps: done"

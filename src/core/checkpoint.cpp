@@ -1,0 +1,197 @@
+#include "extract_qd/core/checkpoint.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "extract_qd/core/binary_io.hpp"
+
+namespace eqd {
+
+using binary::get;
+using binary::put;
+
+namespace {
+constexpr char kMagic[8] = {'E', 'Q', 'D', 'C', 'K', 'P', 'T', '1'};
+constexpr std::uint64_t kEndMarker = 0x454E44454E44454EULL;
+
+void put_metrics(std::ostream& out, const GenerationMetrics& m) {
+  put(out, m.generation);
+  put(out, m.evaluations);
+  put(out, m.illusory_qd_score);
+  put(out, m.coverage);
+  put(out, m.max_fitness);
+  put(out, m.average_samples);
+  put(out, m.extracted);
+  put(out, m.offspring);
+  put(out, m.new_cells);
+  put(out, m.new_tops);
+}
+
+GenerationMetrics get_metrics(std::istream& in) {
+  GenerationMetrics m;
+  m.generation = get<std::uint64_t>(in);
+  m.evaluations = get<std::uint64_t>(in);
+  m.illusory_qd_score = get<double>(in);
+  m.coverage = get<double>(in);
+  m.max_fitness = get<double>(in);
+  m.average_samples = get<double>(in);
+  m.extracted = get<std::uint64_t>(in);
+  m.offspring = get<std::uint64_t>(in);
+  m.new_cells = get<std::uint64_t>(in);
+  m.new_tops = get<std::uint64_t>(in);
+  return m;
+}
+}  // namespace
+
+void SampleBuffer::write(std::ostream& out) const {
+  put<std::uint64_t>(out, dimension_);
+  put<std::uint64_t>(out, capacity_);
+  put<std::uint64_t>(out, count_);
+  put<std::uint64_t>(out, next_slot_);
+  put<std::uint64_t>(out, received_);
+  binary::put_doubles(out, fitness_.data(), fitness_.size());
+  binary::put_doubles(out, descriptors_.data(), descriptors_.size());
+}
+
+void SampleBuffer::read(std::istream& in) {
+  const auto dimension = get<std::uint64_t>(in);
+  const auto capacity = get<std::uint64_t>(in);
+  if (dimension != dimension_ || capacity != capacity_)
+    throw std::invalid_argument("checkpoint sample buffers have dimension " + std::to_string(dimension) +
+                                " and capacity " + std::to_string(capacity) + ", this run uses " +
+                                std::to_string(dimension_) + " and " + std::to_string(capacity_));
+  count_ = get<std::uint64_t>(in);
+  next_slot_ = get<std::uint64_t>(in);
+  received_ = get<std::uint64_t>(in);
+  fitness_ = binary::get_doubles(in);
+  descriptors_ = binary::get_doubles(in);
+  if (count_ > capacity_ || fitness_.size() != count_ || descriptors_.size() != count_ * dimension_ ||
+      next_slot_ >= capacity_ || received_ < count_)
+    throw std::runtime_error("checkpoint is damaged (inconsistent sample buffer)");
+}
+
+void ExtractQD::write_state(std::ostream& out) const {
+  if (open_) throw std::logic_error("cannot checkpoint while generation " + std::to_string(generation_) + " is open");
+  put(out, generation_);
+  put(out, next_job_id_);
+  put(out, first_job_of_generation_);
+  put(out, evaluations_);
+  std::ostringstream rng_text;
+  rng_text << rng_;
+  binary::put_string(out, rng_text.str());
+  put<std::uint64_t>(out, rejections_.size());
+  for (const auto& [status, count] : rejections_) {
+    put<std::int32_t>(out, static_cast<std::int32_t>(status));
+    put(out, count);
+  }
+  put_metrics(out, last_metrics_);
+  const auto& cells = container_.cells();
+  put<std::uint64_t>(out, cells.size());
+  for (const auto& cell : cells) {
+    put<std::uint64_t>(out, cell.size());
+    for (const auto& who : cell) {
+      put(out, who->id);
+      put(out, who->parent_id);
+      put(out, who->birth_generation);
+      binary::put_vector(out, who->genotype);
+      who->samples.write(out);
+    }
+  }
+}
+
+void ExtractQD::read_state(std::istream& in) {
+  if (open_ || generation_ != 0 || container_.size() != 0)
+    throw std::logic_error("read_state needs a freshly constructed optimiser");
+  generation_ = get<std::uint64_t>(in);
+  next_job_id_ = get<std::uint64_t>(in);
+  first_job_of_generation_ = get<std::uint64_t>(in);
+  evaluations_ = get<std::uint64_t>(in);
+  std::istringstream rng_text(binary::get_string(in, 1 << 20));
+  rng_text >> rng_;
+  if (!rng_text) throw std::runtime_error("checkpoint is damaged (random generator state)");
+  const auto statuses = get<std::uint64_t>(in);
+  if (statuses > 64) throw std::runtime_error("checkpoint is damaged (rejection table)");
+  for (std::uint64_t i = 0; i < statuses; ++i) {
+    const auto status = static_cast<TellStatus>(get<std::int32_t>(in));
+    rejections_[status] = get<std::uint64_t>(in);
+  }
+  last_metrics_ = get_metrics(in);
+  const auto cells = get<std::uint64_t>(in);
+  if (cells != container_.cells().size())
+    throw std::invalid_argument("checkpoint has " + std::to_string(cells) + " cells, this configuration has " +
+                                std::to_string(container_.cells().size()));
+  const std::size_t dim = task_.descriptor.dimension();
+  for (std::uint64_t c = 0; c < cells; ++c) {
+    const auto members = get<std::uint64_t>(in);
+    if (members > container_.depth()) throw std::runtime_error("checkpoint is damaged (cell deeper than depth)");
+    std::vector<std::unique_ptr<Individual>> cell;
+    for (std::uint64_t k = 0; k < members; ++k) {
+      const auto id = get<std::uint64_t>(in);
+      const auto parent = get<std::uint64_t>(in);
+      const auto birth = get<std::uint64_t>(in);
+      Vector genotype = binary::get_vector(in);
+      if (genotype.size() != task_.genotype.lower.size())
+        throw std::invalid_argument("checkpoint genotypes have " + std::to_string(genotype.size()) +
+                                    " genes, this task has " + std::to_string(task_.genotype.lower.size()));
+      auto who = std::make_unique<Individual>(id, std::move(genotype), dim, config_.sample_buffer_size, parent, birth);
+      who->samples.read(in);
+      who->recompute_estimates(config_.fitness_estimator);
+      cell.push_back(std::move(who));
+    }
+    container_.restore_cell(c, std::move(cell));
+  }
+}
+
+void save_checkpoint(const std::string& path, const ExtractQD& algorithm, const CheckpointHistory& history,
+                     const std::string& fingerprint) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write checkpoint '" + tmp + "'");
+    out.write(kMagic, sizeof(kMagic));
+    binary::put_string(out, fingerprint);
+    algorithm.write_state(out);
+    put<std::uint64_t>(out, history.metrics.size());
+    for (std::size_t i = 0; i < history.metrics.size(); ++i) {
+      put_metrics(out, history.metrics[i]);
+      put(out, i < history.elapsed_s.size() ? history.elapsed_s[i] : 0.0);
+    }
+    put(out, history.rejected_results);
+    put(out, kEndMarker);
+    if (!out) throw std::runtime_error("failed writing checkpoint '" + tmp + "'");
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot move checkpoint into place at '" + path + "'");
+}
+
+void load_checkpoint(const std::string& path, ExtractQD& algorithm, CheckpointHistory& history,
+                     const std::string& fingerprint) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot open checkpoint '" + path + "'");
+  try {
+    char magic[sizeof(kMagic)];
+    if (!in.read(magic, sizeof(magic)) || !std::equal(magic, magic + sizeof(magic), kMagic))
+      throw std::runtime_error("not an extract_qd checkpoint");
+    const std::string stored = binary::get_string(in);
+    if (stored != fingerprint)
+      throw std::invalid_argument("checkpoint '" + path + "' was written by a different configuration:\n" + stored +
+                                  "\nthis run:\n" + fingerprint);
+    algorithm.read_state(in);
+    const auto n = get<std::uint64_t>(in);
+    if (n != algorithm.generation()) throw std::runtime_error("history length does not match the generation count");
+    history = CheckpointHistory{};
+    for (std::uint64_t i = 0; i < n; ++i) {
+      history.metrics.push_back(get_metrics(in));
+      history.elapsed_s.push_back(get<double>(in));
+    }
+    history.rejected_results = get<std::uint64_t>(in);
+    if (get<std::uint64_t>(in) != kEndMarker) throw std::runtime_error("missing end marker");
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error("checkpoint '" + path + "' is damaged: " + e.what());
+  }
+}
+
+}  // namespace eqd

@@ -8,14 +8,21 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs message_generation)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
+add_message_files(FILES
+  EvaluationJob.msg EvaluationRequest.msg JobResult.msg EvaluationResults.msg
+  WorkerStatus.msg GenerationStats.msg Elite.msg)
+add_service_files(FILES GetArchive.srv GetCorrectedArchive.srv SaveCheckpoint.srv)
+generate_messages(DEPENDENCIES std_msgs)
+
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES extract_qd_core
+  LIBRARIES extract_qd_core extract_qd_ros
+  CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs
 )
 
 set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
@@ -29,6 +36,7 @@ add_library(extract_qd_core
   src/core/algorithm.cpp
   src/core/metrics.cpp
   src/core/checkpoint.cpp
+  src/core/dispatcher.cpp
   src/tasks/task.cpp
   src/tasks/arm.cpp
   src/runner/thread_pool.cpp
@@ -44,12 +52,31 @@ add_executable(eqd_run src/runner/eqd_run_main.cpp)
 target_link_libraries(eqd_run extract_qd_core)
 target_compile_options(eqd_run PRIVATE ${EQD_WARNINGS})
 
-install(TARGETS extract_qd_core eqd_run
+# ROS adapter layer: conversions and nodes. Only these targets see ROS headers.
+add_library(extract_qd_ros src/ros/conversions.cpp src/ros/optimizer_node.cpp)
+target_include_directories(extract_qd_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(extract_qd_ros PUBLIC extract_qd_core ${catkin_LIBRARIES})
+target_compile_options(extract_qd_ros PRIVATE ${EQD_WARNINGS})
+add_dependencies(extract_qd_ros ${PROJECT_NAME}_generate_messages_cpp)
+
+foreach(node optimizer_node simulator_node eqd_replay)
+  if(node STREQUAL "optimizer_node")
+    add_executable(${node} src/ros/optimizer_main.cpp)
+  elseif(node STREQUAL "simulator_node")
+    add_executable(${node} src/ros/simulator_node.cpp)
+  else()
+    add_executable(${node} src/ros/replay_main.cpp)
+  endif()
+  target_link_libraries(${node} extract_qd_ros)
+  target_compile_options(${node} PRIVATE ${EQD_WARNINGS})
+endforeach()
+
+install(TARGETS extract_qd_core extract_qd_ros eqd_run optimizer_node simulator_node eqd_replay
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/extract_qd/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # Benchmarks (Google Benchmark); bench/run builds and runs them.
 find_package(benchmark QUIET)
@@ -71,4 +98,9 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_options(eqd_unit_tests PRIVATE ${EQD_WARNINGS})
     target_compile_definitions(eqd_unit_tests PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   endif()
+  find_package(rostest REQUIRED)
+  file(GLOB EQD_ROS_TESTS RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/test/ros/*.test)
+  foreach(test_file ${EQD_ROS_TESTS})
+    add_rostest(${test_file} DEPENDENCIES optimizer_node simulator_node eqd_replay eqd_run)
+  endforeach()
 endif()

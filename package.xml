@@ -5,7 +5,7 @@
   <description>
     Extract-QD: Quality-Diversity optimisation under noisy evaluations (Extract-MAP-Elites and
     the Uncertain-QD methods of the Extract-QD framework) with a ROS-free core library,
-    an in-process runner and ROS 1 nodes.
+    an in-process runner and ROS 1 optimiser and simulator nodes.
   </description>
   <maintainer email="maintainers@extract-qd.org">extract_qd maintainers</maintainer>
   <license>MIT</license>
@@ -14,7 +14,16 @@
 
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
+  <depend>roscpp</depend>
+  <depend>rosbag</depend>
+  <depend>std_msgs</depend>
+  <build_depend>message_generation</build_depend>
+  <exec_depend>message_runtime</exec_depend>
+  <exec_depend>roslaunch</exec_depend>
 
   <test_depend>gtest</test_depend>
-  <test_depend>rosunit</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>rospy</test_depend>
+  <test_depend>rosnode</test_depend>
+  <test_depend>rosservice</test_depend>
 </package>

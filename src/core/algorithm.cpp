@@ -162,6 +162,12 @@ std::vector<const Job*> ExtractQD::pending_jobs() const {
   return out;
 }
 
+const Job* ExtractQD::find_job(std::uint64_t id) const {
+  if (!open_) return nullptr;
+  const auto it = job_index_.find(id);
+  return it == job_index_.end() ? nullptr : &jobs_[it->second];
+}
+
 TellOutcome ExtractQD::validate(const EvaluationResult& r) const {
   auto reject = [&](TellStatus s, std::string reason) { return TellOutcome{r.job_id, s, std::move(reason)}; };
   const std::string id = "job " + std::to_string(r.job_id);

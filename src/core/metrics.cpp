@@ -37,6 +37,23 @@ void median_estimate(const std::vector<double>& fitness, const std::vector<doubl
   }
 }
 
+std::vector<CorrectedEntry> top_layer_entries(const GridContainer& container) {
+  std::vector<CorrectedEntry> out;
+  out.reserve(container.filled_cells());
+  for (std::size_t c = 0; c < container.cells().size(); ++c) {
+    const Individual* top = container.top(c);
+    if (!top) continue;
+    CorrectedEntry e;
+    e.id = top->id;
+    e.genotype = top->genotype;
+    e.illusory_fitness = top->estimates.fitness;
+    e.illusory_descriptor = top->estimates.descriptor;
+    e.samples = top->samples.total_received();
+    out.push_back(std::move(e));
+  }
+  return out;
+}
+
 CorrectedArchive build_corrected_archive(const std::vector<CorrectedEntry>& entries, const GridGeometry& geometry,
                                          double fitness_offset) {
   // Depth 1, fitness rank; ties keep the entry seen first (entries come in ascending cell order).
@@ -51,8 +68,8 @@ CorrectedArchive build_corrected_archive(const std::vector<CorrectedEntry>& entr
   for (std::size_t cell = 0; cell < best.size(); ++cell) {
     const CorrectedEntry* e = best[cell];
     if (!e) continue;
-    out.elites.push_back({cell, e->elite->id, e->fitness, e->descriptor, e->elite->estimates.fitness,
-                          e->elite->estimates.descriptor, e->elite->samples.total_received(), e->elite->genotype});
+    out.elites.push_back({cell, e->id, e->fitness, e->descriptor, e->illusory_fitness, e->illusory_descriptor,
+                          e->samples, e->genotype});
     out.qd_score += e->fitness + fitness_offset;
     top = std::max(top, e->fitness);
   }

@@ -110,27 +110,31 @@ std::vector<Job> corrected_archive_jobs(const GridContainer& container, std::uin
   return jobs;
 }
 
-CorrectedArchive correct_archive(const GridContainer& container, const Task& task,
+CorrectedArchive correct_entries(std::vector<CorrectedEntry> entries, const GridGeometry& geometry, const Task& task,
                                  const std::vector<EvaluationResult>* reevaluations) {
   const std::size_t dim = task.spec().descriptor.dimension();
-  std::vector<CorrectedEntry> entries;
-  std::size_t k = 0;
-  for (std::size_t c = 0; c < container.cells().size(); ++c) {
-    const Individual* top = container.top(c);
-    if (!top) continue;
-    CorrectedEntry entry{top, 0.0, Vector()};
-    if (task.has_ground_truth()) {
-      task.ground_truth(top->genotype, entry.fitness, entry.descriptor);
+  if (reevaluations && reevaluations->size() != entries.size())
+    throw std::invalid_argument("corrected archive: " + std::to_string(reevaluations->size()) +
+                                " re-evaluation results for " + std::to_string(entries.size()) + " elites");
+  std::vector<CorrectedEntry> kept;
+  kept.reserve(entries.size());
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    CorrectedEntry& entry = entries[k];
+    if (!reevaluations) {
+      task.ground_truth(entry.genotype, entry.fitness, entry.descriptor);
     } else {
-      if (!reevaluations || k >= reevaluations->size())
-        throw std::invalid_argument("corrected archive: missing re-evaluation results");
-      const EvaluationResult& r = (*reevaluations)[k++];
+      const EvaluationResult& r = (*reevaluations)[k];
       if (!r.ok || r.fitness.empty() || r.descriptors.size() != r.fitness.size() * dim) continue;
       median_estimate(r.fitness, r.descriptors, dim, entry.fitness, entry.descriptor);
     }
-    entries.push_back(std::move(entry));
+    kept.push_back(std::move(entry));
   }
-  return build_corrected_archive(entries, container.geometry(), task.spec().fitness_offset);
+  return build_corrected_archive(kept, geometry, task.spec().fitness_offset);
+}
+
+CorrectedArchive correct_archive(const GridContainer& container, const Task& task,
+                                 const std::vector<EvaluationResult>* reevaluations) {
+  return correct_entries(top_layer_entries(container), container.geometry(), task, reevaluations);
 }
 
 RunOutput resume_if_requested(const Experiment& experiment, ExtractQD& algorithm) {

@@ -82,8 +82,11 @@ class ExtractQD {
 
   bool generation_open() const { return open_; }
   std::vector<const Job*> pending_jobs() const;
+  // The open generation's job with this id, or nullptr.
+  const Job* find_job(std::uint64_t id) const;
   std::uint64_t generation() const { return generation_; }  // generations closed so far
   std::uint64_t evaluations() const { return evaluations_; }
+  std::uint64_t next_job_id() const { return next_job_id_; }  // id the next issued job will get
   const GridContainer& container() const { return container_; }
   const Budget& budget() const { return budget_; }
   const AlgorithmConfig& config() const { return config_; }

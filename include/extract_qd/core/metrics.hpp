@@ -22,12 +22,20 @@ struct GenerationMetrics {
 
 GenerationMetrics illusory_metrics(const GridContainer& container, double fitness_offset);
 
-// One top-layer elite with its corrected (ground truth or re-evaluated median) performance.
+// One top-layer elite: a copy of what the illusory archive says, plus its corrected
+// (ground truth or re-evaluated median) fitness and descriptor.
 struct CorrectedEntry {
-  const Individual* elite;
-  double fitness;
-  Vector descriptor;
+  std::uint64_t id = 0;
+  Vector genotype;
+  double illusory_fitness = 0.0;
+  Vector illusory_descriptor;
+  std::uint64_t samples = 0;
+  double fitness = 0.0;  // corrected
+  Vector descriptor;     // corrected
 };
+
+// The top layer in ascending cell order, corrected values not yet filled in.
+std::vector<CorrectedEntry> top_layer_entries(const GridContainer& container);
 
 struct CorrectedElite {
   std::size_t cell;

@@ -58,8 +58,11 @@ class Evaluator {
 // One job of R samples per top-layer elite, seeded from (run seed, elite id).
 std::vector<Job> corrected_archive_jobs(const GridContainer& container, std::uint64_t reevaluations,
                                         std::uint64_t run_seed);
-// Corrected archive from ground truth (when the task has it) or from re-evaluation results
-// aligned with corrected_archive_jobs(). Failed re-evaluations drop that elite.
+// Fills each entry's corrected fitness and descriptor: the median over R samples of the result
+// aligned with it (a failed re-evaluation drops the entry), or the task's ground truth when
+// `reevaluations` is null. Then inserts them into an empty depth-1 grid.
+CorrectedArchive correct_entries(std::vector<CorrectedEntry> entries, const GridGeometry& geometry, const Task& task,
+                                 const std::vector<EvaluationResult>* reevaluations);
 CorrectedArchive correct_archive(const GridContainer& container, const Task& task,
                                  const std::vector<EvaluationResult>* reevaluations);
 

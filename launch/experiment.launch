@@ -1,0 +1,47 @@
+<!-- A whole experiment: one optimizer, K simulator workers, optionally a rosbag recorder.
+     Every name is relative: wrap the include in <group ns="..."> (or set ROS_NAMESPACE) to run
+     several experiments on one master. Example:
+       roslaunch extract_qd experiment.launch task:=arm_fitness_noise algorithm:=eme workers:=2 -->
+<launch>
+  <arg name="task" default="arm_fitness_noise" doc="config/tasks/TASK.yaml"/>
+  <arg name="algorithm" default="eme" doc="config/algorithms/ALGORITHM.yaml"/>
+  <arg name="workers" default="2" doc="simulator nodes started on this machine (0: only remote ones)"/>
+  <arg name="worker_threads" default="1" doc="evaluation threads per simulator node"/>
+  <arg name="seed" default="0"/>
+  <arg name="generations" default="1000"/>
+  <arg name="sampling_size" default="1024" doc="evaluations per generation, S"/>
+  <arg name="reevaluations" default="512" doc="R for the corrected archive (tasks without ground truth)"/>
+  <arg name="record" default="false" doc="record requests, results and stats to OUTPUT_DIR/evaluations.bag"/>
+  <arg name="output_dir" default="$(env HOME)/extract_qd_runs/$(arg task)_$(arg algorithm)_seed$(arg seed)"/>
+  <arg name="exit_when_done" default="true" doc="false: keep answering services after the run"/>
+  <arg name="min_workers" default="$(eval max(1, int(arg('workers'))))" doc="workers to wait for before starting"/>
+  <arg name="checkpoint_every" default="0" doc="generations between checkpoints (0: never)"/>
+  <arg name="resume_from" default="" doc="checkpoint file to continue from"/>
+  <arg name="config" default="" doc="optional YAML overlay (algorithm/task/run sections) loaded last"/>
+
+  <node name="optimizer" pkg="extract_qd" type="optimizer_node" output="screen" required="$(arg exit_when_done)">
+    <rosparam command="load" file="$(find extract_qd)/config/run_defaults.yaml"/>
+    <rosparam command="load" file="$(find extract_qd)/config/algorithms/$(arg algorithm).yaml"/>
+    <rosparam command="load" file="$(find extract_qd)/config/tasks/$(arg task).yaml"/>
+    <rosparam command="load" file="$(arg config)" if="$(eval arg('config') != '')"/>
+    <param name="run/seed" type="int" value="$(arg seed)"/>
+    <param name="run/generations" type="int" value="$(arg generations)"/>
+    <param name="run/reevaluations" type="int" value="$(arg reevaluations)"/>
+    <param name="run/output" type="str" value="$(arg output_dir)"/>
+    <param name="run/checkpoint_every" type="int" value="$(arg checkpoint_every)"/>
+    <param name="run/resume_from" type="str" value="$(arg resume_from)"/>
+    <param name="algorithm/sampling_size" type="int" value="$(arg sampling_size)"/>
+    <param name="min_workers" type="int" value="$(arg min_workers)"/>
+    <param name="exit_when_done" type="bool" value="$(arg exit_when_done)"/>
+  </node>
+
+  <include file="$(find extract_qd)/launch/simulators.launch" if="$(eval int(arg('workers')) > 0)">
+    <arg name="count" value="$(arg workers)"/>
+    <arg name="threads" value="$(arg worker_threads)"/>
+  </include>
+
+  <!-- rosbag cannot create the folder itself; the prefix does. -->
+  <node if="$(arg record)" name="recorder" pkg="rosbag" type="record" output="log"
+        launch-prefix="bash -c 'mkdir -p $(arg output_dir) &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"
+        args="--lz4 -O $(arg output_dir)/evaluations.bag evaluation_requests evaluation_results generation_stats experiment_config"/>
+</launch>

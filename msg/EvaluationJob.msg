@@ -1,0 +1,6 @@
+# One evaluation: `samples` independent rollouts of `genotype`.
+uint64 id              # job id, unique within a run; results refer to it
+uint64 generation      # optimiser generation that issued the job
+float64[] genotype     # task genotype, within the task's genotype bounds
+uint32 samples         # number of independent samples (rollouts) to return
+uint64 noise_seed      # every random draw of this job derives from this seed

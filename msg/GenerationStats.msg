@@ -1,0 +1,14 @@
+# Metrics of one closed generation (plottable with rqt_plot).
+uint64 generation
+uint64 evaluations        # cumulative samples spent
+float64 illusory_qd_score # sum over the top layer of (fitness estimate + task offset)
+float64 coverage          # filled cells / cells, in [0, 1]
+float64 max_fitness       # best top-layer fitness estimate
+float64 average_samples   # mean samples received by top-layer elites
+uint64 extracted          # elites re-evaluated this generation
+uint64 offspring          # new offspring evaluated this generation
+uint64 rejected_results   # results rejected so far (malformed, unknown, duplicate, stale)
+uint64 resent_jobs        # jobs sent again after a missed deadline or a dead worker, so far
+uint32 live_workers
+float64 elapsed           # seconds since the run started
+float64 generation_time   # seconds this generation took, wall clock

@@ -1,0 +1,7 @@
+# Heartbeat of a simulator worker, published periodically.
+time stamp
+string worker_id         # node name, used to address requests
+string task              # task backend the worker runs
+uint32 threads           # evaluation threads
+uint64 jobs_done         # jobs evaluated since start
+uint64 batches_pending   # batches received but not yet answered

@@ -1,0 +1,128 @@
+#include "extract_qd/ros/conversions.hpp"
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace eqd::ros_conversions {
+
+namespace {
+std::vector<double> to_std(const Vector& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+Vector to_eigen(const std::vector<double>& v) {
+  return Eigen::Map<const Vector>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+}  // namespace
+
+extract_qd::EvaluationJob to_msg(const Job& job) {
+  extract_qd::EvaluationJob msg;
+  msg.id = job.id;
+  msg.generation = job.generation;
+  msg.genotype = to_std(job.genotype);
+  msg.samples = job.samples;
+  msg.noise_seed = job.noise_seed;
+  return msg;
+}
+
+Job from_msg(const extract_qd::EvaluationJob& msg) {
+  Job job;
+  job.id = msg.id;
+  job.generation = msg.generation;
+  job.genotype = to_eigen(msg.genotype);
+  job.samples = msg.samples;
+  job.noise_seed = msg.noise_seed;
+  return job;
+}
+
+extract_qd::JobResult to_msg(const EvaluationResult& result) {
+  extract_qd::JobResult msg;
+  msg.job_id = result.job_id;
+  msg.status = result.ok ? extract_qd::JobResult::STATUS_OK : extract_qd::JobResult::STATUS_FAILED;
+  msg.error = result.error;
+  msg.fitness = result.fitness;
+  msg.descriptors = result.descriptors;
+  return msg;
+}
+
+EvaluationResult from_msg(const extract_qd::JobResult& msg) {
+  EvaluationResult r;
+  r.job_id = msg.job_id;
+  r.ok = msg.status == extract_qd::JobResult::STATUS_OK;
+  r.error = msg.error;
+  if (msg.status != extract_qd::JobResult::STATUS_OK && msg.status != extract_qd::JobResult::STATUS_FAILED)
+    r.error = "unknown result status " + std::to_string(msg.status) + (msg.error.empty() ? "" : ": " + msg.error);
+  r.fitness = msg.fitness;
+  r.descriptors = msg.descriptors;
+  return r;
+}
+
+extract_qd::Elite to_msg(const Individual& who, std::size_t cell, std::size_t depth_rank) {
+  extract_qd::Elite msg;
+  msg.cell = static_cast<std::uint32_t>(cell);
+  msg.depth_rank = static_cast<std::uint32_t>(depth_rank);
+  msg.id = who.id;
+  msg.parent_id = who.parent_id;
+  msg.birth_generation = who.birth_generation;
+  msg.genotype = to_std(who.genotype);
+  msg.fitness = who.estimates.fitness;
+  msg.descriptor = to_std(who.estimates.descriptor);
+  msg.descriptor_spread = who.estimates.descriptor_spread;
+  msg.samples = who.samples.total_received();
+  return msg;
+}
+
+extract_qd::Elite to_msg(const CorrectedElite& elite) {
+  extract_qd::Elite msg;
+  msg.cell = static_cast<std::uint32_t>(elite.cell);
+  msg.depth_rank = 0;
+  msg.id = elite.id;
+  msg.genotype = to_std(elite.genotype);
+  msg.fitness = elite.fitness;
+  msg.descriptor = to_std(elite.descriptor);
+  msg.samples = elite.samples;
+  return msg;
+}
+
+extract_qd::GenerationStats to_msg(const GenerationMetrics& m) {
+  extract_qd::GenerationStats msg;
+  msg.generation = m.generation;
+  msg.evaluations = m.evaluations;
+  msg.illusory_qd_score = m.illusory_qd_score;
+  msg.coverage = m.coverage;
+  msg.max_fitness = m.max_fitness;
+  msg.average_samples = m.average_samples;
+  msg.extracted = m.extracted;
+  msg.offspring = m.offspring;
+  return msg;
+}
+
+YAML::Node to_yaml(const XmlRpc::XmlRpcValue& value) {
+  XmlRpc::XmlRpcValue v = value;  // the accessors are non-const
+  switch (v.getType()) {
+    case XmlRpc::XmlRpcValue::TypeBoolean: return YAML::Node(static_cast<bool>(v));
+    case XmlRpc::XmlRpcValue::TypeInt: return YAML::Node(static_cast<int>(v));
+    case XmlRpc::XmlRpcValue::TypeDouble: {
+      // Shortest text that reads back to the same double, so values survive the round trip.
+      char buffer[40];
+      const double d = static_cast<double>(v);
+      for (int precision = 15; precision <= 17; ++precision) {
+        std::snprintf(buffer, sizeof(buffer), "%.*g", precision, d);
+        if (std::strtod(buffer, nullptr) == d) break;
+      }
+      return YAML::Load(buffer);
+    }
+    case XmlRpc::XmlRpcValue::TypeString: return YAML::Node(static_cast<std::string>(v));
+    case XmlRpc::XmlRpcValue::TypeArray: {
+      YAML::Node seq(YAML::NodeType::Sequence);
+      for (int i = 0; i < v.size(); ++i) seq.push_back(to_yaml(v[i]));
+      return seq;
+    }
+    case XmlRpc::XmlRpcValue::TypeStruct: {
+      YAML::Node map(YAML::NodeType::Map);
+      for (auto it = v.begin(); it != v.end(); ++it) map[it->first] = to_yaml(it->second);
+      return map;
+    }
+    default:
+      throw std::invalid_argument("parameter of unsupported type (dates and binary blobs are not configuration)");
+  }
+}
+
+}  // namespace eqd::ros_conversions

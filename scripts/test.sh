@@ -6,7 +6,7 @@ bash "$here/install_deps.sh"
 bash "$here/build.sh"
 source "$here/env.sh"
 cd "$workspace"
-source devel/setup.bash
+set +u; source devel/setup.bash; set -u
 rm -rf build/test_results
 status=0
 catkin_make run_tests -j"${EQD_JOBS:-$(nproc)}" > "$workspace/test.log" 2>&1 || status=$?

@@ -132,6 +132,13 @@ void OptimizerNode::on_worker_status(const extract_qd::WorkerStatus::ConstPtr& m
 
 void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
+  const double begin = now();
+  struct Busy {
+    double& total;
+    double begin;
+    const OptimizerNode& node;
+    ~Busy() { total += node.now() - begin; }
+  } busy{busy_s_, begin, *this};
   if (msg->run_id != run_id_) {
     output_.rejected_results += msg->results.size();
     ROS_WARN_THROTTLE(5.0, "optimizer: rejected %zu results from worker '%s' for run '%s' (this run is '%s')",
@@ -342,6 +349,7 @@ void OptimizerNode::finish_run(const CorrectedArchive& corrected) {
   output_.corrected = corrected;
   output_.optimisation_s = output_.elapsed_s.empty() ? 0.0 : output_.elapsed_s.back();
   output_.correction_s = (now() - start_time_) - output_.optimisation_s;
+  output_.optimizer_busy_s = busy_s_;
   try {
     write_outputs(experiment_.run.output, experiment_, *algorithm_, output_);
   } catch (const std::exception& e) {
@@ -428,7 +436,9 @@ int OptimizerNode::run() {
   while (ros::ok()) {
     work_queue_.callAvailable(ros::WallDuration(0.01));
     std::lock_guard<std::mutex> lock(mutex_);
+    const double step_begin = now();
     step();
+    busy_s_ += now() - step_begin;
     if (!started_ && now() - begin > startup_timeout_s_) {
       ROS_FATAL("optimizer: fewer than %llu simulator workers for task %s appeared within startup_timeout (%.0f s)",
                 static_cast<unsigned long long>(min_workers_), experiment_.task->spec().name.c_str(), startup_timeout_s_);

@@ -135,7 +135,10 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
          << "  \"average_samples\": " << number(last.average_samples) << ",\n"
          << "  \"fitness_offset\": " << number(experiment.task->spec().fitness_offset) << ",\n"
          << "  \"rejected_results\": " << output.rejected_results << ",\n"
-         << "  \"optimisation_s\": " << number(output.optimisation_s) << ",\n"
+         << "  \"optimisation_s\": " << number(output.optimisation_s) << ",\n";
+    if (output.optimizer_busy_s >= 0.0)
+      json << "  \"optimizer_busy_s\": " << number(output.optimizer_busy_s) << ",\n";
+    json
          << "  \"correction_s\": " << number(output.correction_s) << "\n"
          << "}\n";
   }

@@ -89,6 +89,7 @@ class OptimizerNode {
   double start_time_ = 0.0;
   double generation_start_ = 0.0;
   double last_log_ = -1e9;
+  double busy_s_ = 0.0;  // time spent in result handling and step(), i.e. the optimizer's own work
   std::uint64_t seen_generation_ = 0;
   std::uint64_t next_correction_tag_ = 1;
   std::vector<std::shared_ptr<Correction>> corrections_;

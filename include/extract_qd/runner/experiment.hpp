@@ -79,6 +79,7 @@ struct RunOutput {
   double optimisation_s = 0.0;
   double correction_s = 0.0;
   std::uint64_t rejected_results = 0;
+  double optimizer_busy_s = -1.0;  // optimizer node: its own work (ask, tell, dispatch), not waiting
 };
 
 // Restores run.resume_from into a fresh `algorithm` when set; returns the history so far.

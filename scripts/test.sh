@@ -15,14 +15,24 @@ grep -E "^\[  (PASSED|FAILED) |^\[==========\]|FAILURE|Ran [0-9]+ test|^OK|^FAIL
 if [ $status -ne 0 ]; then tail -n 80 "$workspace/test.log"; fi
 catkin_test_results --verbose build/test_results > "$workspace/test_results.txt" 2>&1 || status=$?
 grep -E "^Summary|failures|errors" "$workspace/test_results.txt" | tail -n 20 || true
-summary=$(tail -n 1 "$workspace/test_results.txt")
-echo "$summary"
-# A closing line any CI reader understands.
-tests=$(echo "$summary" | sed -n 's/Summary: \([0-9]*\) tests.*/\1/p')
-failed=$(echo "$summary" | sed -n 's/.* \([0-9]*\) errors, \([0-9]*\) failures.*/\2/p')
-errors=$(echo "$summary" | sed -n 's/.* \([0-9]*\) errors, \([0-9]*\) failures.*/\1/p')
-tests=${tests:-0}; failed=${failed:-0}; errors=${errors:-0}
-bad=$((failed + errors))
-echo "tests: $((tests - bad)) passed, $bad failed"
-if [ "$tests" -eq 0 ]; then echo "test.sh: no test ran" >&2; exit 1; fi
-exit $(( status != 0 || bad != 0 ))
+echo "catkin_test_results: $(tail -n 1 "$workspace/test_results.txt")"
+# Count test cases ourselves (catkin_test_results counts gtest cases twice) for one plain closing line.
+read -r passed failed < <(/usr/bin/python3 - "$workspace/build/test_results" <<'PY'
+import pathlib, sys, xml.etree.ElementTree as ET
+passed = failed = 0
+for path in pathlib.Path(sys.argv[1]).rglob("*.xml"):
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError:
+        failed += 1
+        continue
+    for case in root.iter("testcase"):
+        bad = case.find("failure") is not None or case.find("error") is not None
+        failed += bad
+        passed += not bad
+print(passed, failed)
+PY
+)
+echo "tests: $passed passed, $failed failed"
+if [ "$passed" -eq 0 ]; then echo "test.sh: no test ran" >&2; exit 1; fi
+exit $(( status != 0 || failed != 0 ))

@@ -50,6 +50,8 @@ std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config)
 }
 
 Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
+  if (config.samples < 1) throw std::invalid_argument("config key 'algorithm.samples' must be at least 1");
+  if (config.sampling_size < 1) throw std::invalid_argument("config key 'algorithm.sampling_size' must be at least 1");
   Budget b{};
   b.sampling_size = config.sampling_size;
   b.samples_per_offspring = config.samples;

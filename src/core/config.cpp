@@ -94,6 +94,7 @@ void apply_override(YAML::Node root, const std::string& assignment) {
     throw std::invalid_argument("--set expects KEY=VALUE (for example algorithm.depth=4), got '" + assignment + "'");
   const std::string key = assignment.substr(0, eq);
   const std::string value = assignment.substr(eq + 1);
+  if (value.empty()) throw std::invalid_argument("--set " + key + ": empty value (write " + key + "=VALUE)");
   YAML::Node parsed;
   try {
     parsed = YAML::Load(value);

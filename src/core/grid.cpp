@@ -19,6 +19,9 @@ GridGeometry::GridGeometry(Bounds descriptor_bounds, std::vector<int> cells_per_
   num_cells_ = 1;
   for (std::size_t i = 0; i < dim; ++i) {
     if (cells_per_dimension_[i] < 1) throw std::invalid_argument("grid: cells_per_dimension entries must be >= 1");
+    if (!std::isfinite(bounds_.lower[static_cast<Eigen::Index>(i)]) ||
+        !std::isfinite(bounds_.upper[static_cast<Eigen::Index>(i)]))
+      throw std::invalid_argument("grid: descriptor bounds must be finite in dimension " + std::to_string(i));
     if (!(bounds_.upper[static_cast<Eigen::Index>(i)] > bounds_.lower[static_cast<Eigen::Index>(i)]))
       throw std::invalid_argument("grid: descriptor upper bound must exceed lower bound in dimension " +
                                   std::to_string(i));
@@ -32,9 +35,10 @@ std::size_t GridGeometry::cell_of(const Vector& descriptor) const {
     const auto e = static_cast<Eigen::Index>(i);
     const int n = cells_per_dimension_[i];
     const double unit = (descriptor[e] - bounds_.lower[e]) / (bounds_.upper[e] - bounds_.lower[e]);
-    // NaN never reaches here (results are validated); clamp keeps out-of-bounds at the edge.
-    int bin = static_cast<int>(std::floor(unit * n));
-    bin = std::clamp(bin, 0, n - 1);
+    // Clamp in double before the cast: far out-of-bounds values would overflow an int.
+    // NaN (never inserted: results are validated) lands in bin 0.
+    const double scaled = std::floor(unit * n);
+    const int bin = !(scaled > 0.0) ? 0 : scaled >= n - 1 ? n - 1 : static_cast<int>(scaled);
     index = index * static_cast<std::size_t>(n) + static_cast<std::size_t>(bin);
   }
   return index;

@@ -88,8 +88,7 @@ InsertSummary GridContainer::insert(std::vector<Slot> candidates, Rng& rng) {
     if (!candidates[i]) throw std::invalid_argument("grid: null candidate");
     by_cell.emplace_back(geometry_.cell_of(candidates[i]->estimates.descriptor), i);
   }
-  std::stable_sort(by_cell.begin(), by_cell.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(by_cell.begin(), by_cell.end());  // (cell, index) pairs are unique: same order as a stable sort
 
   std::vector<const Individual*> newcomers;
   for (std::size_t begin = 0; begin < by_cell.size();) {

@@ -12,12 +12,17 @@
 
 namespace eqd {
 
-void FitnessRankOrdering::arrange(std::vector<std::unique_ptr<Individual>>& members, std::size_t /*incumbents*/,
+void FitnessRankOrdering::arrange(std::vector<std::unique_ptr<Individual>>& members, std::size_t incumbents,
                                   std::size_t depth, Rng& /*rng*/) const {
-  // Incumbents precede newcomers, so stability makes ties favour the incumbent.
-  std::stable_sort(members.begin(), members.end(), [](const auto& a, const auto& b) {
-    return a->estimates.fitness > b->estimates.fitness;
-  });
+  // Incumbents are already ordered: insert each newcomer after every member at least as fit, which
+  // is what a stable sort would do (ties favour the incumbent, then the earlier newcomer) without
+  // its temporary buffer.
+  const auto fitter = [](double f, const std::unique_ptr<Individual>& m) { return f > m->estimates.fitness; };
+  for (std::size_t i = std::min(incumbents, members.size()); i < members.size(); ++i) {
+    const auto begin = members.begin();
+    const auto place = std::upper_bound(begin, begin + static_cast<long>(i), members[i]->estimates.fitness, fitter);
+    std::rotate(place, begin + static_cast<long>(i), begin + static_cast<long>(i) + 1);
+  }
   if (members.size() > depth) members.resize(depth);
 }
 
@@ -79,21 +84,24 @@ std::vector<std::unique_ptr<Individual>> RandomExponentialExtraction::extract(Gr
   slots.reserve(container.size());
   // Weighted sampling without replacement (Efraimidis & Spirakis): keep the k largest
   // u^(1/w); with w = exp(-rank) its log is log(u) * exp(rank).
+  std::vector<double> growth(container.depth());
+  for (std::size_t r = 0; r < growth.size(); ++r) growth[r] = std::exp(static_cast<double>(r));
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const auto& cells = container.cells();
   for (std::size_t c = 0; c < cells.size(); ++c) {
     for (std::size_t r = 0; r < cells[c].size(); ++r) {
       double u = uniform(rng);
       if (u <= 0.0) u = std::numeric_limits<double>::min();
-      slots.push_back({std::log(u) * std::exp(static_cast<double>(r)), c, r});
+      slots.push_back({std::log(u) * growth[r], c, r});
     }
   }
   const std::size_t k = std::min(count_, slots.size());
-  std::partial_sort(slots.begin(), slots.begin() + static_cast<long>(k), slots.end(),
-                    [](const Candidate& a, const Candidate& b) {
-                      if (a.key != b.key) return a.key > b.key;
-                      return a.cell != b.cell ? a.cell < b.cell : a.rank < b.rank;
-                    });
+  // A strict total order, so nth_element picks the same set a full sort would.
+  std::nth_element(slots.begin(), slots.begin() + static_cast<long>(k), slots.end(),
+                   [](const Candidate& a, const Candidate& b) {
+                     if (a.key != b.key) return a.key > b.key;
+                     return a.cell != b.cell ? a.cell < b.cell : a.rank < b.rank;
+                   });
   slots.resize(k);
   // Take deeper ranks first so earlier indices stay valid; return in (cell, rank) order.
   std::sort(slots.begin(), slots.end(), [](const Candidate& a, const Candidate& b) {

@@ -78,7 +78,7 @@ class ArmWorker final : public TaskWorker {
     double fitness = 0.0;
     Vector descriptor;
     arm_kinematics(task_.spec().genotype.clip(genotype), fitness, descriptor);
-    Rng rng(noise_seed);
+    NoiseRng rng(noise_seed);
     std::normal_distribution<double> normal(0.0, 1.0);
     r.fitness.reserve(samples);
     r.descriptors.reserve(static_cast<std::size_t>(samples) * 2);

@@ -29,6 +29,37 @@ enum class SeedPurpose : std::uint64_t {
   kNoisyProbe = 4,     // `eqd_run --evaluate`
 };
 
+// xoshiro256** (Blackman & Vigna), seeded through SplitMix64: 32 bytes of state, so a fresh
+// generator per job costs nanoseconds where a mt19937_64 costs microseconds. Used for the noise
+// of one job; satisfies UniformRandomBitGenerator, so std distributions accept it.
+class NoiseRng {
+ public:
+  using result_type = std::uint64_t;
+  explicit NoiseRng(std::uint64_t seed) {
+    for (auto& word : state_) {  // the SplitMix64 sequence from `seed`
+      word = mix64(seed);
+      seed += 0x9E3779B97F4A7C15ULL;
+    }
+  }
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~result_type{0}; }
+  result_type operator()() {
+    const std::uint64_t result = rotl(state_[1] * 5, 7) * 9;
+    const std::uint64_t t = state_[1] << 17;
+    state_[2] ^= state_[0];
+    state_[3] ^= state_[1];
+    state_[1] ^= state_[2];
+    state_[0] ^= state_[3];
+    state_[2] ^= t;
+    state_[3] = rotl(state_[3], 45);
+    return result;
+  }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  std::uint64_t state_[4];
+};
+
 inline std::uint64_t purpose_seed(std::uint64_t run_seed, SeedPurpose purpose) {
   return derive_seed(run_seed, static_cast<std::uint64_t>(purpose));
 }

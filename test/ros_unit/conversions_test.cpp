@@ -1,0 +1,116 @@
+// The msg <-> core conversion layer, and rosparam trees read through the same YAML validation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "extract_qd/ros/conversions.hpp"
+#include "extract_qd/runner/experiment.hpp"
+
+namespace eqd {
+namespace {
+
+namespace conv = ros_conversions;
+
+TEST(Conversions, JobsAndResultsRoundTripExactly) {
+  Job job;
+  job.id = 1ULL << 40;
+  job.generation = 7;
+  job.genotype = Vector::LinSpaced(8, 0.1, 0.8);
+  job.genotype[3] = 0.1 + 0.2;  // not exactly representable in decimal: must survive bit for bit
+  job.samples = 32;
+  job.noise_seed = 0xFEDCBA9876543210ULL;
+  const Job back = conv::from_msg(conv::to_msg(job));
+  EXPECT_EQ(back.id, job.id);
+  EXPECT_EQ(back.generation, job.generation);
+  EXPECT_EQ(back.genotype, job.genotype);
+  EXPECT_EQ(back.samples, job.samples);
+  EXPECT_EQ(back.noise_seed, job.noise_seed);
+
+  EvaluationResult r;
+  r.job_id = 5;
+  r.fitness = {-0.25, std::nextafter(-0.25, 0.0)};
+  r.descriptors = {0.1, 0.2, 0.3, 0.4};
+  const EvaluationResult rb = conv::from_msg(conv::to_msg(r));
+  EXPECT_TRUE(rb.ok);
+  EXPECT_EQ(rb.fitness, r.fitness);
+  EXPECT_EQ(rb.descriptors, r.descriptors);
+
+  r.ok = false;
+  r.error = "rollout diverged";
+  const extract_qd::JobResult failed = conv::to_msg(r);
+  EXPECT_EQ(failed.status, extract_qd::JobResult::STATUS_FAILED);
+  EXPECT_FALSE(conv::from_msg(failed).ok);
+  EXPECT_EQ(conv::from_msg(failed).error, "rollout diverged");
+
+  extract_qd::JobResult odd = conv::to_msg(rb);
+  odd.status = 42;  // neither OK nor FAILED: treated as a failure with a reason
+  const EvaluationResult weird = conv::from_msg(odd);
+  EXPECT_FALSE(weird.ok);
+  EXPECT_NE(weird.error.find("42"), std::string::npos);
+}
+
+XmlRpc::XmlRpcValue param_tree() {
+  XmlRpc::XmlRpcValue algorithm;
+  algorithm["name"] = std::string("eme");
+  algorithm["depth"] = 4;
+  algorithm["samples"] = 2;
+  XmlRpc::XmlRpcValue variation;
+  variation["type"] = std::string("iso_line_dd");
+  variation["sigma_iso"] = 0.005;
+  variation["sigma_line"] = 0.1 + 0.2;
+  algorithm["variation"] = variation;
+  XmlRpc::XmlRpcValue extraction;
+  extraction["type"] = std::string("random_exponential");
+  extraction["proportion"] = 0.25;
+  algorithm["extraction"] = extraction;
+  return algorithm;
+}
+
+TEST(Conversions, RosparamTreesParseLikeTheYamlFiles) {
+  const YAML::Node algorithm = conv::to_yaml(param_tree());
+  const AlgorithmConfig c = AlgorithmConfig::from_yaml(algorithm);
+  EXPECT_EQ(c.name, "eme");
+  EXPECT_EQ(c.depth, 4u);
+  EXPECT_EQ(c.samples, 2u);
+  EXPECT_EQ(c.variation.sigma_iso, 0.005);
+  EXPECT_EQ(c.variation.sigma_line, 0.1 + 0.2);  // exact double through the text round trip
+  EXPECT_EQ(c.extraction.type, "random_exponential");
+
+  XmlRpc::XmlRpcValue bad = param_tree();
+  bad["depht"] = 3;
+  try {
+    AlgorithmConfig::from_yaml(conv::to_yaml(bad));
+    FAIL() << "a misspelt key was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("algorithm.depht"), std::string::npos);
+  }
+
+  XmlRpc::XmlRpcValue list;
+  list[0] = 16;
+  list[1] = true;
+  const YAML::Node seq = conv::to_yaml(list);
+  ASSERT_TRUE(seq.IsSequence());
+  EXPECT_EQ(seq[0].as<int>(), 16);
+  EXPECT_TRUE(seq[1].as<bool>());
+}
+
+TEST(Conversions, ElitesCarryTheArchiveState) {
+  Individual who(9, Vector::Constant(3, 0.5), 2, 10, 4, 2);
+  const double d[2] = {0.25, 0.75};
+  who.samples.add(-0.5, d);
+  who.samples.add(-0.3, d);
+  who.recompute_estimates(FitnessEstimator::kMedian);
+  const extract_qd::Elite e = conv::to_msg(who, 17, 3);
+  EXPECT_EQ(e.cell, 17u);
+  EXPECT_EQ(e.depth_rank, 3u);
+  EXPECT_EQ(e.id, 9u);
+  EXPECT_EQ(e.parent_id, 4u);
+  EXPECT_EQ(e.birth_generation, 2u);
+  EXPECT_DOUBLE_EQ(e.fitness, -0.4);
+  EXPECT_EQ(e.descriptor, (std::vector<double>{0.25, 0.75}));
+  EXPECT_EQ(e.samples, 2u);
+  EXPECT_EQ(e.genotype.size(), 3u);
+}
+
+}  // namespace
+}  // namespace eqd

@@ -1,0 +1,123 @@
+// Dispatcher: chunking over live workers, deadlines, dead workers, attempts.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <numeric>
+
+#include "extract_qd/core/dispatcher.hpp"
+
+namespace eqd {
+namespace {
+
+std::vector<std::uint64_t> ids(std::uint64_t from, std::uint64_t to) {
+  std::vector<std::uint64_t> v(to - from + 1);
+  std::iota(v.begin(), v.end(), from);
+  return v;
+}
+
+DispatchConfig config(double worker_timeout = 3.0, double result_timeout = 10.0, std::uint64_t chunks = 2,
+                      std::uint64_t attempts = 3) {
+  DispatchConfig c;
+  c.worker_timeout_s = worker_timeout;
+  c.result_timeout_s = result_timeout;
+  c.chunks_per_worker = chunks;
+  c.max_attempts = attempts;
+  return c;
+}
+
+TEST(Dispatcher, SplitsJobsEvenlyOverLiveWorkers) {
+  Dispatcher d(config());
+  d.heartbeat("/a", 0.0);
+  d.heartbeat("/b", 0.0);
+  d.submit(ids(1, 10));
+  const auto out = d.poll(0.5);
+  ASSERT_EQ(out.size(), 4u);  // 2 workers x 2 chunks
+  std::vector<std::uint64_t> all;
+  std::size_t to_a = 0;
+  for (const auto& a : out) {
+    all.insert(all.end(), a.job_ids.begin(), a.job_ids.end());
+    to_a += a.worker == "/a" ? a.job_ids.size() : 0;
+    EXPECT_LE(a.job_ids.size(), 3u);
+  }
+  EXPECT_EQ(all, ids(1, 10));  // every job exactly once, in id order
+  EXPECT_GE(to_a, 4u);
+  EXPECT_LE(to_a, 6u);
+  EXPECT_TRUE(d.poll(1.0).empty());  // nothing new to send
+}
+
+TEST(Dispatcher, WaitsForAWorker) {
+  Dispatcher d(config());
+  d.submit(ids(1, 4));
+  EXPECT_TRUE(d.poll(0.0).empty());
+  d.heartbeat("/a", 1.0);
+  const auto out = d.poll(1.0);
+  ASSERT_FALSE(out.empty());
+  EXPECT_EQ(out[0].worker, "/a");
+}
+
+TEST(Dispatcher, ResendsOnlyUnansweredJobsOfALateBatchToAnotherWorker) {
+  Dispatcher d(config(100.0, 10.0, 1, 5));
+  d.heartbeat("/a", 0.0);
+  d.heartbeat("/b", 0.0);
+  d.submit(ids(1, 4));
+  const auto first = d.poll(0.0);
+  ASSERT_EQ(first.size(), 2u);
+  const Assignment late = first[0];
+  for (const auto& a : first) {
+    if (&a == &first[0]) {
+      d.completed(a.job_ids[0]);  // one answer of the late batch arrived
+    } else {
+      for (auto id : a.job_ids) d.completed(id);
+    }
+  }
+  EXPECT_TRUE(d.poll(9.9).empty());  // before the deadline: nothing
+  const auto again = d.poll(10.0);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_NE(again[0].worker, late.worker);
+  EXPECT_EQ(again[0].job_ids, std::vector<std::uint64_t>(late.job_ids.begin() + 1, late.job_ids.end()));
+  EXPECT_EQ(d.resent_jobs(), late.job_ids.size() - 1);
+  EXPECT_GT(again[0].batch_id, first[1].batch_id);
+}
+
+TEST(Dispatcher, ADeadWorkersBatchesGoToTheSurvivorAtOnce) {
+  Dispatcher d(config(3.0, 1000.0, 1, 5));
+  d.heartbeat("/a", 0.0);
+  d.heartbeat("/b", 0.0);
+  d.submit(ids(1, 6));
+  const auto first = d.poll(0.0);
+  ASSERT_EQ(first.size(), 2u);
+  // /b keeps beating, /a goes silent.
+  d.heartbeat("/b", 2.0);
+  d.heartbeat("/b", 4.0);
+  const auto again = d.poll(4.0);
+  ASSERT_EQ(again.size(), 1u);
+  EXPECT_EQ(again[0].worker, "/b");
+  const auto& lost = first[0].worker == "/a" ? first[0] : first[1];
+  EXPECT_EQ(again[0].job_ids, lost.job_ids);
+  EXPECT_EQ(d.live_workers(4.0), std::vector<std::string>{"/b"});
+}
+
+TEST(Dispatcher, GivesUpOnAJobAfterMaxAttempts) {
+  Dispatcher d(config(100.0, 1.0, 1, 2));
+  d.heartbeat("/a", 0.0);
+  d.submit({7});
+  EXPECT_EQ(d.poll(0.0).size(), 1u);   // attempt 1
+  EXPECT_EQ(d.poll(1.0).size(), 1u);   // attempt 2
+  EXPECT_TRUE(d.poll(2.0).empty());    // no third send
+  EXPECT_EQ(d.take_exhausted(), std::vector<std::uint64_t>{7});
+  EXPECT_TRUE(d.take_exhausted().empty());
+  EXPECT_FALSE(d.outstanding(7));
+}
+
+TEST(Dispatcher, RefusesBadSettingsAndDoubleSubmission) {
+  EXPECT_THROW(Dispatcher(config(0.0)), std::invalid_argument);
+  EXPECT_THROW(Dispatcher(config(1.0, -1.0)), std::invalid_argument);
+  EXPECT_THROW(Dispatcher(config(1.0, 1.0, 0)), std::invalid_argument);
+  EXPECT_THROW(Dispatcher(config(1.0, 1.0, 1, 0)), std::invalid_argument);
+  Dispatcher d(config());
+  d.submit({1});
+  EXPECT_THROW(d.submit({1}), std::logic_error);
+}
+
+}  // namespace
+}  // namespace eqd

@@ -6,7 +6,7 @@ mkdir -p "$workspace/src"
 ln -sfn "$repo" "$workspace/src/extract_qd"
 cd "$workspace"
 jobs="${EQD_JOBS:-$(nproc)}"
-catkin_make -DCMAKE_BUILD_TYPE=Release -j"$jobs" "$@" > "$workspace/build.log" 2>&1 || {
+catkin_make --force-cmake -DCMAKE_BUILD_TYPE=Release -j"$jobs" "$@" > "$workspace/build.log" 2>&1 || {
   tail -n 60 "$workspace/build.log"
   echo "build.sh: catkin_make failed; full log in $workspace/build.log" >&2
   exit 1

@@ -14,7 +14,6 @@ catkin_make run_tests -j"${EQD_JOBS:-$(nproc)}" > "$workspace/test.log" 2>&1 || 
 grep -E "^\[  (PASSED|FAILED) |^\[==========\]|FAILURE|Ran [0-9]+ test|^OK|^FAILED" "$workspace/test.log" || true
 if [ $status -ne 0 ]; then tail -n 80 "$workspace/test.log"; fi
 catkin_test_results --verbose build/test_results > "$workspace/test_results.txt" 2>&1 || status=$?
-grep -E "^Summary|failures|errors" "$workspace/test_results.txt" | tail -n 20 || true
 echo "catkin_test_results: $(tail -n 1 "$workspace/test_results.txt")"
 # Count test cases ourselves (catkin_test_results counts gtest cases twice) for one plain closing line.
 read -r passed failed < <(/usr/bin/python3 - "$workspace/build/test_results" <<'PY'

@@ -12,6 +12,9 @@ find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs message_generatio
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
+find_package(mujoco REQUIRED)   # Debian's libmujoco-dev (needs libqhull-dev to configure)
+find_package(Bullet REQUIRED)   # Debian's libbullet-dev: btMultiBody, no URDF importer
+find_package(urdfdom REQUIRED)  # URDF parsing for the Bullet and MuJoCo robots
 
 add_message_files(FILES
   EvaluationJob.msg EvaluationRequest.msg JobResult.msg EvaluationResults.msg
@@ -28,6 +31,8 @@ catkin_package(
 set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
 
 # ROS-free core: algorithm, operators, tasks and the in-process runner. No ROS header in here.
+# Task backends live in src/tasks/ (one subfolder per simulator) and register themselves.
+file(GLOB_RECURSE EQD_TASK_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/tasks/*.cpp)
 add_library(extract_qd_core
   src/core/individual.cpp
   src/core/grid.cpp
@@ -37,16 +42,18 @@ add_library(extract_qd_core
   src/core/metrics.cpp
   src/core/checkpoint.cpp
   src/core/dispatcher.cpp
-  src/tasks/task.cpp
-  src/tasks/arm.cpp
+  ${EQD_TASK_SOURCES}
   src/runner/thread_pool.cpp
   src/runner/experiment.cpp
   src/runner/outputs.cpp
 )
 target_include_directories(extract_qd_core PUBLIC include)
-target_link_libraries(extract_qd_core PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads)
+target_include_directories(extract_qd_core SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(extract_qd_core PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads
+  PRIVATE mujoco::mujoco ${BULLET_LIBRARIES} ${urdfdom_LIBRARIES})
 target_compile_options(extract_qd_core PRIVATE ${EQD_WARNINGS})
-target_compile_definitions(extract_qd_core PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+target_compile_definitions(extract_qd_core PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+  EXTRACT_QD_SOURCE_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
 
 add_executable(eqd_run src/runner/eqd_run_main.cpp)
 target_link_libraries(eqd_run extract_qd_core)

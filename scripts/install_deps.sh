@@ -9,6 +9,7 @@ packages=(
   python3-rospy python3-rostest python3-rosbag python3-roslaunch python3-rosservice python3-rostopic
   python3-rosnode python3-rosmsg rosbash
   libeigen3-dev libyaml-cpp-dev libgtest-dev googletest libbenchmark-dev
+  libmujoco-dev libqhull-dev libmujoco-samples libbullet-dev liburdfdom-dev liburdfdom-tools
 )
 missing=()
 for p in "${packages[@]}"; do

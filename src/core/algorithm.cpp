@@ -99,6 +99,8 @@ ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
       container_(make_container(config_, task_)),
       budget_(plan_budget(config_, container_.capacity())) {
   if (task_.genotype.dimension() == 0) throw std::invalid_argument("task genotype dimension must be at least 1");
+  if (task_.initial_genotype.dimension() != 0 && task_.initial_genotype.dimension() != task_.genotype.dimension())
+    throw std::invalid_argument("task initial genotype bounds differ in dimension from the genotype bounds");
   if (config_.samples > 0xFFFFFFFFULL) throw std::invalid_argument("config key 'algorithm.samples' is too large");
 }
 
@@ -116,7 +118,7 @@ const std::vector<Job>& ExtractQD::ask() {
   children.reserve(budget_.offspring);
   if (container_.size() == 0) {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
-    const Bounds& g = task_.genotype;
+    const Bounds& g = task_.initial_genotype.dimension() > 0 ? task_.initial_genotype : task_.genotype;
     for (std::uint64_t i = 0; i < budget_.offspring; ++i) {
       Vector x(g.lower.size());
       for (Eigen::Index k = 0; k < x.size(); ++k) x[k] = g.lower[k] + unit(rng_) * (g.upper[k] - g.lower[k]);

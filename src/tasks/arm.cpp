@@ -112,6 +112,13 @@ ArmTask::ArmTask(ArmConfig config) : config_(std::move(config)) {
   spec_.fitness_offset = config_.fitness_offset;
 }
 
+namespace {
+std::unique_ptr<Task> make_arm(const YAML::Node& section, const std::string& prefix) {
+  return std::make_unique<ArmTask>(ArmConfig::from_yaml(section, prefix));
+}
+const TaskRegistration arm_registration({"arm_fitness_noise", "arm_descriptor_noise"}, &make_arm);
+}  // namespace
+
 std::unique_ptr<TaskWorker> ArmTask::make_worker() const { return std::make_unique<ArmWorker>(*this); }
 
 void ArmTask::ground_truth(const Vector& genotype, double& fitness, Vector& descriptor) const {

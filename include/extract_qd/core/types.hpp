@@ -19,7 +19,8 @@ struct Bounds {
 // What the optimiser must know about a task; evaluation itself lives in tasks/.
 struct TaskSpec {
   std::string name;
-  Bounds genotype;
+  Bounds genotype;          // variation clips offspring to these
+  Bounds initial_genotype;  // random initial genotypes are uniform in these; empty = `genotype`
   Bounds descriptor;
   std::vector<int> cells_per_dimension;  // uniform bins over descriptor bounds
   double fitness_offset = 0.0;           // added to each fitness in QD-scores

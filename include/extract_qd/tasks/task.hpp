@@ -31,7 +31,15 @@ class Task {
   virtual void ground_truth(const Vector& genotype, double& fitness, Vector& descriptor) const;
 };
 
-// Known task names, for messages and --help.
+using TaskFactory = std::unique_ptr<Task> (*)(const YAML::Node& task_section, const std::string& prefix);
+
+// Each backend registers its task names from a static object in its own source file, so adding
+// a backend never edits the factory. Registering a name twice throws at start-up.
+struct TaskRegistration {
+  TaskRegistration(std::vector<std::string> names, TaskFactory factory);
+};
+
+// Known task names, sorted, for messages and --help.
 std::vector<std::string> task_names();
 // Builds the task named by `task.name` from its config section; throws std::invalid_argument naming the key.
 std::unique_ptr<Task> make_task(const YAML::Node& task_section, const std::string& prefix = "task");

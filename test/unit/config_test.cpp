@@ -1,5 +1,7 @@
 // Configuration: typed reading with key paths in every error, overrides, presets and task files.
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <unistd.h>
 
 #include <cstdlib>
@@ -324,7 +326,11 @@ TEST(MakeTask, RequiresANameAndRejectsBadKeys) {
   EXPECT_EQ(t->spec().cells_per_dimension, (std::vector<int>{4, 4}));
   EXPECT_DOUBLE_EQ(t->spec().fitness_offset, 1.0);
   EXPECT_TRUE(t->has_ground_truth());
-  EXPECT_EQ(task_names(), (std::vector<std::string>{"arm_fitness_noise", "arm_descriptor_noise"}));
+  // Backends register their names: both arm tasks are there, and the list is sorted for messages.
+  const std::vector<std::string> names = task_names();
+  EXPECT_NE(std::find(names.begin(), names.end(), "arm_fitness_noise"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "arm_descriptor_noise"), names.end());
+  EXPECT_TRUE(std::is_sorted(names.begin(), names.end()));
 }
 
 }  // namespace

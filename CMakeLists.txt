@@ -37,6 +37,7 @@ add_library(extract_qd_core
   src/core/individual.cpp
   src/core/grid.cpp
   src/core/operators.cpp
+  src/core/orderings.cpp
   src/core/config.cpp
   src/core/algorithm.cpp
   src/core/metrics.cpp

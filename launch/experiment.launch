@@ -33,11 +33,13 @@
     <param name="algorithm/sampling_size" type="int" value="$(arg sampling_size)"/>
     <param name="min_workers" type="int" value="$(arg min_workers)"/>
     <param name="exit_when_done" type="bool" value="$(arg exit_when_done)"/>
+    <param name="wait_for_recorder" type="bool" value="$(arg record)"/>
   </node>
 
   <include file="$(find extract_qd)/launch/simulators.launch" if="$(eval int(arg('workers')) > 0)">
     <arg name="count" value="$(arg workers)"/>
     <arg name="threads" value="$(arg worker_threads)"/>
+    <arg name="min_result_subscribers" value="$(eval 2 if arg('record') else 1)"/>
   </include>
 
   <!-- rosbag cannot create the folder itself; the prefix does. -->

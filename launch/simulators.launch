@@ -6,12 +6,15 @@
   <arg name="count" default="1"/>
   <arg name="threads" default="1" doc="evaluation threads per worker (0: every core)"/>
   <arg name="prefix" default="" doc="name prefix, to keep names unique across machines"/>
+  <arg name="min_result_subscribers" default="1" doc="2 when a recorder must hear every result"/>
   <node name="$(arg prefix)simulator_$(arg count)" pkg="extract_qd" type="simulator_node" output="log">
     <param name="threads" type="int" value="$(arg threads)"/>
+    <param name="min_result_subscribers" type="int" value="$(arg min_result_subscribers)"/>
   </node>
   <include file="$(find extract_qd)/launch/simulators.launch" if="$(eval int(arg('count')) > 1)">
     <arg name="count" value="$(eval int(arg('count')) - 1)"/>
     <arg name="threads" value="$(arg threads)"/>
     <arg name="prefix" value="$(arg prefix)"/>
+    <arg name="min_result_subscribers" value="$(arg min_result_subscribers)"/>
   </include>
 </launch>

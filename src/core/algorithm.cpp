@@ -22,12 +22,25 @@ const char* to_string(TellStatus status) {
 }
 
 std::shared_ptr<const DepthOrdering> make_depth_ordering(const AlgorithmConfig& config) {
-  if (config.depth_ordering == "fitness") return std::make_shared<FitnessRankOrdering>();
+  const std::string& t = config.depth_ordering;
+  const OrderingConfig& o = config.ordering;
+  if (t == "fitness") return std::make_shared<FitnessRankOrdering>();
+  if (t == "reproducibility") return std::make_shared<ReproducibilityRankOrdering>();
+  if (t == "weighted") return std::make_shared<WeightedOrdering>(o.fitness_weight, o.reproducibility_weight);
+  if (t == "low_spread") return std::make_shared<LowSpreadOrdering>();
+  if (t == "delta") return std::make_shared<DeltaOrdering>(o.delta_fitness, o.delta_reproducibility);
+  if (t == "seniority") return std::make_shared<SeniorityOrdering>();
+  if (t == "pareto_rank") return std::make_shared<ParetoRankOrdering>();
+  if (t == "pareto_front") return std::make_shared<ParetoFrontOrdering>();
+  if (t == "adaptive") return std::make_shared<AdaptiveSamplingOrdering>();
   throw std::invalid_argument("config key 'algorithm.depth_ordering': unknown value '" + config.depth_ordering + "'");
 }
 
 std::shared_ptr<const Selection> make_selection(const AlgorithmConfig& config) {
   if (config.selection == "uniform") return std::make_shared<UniformTopSelection>();
+  if (config.selection == "fitness_proportional") return std::make_shared<FitnessProportionalDepthSelection>();
+  if (config.selection == "edge") return std::make_shared<EdgeSelection>();
+  if (config.selection == "crowding") return std::make_shared<CrowdingSelection>();
   throw std::invalid_argument("config key 'algorithm.selection': unknown value '" + config.selection + "'");
 }
 
@@ -35,13 +48,23 @@ std::shared_ptr<const Variation> make_variation(const AlgorithmConfig& config) {
   const VariationConfig& v = config.variation;
   if (v.type == "gaussian") return std::make_shared<GaussianVariation>(v.sigma);
   if (v.type == "iso_line_dd") return std::make_shared<IsoLineDDVariation>(v.sigma_iso, v.sigma_line);
+  if (v.type == "polynomial") return std::make_shared<PolynomialVariation>(v.eta, v.proportion);
   throw std::invalid_argument("config key 'algorithm.variation.type': unknown value '" + v.type + "'");
 }
+
+namespace {
+// Adapt-ME's extracts always leave room for one offspring of N samples.
+std::uint64_t adaptive_cap(const AlgorithmConfig& config) {
+  const std::uint64_t room = config.sampling_size > config.samples ? config.sampling_size - config.samples : 0;
+  return std::min(config.extraction.max_extracts, room);
+}
+}  // namespace
 
 std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config) {
   const ExtractionConfig& e = config.extraction;
   if (e.type == "none") return std::make_shared<NoExtraction>();
   if (e.type == "whole_container") return std::make_shared<WholeContainerExtraction>();
+  if (e.type == "adaptive") return std::make_shared<AdaptiveExtraction>(adaptive_cap(config));
   if (e.type == "random_exponential") {
     const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
     return std::make_shared<RandomExponentialExtraction>(std::min(share, e.max_extracts));
@@ -60,6 +83,9 @@ Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
   if (e.type == "whole_container") {
     b.max_extracts = capacity;
     why = "the whole container (" + std::to_string(capacity) + " slots = cells x depth " + std::to_string(config.depth) + ")";
+  } else if (e.type == "adaptive") {
+    b.max_extracts = adaptive_cap(config);
+    why = "up to " + std::to_string(b.max_extracts) + " deferred offspring and challenged elites";
   } else if (e.type == "random_exponential") {
     const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
     b.max_extracts = std::min<std::uint64_t>(std::min(share, e.max_extracts), capacity);
@@ -114,12 +140,16 @@ const std::vector<Job>& ExtractQD::ask() {
   const std::uint64_t noise_root = purpose_seed(seed_, SeedPurpose::kEvaluationNoise);
 
   // Parents are chosen before extraction, from the full container (Archive-Sampling empties it).
+  std::uint64_t offspring = budget_.offspring;
+  if (extraction_->fills_budget()) {
+    offspring = (budget_.sampling_size - extraction_->planned_extracts(container_)) / budget_.samples_per_offspring;
+  }
   std::vector<Vector> children;
-  children.reserve(budget_.offspring);
+  children.reserve(offspring);
   if (container_.size() == 0) {
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     const Bounds& g = task_.initial_genotype.dimension() > 0 ? task_.initial_genotype : task_.genotype;
-    for (std::uint64_t i = 0; i < budget_.offspring; ++i) {
+    for (std::uint64_t i = 0; i < offspring; ++i) {
       Vector x(g.lower.size());
       for (Eigen::Index k = 0; k < x.size(); ++k) x[k] = g.lower[k] + unit(rng_) * (g.upper[k] - g.lower[k]);
       children.push_back(std::move(x));
@@ -127,9 +157,9 @@ const std::vector<Job>& ExtractQD::ask() {
     }
   } else {
     const std::size_t per_child = variation_->parents_per_offspring();
-    const auto parents = selection_->select(container_, budget_.offspring * per_child, rng_);
+    const auto parents = selection_->select(container_, offspring * per_child, rng_);
     std::vector<const Vector*> group(per_child);
-    for (std::uint64_t i = 0; i < budget_.offspring; ++i) {
+    for (std::uint64_t i = 0; i < offspring; ++i) {
       for (std::size_t p = 0; p < per_child; ++p) group[p] = &parents[i * per_child + p]->genotype;
       children.push_back(variation_->vary(group, task_.genotype, rng_));
       offspring_parent_.push_back(parents[i * per_child]->id);

@@ -14,7 +14,7 @@ using binary::get;
 using binary::put;
 
 namespace {
-constexpr char kMagic[8] = {'E', 'Q', 'D', 'C', 'K', 'P', 'T', '1'};
+constexpr char kMagic[8] = {'E', 'Q', 'D', 'C', 'K', 'P', 'T', '2'};
 constexpr std::uint64_t kEndMarker = 0x454E44454E44454EULL;
 
 void put_metrics(std::ostream& out, const GenerationMetrics& m) {
@@ -28,6 +28,17 @@ void put_metrics(std::ostream& out, const GenerationMetrics& m) {
   put(out, m.offspring);
   put(out, m.new_cells);
   put(out, m.new_tops);
+}
+
+// Field order must match ExtractQD::read_individual.
+void write_individual(std::ostream& out, const Individual& who) {
+  put(out, who.id);
+  put(out, who.parent_id);
+  put(out, who.birth_generation);
+  put<std::uint8_t>(out, who.challenged ? 1 : 0);
+  put(out, who.required_samples);
+  binary::put_vector(out, who.genotype);
+  who.samples.write(out);
 }
 
 GenerationMetrics get_metrics(std::istream& in) {
@@ -92,14 +103,10 @@ void ExtractQD::write_state(std::ostream& out) const {
   put<std::uint64_t>(out, cells.size());
   for (const auto& cell : cells) {
     put<std::uint64_t>(out, cell.size());
-    for (const auto& who : cell) {
-      put(out, who->id);
-      put(out, who->parent_id);
-      put(out, who->birth_generation);
-      binary::put_vector(out, who->genotype);
-      who->samples.write(out);
-    }
+    for (const auto& who : cell) write_individual(out, *who);
   }
+  put<std::uint64_t>(out, container_.pending().size());
+  for (const auto& who : container_.pending()) write_individual(out, *who);
 }
 
 void ExtractQD::read_state(std::istream& in) {
@@ -128,21 +135,32 @@ void ExtractQD::read_state(std::istream& in) {
     const auto members = get<std::uint64_t>(in);
     if (members > container_.depth()) throw std::runtime_error("checkpoint is damaged (cell deeper than depth)");
     std::vector<std::unique_ptr<Individual>> cell;
-    for (std::uint64_t k = 0; k < members; ++k) {
-      const auto id = get<std::uint64_t>(in);
-      const auto parent = get<std::uint64_t>(in);
-      const auto birth = get<std::uint64_t>(in);
-      Vector genotype = binary::get_vector(in);
-      if (genotype.size() != task_.genotype.lower.size())
-        throw std::invalid_argument("checkpoint genotypes have " + std::to_string(genotype.size()) +
-                                    " genes, this task has " + std::to_string(task_.genotype.lower.size()));
-      auto who = std::make_unique<Individual>(id, std::move(genotype), dim, config_.sample_buffer_size, parent, birth);
-      who->samples.read(in);
-      who->recompute_estimates(config_.fitness_estimator);
-      cell.push_back(std::move(who));
-    }
+    for (std::uint64_t k = 0; k < members; ++k) cell.push_back(read_individual(in, dim));
     container_.restore_cell(c, std::move(cell));
   }
+  const auto pending = get<std::uint64_t>(in);
+  if (pending > (1ULL << 32)) throw std::runtime_error("checkpoint is damaged (buffer size)");
+  std::vector<std::unique_ptr<Individual>> buffer;
+  for (std::uint64_t k = 0; k < pending; ++k) buffer.push_back(read_individual(in, dim));
+  container_.restore_pending(std::move(buffer));
+}
+
+std::unique_ptr<Individual> ExtractQD::read_individual(std::istream& in, std::size_t dim) const {
+  const auto id = get<std::uint64_t>(in);
+  const auto parent = get<std::uint64_t>(in);
+  const auto birth = get<std::uint64_t>(in);
+  const auto flags = get<std::uint8_t>(in);
+  const auto required = get<std::uint64_t>(in);
+  Vector genotype = binary::get_vector(in);
+  if (genotype.size() != task_.genotype.lower.size())
+    throw std::invalid_argument("checkpoint genotypes have " + std::to_string(genotype.size()) +
+                                " genes, this task has " + std::to_string(task_.genotype.lower.size()));
+  auto who = std::make_unique<Individual>(id, std::move(genotype), dim, config_.sample_buffer_size, parent, birth);
+  who->challenged = (flags & 1) != 0;
+  who->required_samples = required;
+  who->samples.read(in);
+  who->recompute_estimates(config_.fitness_estimator);
+  return who;
 }
 
 void save_checkpoint(const std::string& path, const ExtractQD& algorithm, const CheckpointHistory& history,

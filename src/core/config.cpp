@@ -223,28 +223,54 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
   c.sampling_size = r.count("sampling_size", c.sampling_size, 1);
   c.samples = r.count("samples", c.samples, 1);
   c.depth = r.count("depth", c.depth, 1);
-  c.depth_ordering = r.choice("depth_ordering", c.depth_ordering, {"fitness"});
-  c.selection = r.choice("selection", c.selection, {"uniform"});
+  // depth_ordering: a name, or a map with `type` and that ordering's parameters.
+  const std::initializer_list<const char*> orderings = {"fitness",   "reproducibility", "weighted",
+                                                        "low_spread", "delta",          "seniority",
+                                                        "pareto_rank", "pareto_front",   "adaptive"};
+  if (r.has("depth_ordering") && node["depth_ordering"].IsMap()) {
+    const ConfigReader o = r.child("depth_ordering");
+    c.depth_ordering = o.choice("type", c.depth_ordering, orderings);
+    if (c.depth_ordering == "weighted") {
+      o.reject_unknown({"type", "fitness_weight", "reproducibility_weight"});
+    } else if (c.depth_ordering == "delta") {
+      o.reject_unknown({"type", "delta_fitness", "delta_reproducibility"});
+    } else {
+      o.reject_unknown({"type"});
+    }
+    c.ordering.fitness_weight = o.real("fitness_weight", c.ordering.fitness_weight);
+    c.ordering.reproducibility_weight = o.real("reproducibility_weight", c.ordering.reproducibility_weight);
+    c.ordering.delta_fitness = o.real_in("delta_fitness", c.ordering.delta_fitness, 0.0, 1e12);
+    c.ordering.delta_reproducibility = o.real_in("delta_reproducibility", c.ordering.delta_reproducibility, 0.0, 1e12);
+  } else {
+    c.depth_ordering = r.choice("depth_ordering", c.depth_ordering, orderings);
+  }
+  c.selection = r.choice("selection", c.selection, {"uniform", "fitness_proportional", "edge", "crowding"});
   c.fitness_estimator =
       r.choice("fitness_estimator", "median", {"median", "mean"}) == "mean" ? FitnessEstimator::kMean
                                                                            : FitnessEstimator::kMedian;
   c.sample_buffer_size = r.count("sample_buffer_size", c.sample_buffer_size, 1);
 
   const ConfigReader v = r.child("variation");
-  c.variation.type = v.choice("type", c.variation.type, {"gaussian", "iso_line_dd"});
+  c.variation.type = v.choice("type", c.variation.type, {"gaussian", "iso_line_dd", "polynomial"});
   if (c.variation.type == "gaussian") {
     v.reject_unknown({"type", "sigma"});
+  } else if (c.variation.type == "polynomial") {
+    v.reject_unknown({"type", "eta", "proportion"});
   } else {
     v.reject_unknown({"type", "sigma_iso", "sigma_line"});
   }
   c.variation.sigma = v.real_in("sigma", c.variation.sigma, 0.0, 1e9);
   c.variation.sigma_iso = v.real_in("sigma_iso", c.variation.sigma_iso, 0.0, 1e9);
   c.variation.sigma_line = v.real_in("sigma_line", c.variation.sigma_line, 0.0, 1e9);
+  c.variation.eta = v.real_in("eta", c.variation.eta, 0.0, 1e9);
+  c.variation.proportion = v.real_in("proportion", c.variation.proportion, 0.0, 1.0);
 
   const ConfigReader e = r.child("extraction");
-  c.extraction.type = e.choice("type", c.extraction.type, {"none", "random_exponential", "whole_container"});
+  c.extraction.type = e.choice("type", c.extraction.type, {"none", "random_exponential", "whole_container", "adaptive"});
   if (c.extraction.type == "random_exponential") {
     e.reject_unknown({"type", "proportion", "max_extracts"});
+  } else if (c.extraction.type == "adaptive") {
+    e.reject_unknown({"type", "max_extracts"});
   } else {
     e.reject_unknown({"type"});
   }

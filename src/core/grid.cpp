@@ -63,6 +63,7 @@ const char* to_string(InsertStatus status) {
     case InsertStatus::kNewTop: return "new_top";
     case InsertStatus::kKeptInDepth: return "kept_in_depth";
     case InsertStatus::kRejected: return "rejected";
+    case InsertStatus::kDeferred: return "deferred";
   }
   return "unknown";
 }
@@ -105,11 +106,16 @@ InsertSummary GridContainer::insert(std::vector<Slot> candidates, Rng& rng) {
       newcomers.push_back(candidates[by_cell[k].second].get());
       cell.push_back(std::move(candidates[by_cell[k].second]));
     }
-    ordering_->arrange(cell, incumbents, depth_, rng);
+    const std::size_t pending_before = pending_.size();
+    ordering_->arrange_or_defer(cell, incumbents, depth_, rng, pending_);
     if (cell.size() > depth_) cell.resize(depth_);
     size_ += cell.size();
     if (was_empty && !cell.empty()) ++filled_cells_;
 
+    for (std::size_t k = pending_before; k < pending_.size(); ++k) {
+      for (std::size_t j = begin; j < end; ++j)
+        if (newcomers[j - begin] == pending_[k].get()) summary.status[by_cell[j].second] = InsertStatus::kDeferred;
+    }
     for (std::size_t k = begin; k < end; ++k) {
       const Individual* who = newcomers[k - begin];
       for (std::size_t rank = 0; rank < cell.size(); ++rank) {
@@ -145,6 +151,19 @@ std::vector<GridContainer::Slot> GridContainer::take_all() {
   size_ = 0;
   filled_cells_ = 0;
   return out;
+}
+
+std::vector<GridContainer::Slot> GridContainer::take_pending(std::size_t count) {
+  count = std::min(count, pending_.size());
+  std::vector<Slot> out(std::make_move_iterator(pending_.begin()),
+                        std::make_move_iterator(pending_.begin() + static_cast<long>(count)));
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<long>(count));
+  return out;
+}
+
+void GridContainer::restore_pending(std::vector<Slot> pending) {
+  if (!pending_.empty()) throw std::logic_error("grid: restore_pending on a non-empty buffer");
+  pending_ = std::move(pending);
 }
 
 void GridContainer::restore_cell(std::size_t cell_index, std::vector<Slot> members) {

@@ -1,30 +1,15 @@
-// Depth ordering, selection, variation and extraction operators.
+// Selection, variation and extraction operators (depth orderings are in orderings.cpp).
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
-#include "extract_qd/core/depth_ordering.hpp"
 #include "extract_qd/core/extraction.hpp"
 #include "extract_qd/core/selection.hpp"
 #include "extract_qd/core/variation.hpp"
 
 namespace eqd {
-
-void FitnessRankOrdering::arrange(std::vector<std::unique_ptr<Individual>>& members, std::size_t incumbents,
-                                  std::size_t depth, Rng& /*rng*/) const {
-  // Incumbents are already ordered: insert each newcomer after every member at least as fit, which
-  // is what a stable sort would do (ties favour the incumbent, then the earlier newcomer) without
-  // its temporary buffer.
-  const auto fitter = [](double f, const std::unique_ptr<Individual>& m) { return f > m->estimates.fitness; };
-  for (std::size_t i = std::min(incumbents, members.size()); i < members.size(); ++i) {
-    const auto begin = members.begin();
-    const auto place = std::upper_bound(begin, begin + static_cast<long>(i), members[i]->estimates.fitness, fitter);
-    std::rotate(place, begin + static_cast<long>(i), begin + static_cast<long>(i) + 1);
-  }
-  if (members.size() > depth) members.resize(depth);
-}
 
 std::vector<const Individual*> UniformTopSelection::select(const GridContainer& container, std::size_t count,
                                                            Rng& rng) const {
@@ -64,6 +49,38 @@ Vector IsoLineDDVariation::vary(const std::vector<const Vector*>& parents, const
   Vector child = x1;
   for (Eigen::Index i = 0; i < child.size(); ++i) child[i] += sigma_iso_ * normal(rng);
   child += sigma_line_ * normal(rng) * (x2 - x1);
+  return bounds.clip(child);
+}
+
+PolynomialVariation::PolynomialVariation(double eta, double proportion) : eta_(eta), proportion_(proportion) {
+  if (!(eta_ >= 0.0) || !std::isfinite(eta_)) throw std::invalid_argument("algorithm.variation.eta must be a finite value >= 0");
+  if (!(proportion_ >= 0.0 && proportion_ <= 1.0))
+    throw std::invalid_argument("algorithm.variation.proportion must lie in [0, 1]");
+}
+
+Vector PolynomialVariation::vary(const std::vector<const Vector*>& parents, const Bounds& bounds, Rng& rng) const {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Vector child = *parents.at(0);
+  const double power = 1.0 / (eta_ + 1.0);
+  for (Eigen::Index i = 0; i < child.size(); ++i) {
+    const double lo = bounds.lower[i];
+    const double hi = bounds.upper[i];
+    const double mutate = unit(rng);
+    const double u = unit(rng);
+    if (mutate >= proportion_ || !(hi > lo)) continue;
+    const double x = std::clamp(child[i], lo, hi);
+    const double d1 = (x - lo) / (hi - lo);
+    const double d2 = (hi - x) / (hi - lo);
+    double dq;
+    if (u < 0.5) {
+      const double v = 2.0 * u + (1.0 - 2.0 * u) * std::pow(1.0 - d1, eta_ + 1.0);
+      dq = std::pow(v, power) - 1.0;
+    } else {
+      const double v = 2.0 * (1.0 - u) + 2.0 * (u - 0.5) * std::pow(1.0 - d2, eta_ + 1.0);
+      dq = 1.0 - std::pow(v, power);
+    }
+    child[i] = x + dq * (hi - lo);
+  }
   return bounds.clip(child);
 }
 
@@ -122,6 +139,129 @@ std::vector<std::unique_ptr<Individual>> RandomExponentialExtraction::extract(Gr
 
 std::vector<std::unique_ptr<Individual>> WholeContainerExtraction::extract(GridContainer& container, Rng&) const {
   return container.take_all();
+}
+
+}  // namespace eqd
+
+namespace eqd {
+
+namespace {
+const Individual* weighted_pick(const std::vector<const Individual*>& who, const std::vector<double>& weight,
+                                Rng& rng) {
+  double total = 0.0;
+  for (double w : weight) total += w;
+  std::uniform_real_distribution<double> u(0.0, total);
+  if (!(total > 0.0)) return who[std::uniform_int_distribution<std::size_t>(0, who.size() - 1)(rng)];
+  double x = u(rng);
+  for (std::size_t i = 0; i < who.size(); ++i) {
+    x -= weight[i];
+    if (x < 0.0) return who[i];
+  }
+  return who.back();
+}
+}  // namespace
+
+std::vector<const Individual*> FitnessProportionalDepthSelection::select(const GridContainer& container,
+                                                                         std::size_t count, Rng& rng) const {
+  const std::vector<std::size_t> filled = container.filled_cell_indices();
+  if (filled.empty()) throw std::logic_error("selection from an empty container");
+  std::uniform_int_distribution<std::size_t> pick(0, filled.size() - 1);
+  std::vector<const Individual*> parents;
+  parents.reserve(count);
+  std::vector<const Individual*> who;
+  std::vector<double> weight;
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto& cell = container.cells()[filled[pick(rng)]];
+    who.clear();
+    weight.clear();
+    double lowest = std::numeric_limits<double>::infinity();
+    for (const auto& m : cell) lowest = std::min(lowest, m->estimates.fitness);
+    for (const auto& m : cell) {
+      who.push_back(m.get());
+      weight.push_back(m->estimates.fitness - lowest + 1e-9);
+    }
+    parents.push_back(weighted_pick(who, weight, rng));
+  }
+  return parents;
+}
+
+std::vector<std::size_t> EdgeSelection::edge_cells(const GridContainer& container) {
+  const GridGeometry& g = container.geometry();
+  const std::vector<int>& n = g.cells_per_dimension();
+  std::vector<std::size_t> stride(n.size(), 1);
+  for (std::size_t k = n.size(); k-- > 1;) stride[k - 1] = stride[k] * static_cast<std::size_t>(n[k]);
+  std::vector<std::size_t> out;
+  for (std::size_t cell : container.filled_cell_indices()) {
+    bool edge = false;
+    for (std::size_t k = 0; k < n.size() && !edge; ++k) {
+      const std::size_t coordinate = (cell / stride[k]) % static_cast<std::size_t>(n[k]);
+      if (coordinate > 0 && !container.top(cell - stride[k])) edge = true;
+      if (coordinate + 1 < static_cast<std::size_t>(n[k]) && !container.top(cell + stride[k])) edge = true;
+    }
+    if (edge) out.push_back(cell);
+  }
+  return out;
+}
+
+std::vector<const Individual*> EdgeSelection::select(const GridContainer& container, std::size_t count,
+                                                     Rng& rng) const {
+  std::vector<std::size_t> cells = edge_cells(container);
+  if (cells.empty()) cells = container.filled_cell_indices();
+  if (cells.empty()) throw std::logic_error("selection from an empty container");
+  std::uniform_int_distribution<std::size_t> pick(0, cells.size() - 1);
+  std::vector<const Individual*> parents;
+  parents.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) parents.push_back(container.top(cells[pick(rng)]));
+  return parents;
+}
+
+std::vector<const Individual*> CrowdingSelection::select(const GridContainer& container, std::size_t count,
+                                                         Rng& rng) const {
+  const std::vector<std::size_t> filled = container.filled_cell_indices();
+  if (filled.empty()) throw std::logic_error("selection from an empty container");
+  std::uniform_int_distribution<std::size_t> pick(0, filled.size() - 1);
+  std::vector<const Individual*> parents;
+  parents.reserve(count);
+  for (std::size_t i = 0; i < count; ++i) {
+    const auto& cell = container.cells()[filled[pick(rng)]];
+    std::vector<const Individual*> front;
+    for (const auto& m : cell) front.push_back(m.get());
+    std::vector<double> d = crowding_distances(front);
+    double largest = 0.0;
+    for (double v : d)
+      if (std::isfinite(v)) largest = std::max(largest, v);
+    for (double& v : d)
+      if (!std::isfinite(v)) v = largest > 0.0 ? 2.0 * largest : 1.0;
+    parents.push_back(weighted_pick(front, d, rng));
+  }
+  return parents;
+}
+
+AdaptiveExtraction::AdaptiveExtraction(std::size_t max_extracts) : max_(max_extracts) {}
+
+std::size_t AdaptiveExtraction::planned_extracts(const GridContainer& container) const {
+  std::size_t n = container.pending().size();
+  for (const auto& cell : container.cells())
+    for (const auto& m : cell) n += m->challenged ? 1 : 0;
+  return std::min(n, max_);
+}
+
+std::vector<std::unique_ptr<Individual>> AdaptiveExtraction::extract(GridContainer& container, Rng&) const {
+  std::vector<std::unique_ptr<Individual>> out = container.take_pending(max_);
+  // Then challenged elites in (cell, rank) order; take deeper ranks first so indices stay valid.
+  std::vector<std::pair<std::size_t, std::size_t>> slots;
+  for (std::size_t c = 0; c < container.cells().size(); ++c)
+    for (std::size_t r = 0; r < container.cells()[c].size(); ++r)
+      if (container.cells()[c][r]->challenged) slots.emplace_back(c, r);
+  const std::size_t room = max_ - out.size();
+  if (slots.size() > room) slots.resize(room);
+  const std::size_t first = out.size();
+  for (auto it = slots.rbegin(); it != slots.rend(); ++it) {
+    out.push_back(container.take(it->first, it->second));
+    out.back()->challenged = false;
+  }
+  std::reverse(out.begin() + static_cast<long>(first), out.end());
+  return out;
 }
 
 }  // namespace eqd

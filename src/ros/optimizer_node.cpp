@@ -78,13 +78,15 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   correction_timeout_s_ = param(private_nh_, "correction_timeout", correction_timeout_s_);
   exit_when_done_ = param(private_nh_, "exit_when_done", exit_when_done_);
   exit_delay_s_ = param(private_nh_, "exit_delay", exit_delay_s_);
+  wait_for_recorder_ = param(private_nh_, "wait_for_recorder", wait_for_recorder_);
   output_ = resume_if_requested(experiment_, *algorithm_);
   seen_generation_ = algorithm_->generation();
   std::ostringstream id;
   id << "run-" << getpid() << "-" << std::chrono::steady_clock::now().time_since_epoch().count();
   run_id_ = id.str();
 
-  requests_pub_ = nh_.advertise<extract_qd::EvaluationRequest>("evaluation_requests", 64);
+  // Deep queues: a recorder that lags briefly must not lose requests.
+  requests_pub_ = nh_.advertise<extract_qd::EvaluationRequest>("evaluation_requests", 4096);
   stats_pub_ = nh_.advertise<extract_qd::GenerationStats>("generation_stats", 1000);
   config_pub_ = nh_.advertise<std_msgs::String>("experiment_config", 1, /*latch=*/true);
 
@@ -147,6 +149,12 @@ void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& ms
   }
   std::vector<EvaluationResult> for_algorithm;
   for (const auto& r : msg->results) {
+    if (r.status != extract_qd::JobResult::STATUS_OK && r.status != extract_qd::JobResult::STATUS_FAILED) {
+      ++output_.rejected_results;  // malformed: the job stays open and will be sent again
+      ROS_WARN("optimizer: rejected result from %s (bad_status): job %llu has unknown status %u",
+               msg->worker_id.c_str(), static_cast<unsigned long long>(r.job_id), static_cast<unsigned>(r.status));
+      continue;
+    }
     EvaluationResult result = conv::from_msg(r);
     if (is_correction_job(result.job_id)) {
       handle_correction_result(result);
@@ -183,6 +191,8 @@ void OptimizerNode::handle_correction_result(const EvaluationResult& result) {
     const std::size_t index = correction_index(result.job_id);
     if (index >= c->jobs.size() || c->answered[index]) {
       ++output_.rejected_results;
+      ROS_DEBUG("optimizer: re-evaluation result for job %llu is unknown or a duplicate",
+                static_cast<unsigned long long>(result.job_id));
       return;
     }
     const std::size_t dim = experiment_.task->spec().descriptor.dimension();
@@ -205,7 +215,9 @@ void OptimizerNode::handle_correction_result(const EvaluationResult& result) {
     }
     return;
   }
-  ++output_.rejected_results;  // a correction that is over or never existed
+  ++output_.rejected_results;
+  ROS_WARN("optimizer: rejected re-evaluation result for job %llu: no such correction (over or never issued)",
+           static_cast<unsigned long long>(result.job_id));
 }
 
 std::shared_ptr<OptimizerNode::Correction> OptimizerNode::start_correction(std::uint64_t reevaluations) {
@@ -259,6 +271,13 @@ void OptimizerNode::step() {
   if (!started_) {
     const auto live = dispatcher_.live_workers(t);
     if (live.size() < min_workers_) return;
+    // A recorder must hear everything from the first request on: every worker plus the recorder
+    // on requests and config, the recorder on stats (workers wait for it on their results).
+    if (wait_for_recorder_ && (requests_pub_.getNumSubscribers() < live.size() + 1 ||
+                               config_pub_.getNumSubscribers() < live.size() + 1 || stats_pub_.getNumSubscribers() < 1)) {
+      ROS_INFO_THROTTLE(5.0, "optimizer: waiting for the recorder to subscribe");
+      return;
+    }
     started_ = true;
     start_time_ = t - (output_.elapsed_s.empty() ? 0.0 : output_.elapsed_s.back());
     ROS_INFO("optimizer: %zu workers live, starting", live.size());

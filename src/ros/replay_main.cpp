@@ -20,10 +20,11 @@
 namespace {
 
 const char* kUsage =
-    "usage: eqd_replay BAG [--output DIR] [--threads T]\n"
+    "usage: eqd_replay BAG [--output DIR] [--threads T] [--partial]\n"
     "Replays the results recorded in BAG into a fresh optimiser built from the bag's experiment_config,\n"
     "and writes metrics.csv, summary.json, corrected_archive.csv and archive.csv into DIR\n"
-    "(default: BAG's folder/replay).\n";
+    "(default: BAG's folder/replay). A bag holding fewer generations than its run is refused unless\n"
+    "--partial is given (then the generations it holds are replayed).\n";
 
 bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -41,7 +42,7 @@ std::size_t hash_genotype(const std::vector<double>& g) {
   return h;
 }
 
-int replay(const std::string& bag_path, std::string output, const std::string& threads) {
+int replay(const std::string& bag_path, std::string output, const std::string& threads, bool partial) {
   rosbag::Bag bag;
   bag.open(bag_path, rosbag::bagmode::Read);
 
@@ -160,10 +161,12 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
   for (const auto& [id, mine] : asked)
     if (!check(id, mine))
       throw std::runtime_error("job " + std::to_string(id) + " was answered but its request is not in the bag");
-  if (algorithm.generation() < e.run.generations)
-    std::fprintf(stderr, "eqd_replay: the bag holds %llu of the run's %llu generations\n",
-                 static_cast<unsigned long long>(algorithm.generation()),
-                 static_cast<unsigned long long>(e.run.generations));
+  if (algorithm.generation() < e.run.generations) {
+    const std::string what = "the bag holds " + std::to_string(algorithm.generation()) + " of the run's " +
+                             std::to_string(e.run.generations) + " generations";
+    if (!partial) throw std::runtime_error(what + " (the bag is truncated or damaged; --partial replays them anyway)");
+    std::fprintf(stderr, "eqd_replay: %s; replaying them (--partial)\n", what.c_str());
+  }
   eqd::Evaluator evaluator(e.task, e.run.threads);
   if (e.task->has_ground_truth()) {
     out.corrected = eqd::correct_archive(algorithm.container(), *e.task, nullptr);
@@ -185,6 +188,7 @@ int main(int argc, char** argv) {
   std::string bag;
   std::string output;
   std::string threads;
+  bool partial = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
@@ -192,6 +196,8 @@ int main(int argc, char** argv) {
       return 0;
     } else if (a == "--output" && i + 1 < argc) {
       output = argv[++i];
+    } else if (a == "--partial") {
+      partial = true;
     } else if (a == "--threads" && i + 1 < argc) {
       threads = argv[++i];
     } else if (bag.empty() && a.rfind("--", 0) != 0) {
@@ -206,7 +212,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    return replay(bag, output, threads);
+    return replay(bag, output, threads, partial);
   } catch (const rosbag::BagException& e) {
     std::fprintf(stderr, "eqd_replay: cannot read bag '%s': %s (a bag cut short by a crash may be repaired with `rosbag reindex`)\n", bag.c_str(), e.what());
   } catch (const std::invalid_argument& e) {

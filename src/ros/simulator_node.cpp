@@ -30,7 +30,12 @@ class SimulatorNode {
     private_nh.param("heartbeat_rate", rate, 2.0);
     if (!(rate > 0)) throw std::invalid_argument("parameter '" + private_nh.resolveName("heartbeat_rate") + "' must be > 0");
     private_nh.param<std::string>("task", expected_task_, "");
-    results_pub_ = nh_.advertise<extract_qd::EvaluationResults>("evaluation_results", 64);
+    int subscribers = 1;
+    private_nh.param("min_result_subscribers", subscribers, 1);
+    if (subscribers < 0)
+      throw std::invalid_argument("parameter '" + private_nh.resolveName("min_result_subscribers") + "' must be >= 0");
+    min_result_subscribers_ = static_cast<std::uint32_t>(subscribers);
+    results_pub_ = nh_.advertise<extract_qd::EvaluationResults>("evaluation_results", 4096);
     status_pub_ = nh_.advertise<extract_qd::WorkerStatus>("worker_status", 10);
     config_sub_ = nh_.subscribe("experiment_config", 1, &SimulatorNode::on_config, this);
     requests_sub_ = nh_.subscribe("evaluation_requests", 256, &SimulatorNode::on_request, this,
@@ -80,6 +85,8 @@ class SimulatorNode {
   }
 
   void beat() {
+    // Announce ourselves only once everyone who must hear our results (optimizer, recorder) listens.
+    if (results_pub_.getNumSubscribers() < min_result_subscribers_) return;
     extract_qd::WorkerStatus status;
     status.stamp = ros::Time::now();
     status.worker_id = name_;
@@ -142,6 +149,7 @@ class SimulatorNode {
   std::string name_;
   std::size_t threads_ = 1;
   std::string expected_task_;
+  std::uint32_t min_result_subscribers_ = 1;
   ros::Publisher results_pub_;
   ros::Publisher status_pub_;
   ros::Subscriber config_sub_;

@@ -13,11 +13,12 @@ namespace eqd {
 
 namespace {
 
+// JSON and CSV numbers at round-trip precision; JSON has no NaN, so non-finite values are null.
 std::string number(double v) {
   if (!std::isfinite(v)) return "null";
-  std::ostringstream s;
-  s << std::setprecision(10) << v;
-  return s.str();
+  char buffer[40];
+  std::snprintf(buffer, sizeof(buffer), "%.17g", v);
+  return buffer;
 }
 
 // Round-trip precision: archives of two runs compare equal as text exactly when they are equal.

@@ -137,12 +137,17 @@ TEST(AlgorithmConfig, OutOfRangeValuesNameTheKey) {
 TEST(AlgorithmConfig, UnknownChoicesNameTheKeyAndTheChoices) {
   EXPECT_ERROR_NAMES(parse("fitness_estimator: mode"), "algorithm.fitness_estimator");
   EXPECT_ERROR_NAMES(parse("fitness_estimator: mode"), "median, mean");
-  EXPECT_ERROR_NAMES(parse("variation: {type: polynomial}"), "algorithm.variation.type");
-  EXPECT_ERROR_NAMES(parse("variation: {type: polynomial}"), "gaussian, iso_line_dd");
-  EXPECT_ERROR_NAMES(parse("extraction: {type: adaptive}"), "algorithm.extraction.type");
-  EXPECT_ERROR_NAMES(parse("extraction: {type: adaptive}"), "whole_container");
+  EXPECT_ERROR_NAMES(parse("variation: {type: simulated_binary}"), "algorithm.variation.type");
+  EXPECT_ERROR_NAMES(parse("variation: {type: simulated_binary}"), "gaussian, iso_line_dd, polynomial");
+  EXPECT_ERROR_NAMES(parse("extraction: {type: lottery}"), "algorithm.extraction.type");
+  EXPECT_ERROR_NAMES(parse("extraction: {type: lottery}"), "whole_container");
   EXPECT_ERROR_NAMES(parse("depth_ordering: pareto"), "algorithm.depth_ordering");
-  EXPECT_ERROR_NAMES(parse("selection: crowding"), "algorithm.selection");
+  EXPECT_ERROR_NAMES(parse("depth_ordering: {type: astrology}"), "algorithm.depth_ordering.type");
+  EXPECT_ERROR_NAMES(parse("depth_ordering: {type: delta, delta_fitness: -1}"),
+                     "algorithm.depth_ordering.delta_fitness");
+  EXPECT_ERROR_NAMES(parse("depth_ordering: {type: fitness, fitness_weight: 1}"),
+                     "algorithm.depth_ordering.fitness_weight");
+  EXPECT_ERROR_NAMES(parse("selection: roulette"), "algorithm.selection");
 }
 
 TEST(RunConfig, DefaultsAndErrors) {

@@ -100,6 +100,7 @@ class ExtractQD {
 
  private:
   TellOutcome validate(const EvaluationResult& result) const;
+  std::unique_ptr<Individual> read_individual(std::istream& in, std::size_t descriptor_dimension) const;
   void close_generation();
 
   AlgorithmConfig config_;

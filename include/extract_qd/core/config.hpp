@@ -46,16 +46,25 @@ class ConfigReader {
 };
 
 struct VariationConfig {
-  std::string type = "iso_line_dd";  // gaussian | iso_line_dd
+  std::string type = "iso_line_dd";  // gaussian | iso_line_dd | polynomial
   double sigma = 0.05;               // gaussian
   double sigma_iso = 0.005;          // iso_line_dd
   double sigma_line = 0.05;          // iso_line_dd
+  double eta = 20.0;                 // polynomial: distribution index
+  double proportion = 1.0;           // polynomial: probability that a gene mutates
+};
+
+struct OrderingConfig {
+  double fitness_weight = 1.0;          // weighted
+  double reproducibility_weight = 1.0;  // weighted
+  double delta_fitness = 0.0;           // delta
+  double delta_reproducibility = 0.0;   // delta
 };
 
 struct ExtractionConfig {
-  std::string type = "none";        // none | random_exponential | whole_container
+  std::string type = "none";        // none | random_exponential | whole_container | adaptive
   double proportion = 0.25;         // random_exponential: share of sampling_size
-  std::uint64_t max_extracts = 2048;  // random_exponential: cap on the share
+  std::uint64_t max_extracts = 2048;  // random_exponential: cap on the share; adaptive: cap per generation
 };
 
 struct AlgorithmConfig {
@@ -63,7 +72,8 @@ struct AlgorithmConfig {
   std::uint64_t sampling_size = 1024;
   std::uint64_t samples = 1;  // N, samples of a new offspring's first evaluation
   std::uint64_t depth = 1;
-  std::string depth_ordering = "fitness";
+  std::string depth_ordering = "fitness";  // type; parameters in `ordering`
+  OrderingConfig ordering;
   std::string selection = "uniform";
   VariationConfig variation;
   ExtractionConfig extraction;

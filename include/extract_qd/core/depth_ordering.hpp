@@ -1,4 +1,6 @@
 #pragma once
+// Depth orderings: how a cell ranks its members and whom it drops. "Reproducibility" is minus
+// the descriptor spread (higher is more reproducible).
 #include <memory>
 #include <string>
 #include <vector>
@@ -8,6 +10,10 @@
 
 namespace eqd {
 
+using Members = std::vector<std::unique_ptr<Individual>>;
+
+inline double reproducibility(const Individual& who) { return -who.estimates.descriptor_spread; }
+
 // Decides the order of a cell's depth and who is dropped when it overflows.
 class DepthOrdering {
  public:
@@ -15,17 +21,108 @@ class DepthOrdering {
   virtual std::string name() const = 0;
   // `members` holds the cell's incumbents (already ordered, first `incumbents` entries)
   // followed by newcomers in arrival order. Reorder best first and truncate to `depth`.
-  virtual void arrange(std::vector<std::unique_ptr<Individual>>& members, std::size_t incumbents,
-                       std::size_t depth, Rng& rng) const = 0;
+  virtual void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const = 0;
+  // Orderings that hold newcomers back for more samples (Adapt-ME) move them to `deferred`.
+  virtual void arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
+                                Members& /*deferred*/) const {
+    arrange(members, incumbents, depth, rng);
+  }
 };
 
-// Highest fitness estimate first; ties keep the incumbent (stable), so an equal newcomer never
-// displaces an elite.
+// Highest fitness estimate first; ties keep the incumbent, so an equal newcomer never displaces an elite.
 class FitnessRankOrdering final : public DepthOrdering {
  public:
   std::string name() const override { return "fitness"; }
-  void arrange(std::vector<std::unique_ptr<Individual>>& members, std::size_t incumbents,
-               std::size_t depth, Rng& rng) const override;
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
 };
+
+// Most reproducible (lowest descriptor spread) first; ties by fitness, then incumbent (ME-Reprod).
+class ReproducibilityRankOrdering final : public DepthOrdering {
+ public:
+  std::string name() const override { return "reproducibility"; }
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+};
+
+// Highest fitness_weight * fitness + reproducibility_weight * reproducibility first (ME/AS-Weighted).
+class WeightedOrdering final : public DepthOrdering {
+ public:
+  WeightedOrdering(double fitness_weight, double reproducibility_weight);
+  std::string name() const override { return "weighted"; }
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+  double score(const Individual& who) const;
+
+ private:
+  double fitness_weight_;
+  double reproducibility_weight_;
+};
+
+// A newcomer takes the place of the first member it `replaces` (members below shift down, the
+// last falls off a full cell); one that replaces nobody joins at the end if there is room.
+class ReplacementOrdering : public DepthOrdering {
+ public:
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+  virtual bool replaces(const Individual& newcomer, const Individual& member) const = 0;
+};
+
+// ME-Low-Spread: replace only when strictly better in both fitness and reproducibility.
+class LowSpreadOrdering final : public ReplacementOrdering {
+ public:
+  std::string name() const override { return "low_spread"; }
+  bool replaces(const Individual& newcomer, const Individual& member) const override;
+};
+
+// ME/AS-Delta: replace when fitness improves by at least delta_f; or fitness improves while
+// reproducibility loses at most delta_r; or reproducibility improves by at least delta_r while
+// fitness loses at most delta_f.
+class DeltaOrdering final : public ReplacementOrdering {
+ public:
+  DeltaOrdering(double delta_fitness, double delta_reproducibility);
+  std::string name() const override { return "delta"; }
+  bool replaces(const Individual& newcomer, const Individual& member) const override;
+
+ private:
+  double delta_f_;
+  double delta_r_;
+};
+
+// Deep-Grid: a newcomer always enters; in a full cell it overwrites a uniformly random slot.
+// The cell is then ordered by fitness, so the top is the fittest of the latest arrivals.
+class SeniorityOrdering final : public DepthOrdering {
+ public:
+  std::string name() const override { return "seniority"; }
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+};
+
+// Non-dominated sorting on (fitness, reproducibility): lower Pareto rank first, fitness within a rank.
+class ParetoRankOrdering final : public DepthOrdering {
+ public:
+  std::string name() const override { return "pareto_rank"; }
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+};
+
+// MOME-X: each cell keeps only its Pareto front of (fitness, reproducibility), at most `depth`
+// members (the least crowded are kept), ordered by fitness so the top is the fittest trade-off.
+class ParetoFrontOrdering final : public DepthOrdering {
+ public:
+  std::string name() const override { return "pareto_front"; }
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+};
+
+// Adapt-ME: a fresh newcomer that beats members of its cell on fewer samples than they have (+1)
+// marks them challenged (the adaptive extraction re-evaluates each once) and is deferred to the
+// container's buffer until it has that many samples; then, or when it no longer beats anyone,
+// fitness rank applies.
+class AdaptiveSamplingOrdering final : public DepthOrdering {
+ public:
+  std::string name() const override { return "adaptive"; }
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+  void arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
+                        Members& deferred) const override;
+};
+
+// Pareto ranks (0 = non-dominated) of (fitness, reproducibility), maximising both.
+std::vector<std::size_t> pareto_ranks(const std::vector<const Individual*>& who);
+// Crowding distance of each member of one front in (fitness, reproducibility); extremes get +inf.
+std::vector<double> crowding_distances(const std::vector<const Individual*>& front);
 
 }  // namespace eqd

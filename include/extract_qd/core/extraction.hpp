@@ -16,6 +16,10 @@ class Extraction {
   // Upper bound of extracts per generation, for budget accounting at start.
   virtual std::size_t max_extracts(const GridContainer& container) const = 0;
   virtual std::vector<std::unique_ptr<Individual>> extract(GridContainer& container, Rng& rng) const = 0;
+  // Variable extraction (Adapt-ME): offspring fill what the extracts leave of the budget, so the
+  // algorithm asks how many will be extracted before it breeds.
+  virtual bool fills_budget() const { return false; }
+  virtual std::size_t planned_extracts(const GridContainer& container) const { return max_extracts(container); }
 };
 
 class NoExtraction final : public Extraction {
@@ -44,6 +48,22 @@ class WholeContainerExtraction final : public Extraction {
   std::string name() const override { return "whole_container"; }
   std::size_t max_extracts(const GridContainer& container) const override { return container.capacity(); }
   std::vector<std::unique_ptr<Individual>> extract(GridContainer& container, Rng& rng) const override;
+};
+
+// Adapt-ME in parallel form: deferred newcomers (the container's buffer, oldest first) and
+// challenged elites get one more sample each, at most `max_extracts` per generation; the
+// offspring count varies so the generation never exceeds the sampling size.
+class AdaptiveExtraction final : public Extraction {
+ public:
+  explicit AdaptiveExtraction(std::size_t max_extracts);
+  std::string name() const override { return "adaptive"; }
+  std::size_t max_extracts(const GridContainer&) const override { return max_; }
+  std::vector<std::unique_ptr<Individual>> extract(GridContainer& container, Rng& rng) const override;
+  bool fills_budget() const override { return true; }
+  std::size_t planned_extracts(const GridContainer& container) const override;
+
+ private:
+  std::size_t max_;
 };
 
 }  // namespace eqd

@@ -30,7 +30,7 @@ class GridGeometry {
   std::size_t num_cells_ = 0;
 };
 
-enum class InsertStatus { kNewCell, kNewTop, kKeptInDepth, kRejected };
+enum class InsertStatus { kNewCell, kNewTop, kKeptInDepth, kRejected, kDeferred };
 const char* to_string(InsertStatus status);
 
 struct InsertSummary {
@@ -48,6 +48,11 @@ class GridContainer {
 
   // Candidates enter their cells together; each touched cell is re-ranked and truncated to depth.
   InsertSummary insert(std::vector<Slot> candidates, Rng& rng);
+
+  // Newcomers the ordering held back for more samples (Adapt-ME's buffer), oldest first.
+  const std::vector<Slot>& pending() const { return pending_; }
+  std::vector<Slot> take_pending(std::size_t count);
+  void restore_pending(std::vector<Slot> pending);  // checkpoint restore only
 
   // Removes and returns the individual at (cell, rank); lower ranks shift up.
   Slot take(std::size_t cell, std::size_t rank);
@@ -72,6 +77,7 @@ class GridContainer {
   std::size_t depth_;
   std::shared_ptr<const DepthOrdering> ordering_;
   std::vector<Cell> cells_;
+  std::vector<Slot> pending_;
   std::size_t filled_cells_ = 0;
   std::size_t size_ = 0;
 };

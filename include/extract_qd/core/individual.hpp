@@ -59,6 +59,8 @@ struct Individual {
   Estimates estimates;
   std::uint64_t parent_id;
   std::uint64_t birth_generation;
+  bool challenged = false;  // Adapt-ME: a newcomer with fewer samples claimed to beat it
+  std::uint64_t required_samples = 0;  // Adapt-ME: a deferred challenger waits for this many samples
 
   void recompute_estimates(FitnessEstimator estimator);
 };

@@ -42,4 +42,18 @@ class IsoLineDDVariation final : public Variation {
   double sigma_line_;
 };
 
+// Bounded polynomial mutation (Deb & Goyal 1996): each gene mutates with probability
+// `proportion`, with a spread set by the distribution index `eta` (larger = smaller steps).
+class PolynomialVariation final : public Variation {
+ public:
+  PolynomialVariation(double eta, double proportion);
+  std::string name() const override { return "polynomial"; }
+  std::size_t parents_per_offspring() const override { return 1; }
+  Vector vary(const std::vector<const Vector*>& parents, const Bounds& bounds, Rng& rng) const override;
+
+ private:
+  double eta_;
+  double proportion_;
+};
+
 }  // namespace eqd

@@ -71,6 +71,7 @@ class OptimizerNode {
   double correction_timeout_s_ = 3600.0;
   bool exit_when_done_ = true;
   double exit_delay_s_ = 1.0;
+  bool wait_for_recorder_ = false;
 
   ros::Publisher requests_pub_;
   ros::Publisher stats_pub_;

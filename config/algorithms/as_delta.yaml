@@ -1,0 +1,19 @@
+# AS-Delta (Flageat et al. 2024): Archive-Sampling with the delta depth ordering.
+algorithm:
+  name: as_delta
+  sampling_size: 1024
+  samples: 2
+  depth: 2
+  depth_ordering:
+    type: delta
+    delta_fitness: 0.01
+    delta_reproducibility: 0.001
+  selection: uniform
+  fitness_estimator: median
+  sample_buffer_size: 500
+  variation:
+    type: iso_line_dd
+    sigma_iso: 0.005
+    sigma_line: 0.05
+  extraction:
+    type: whole_container

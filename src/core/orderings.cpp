@@ -1,0 +1,241 @@
+// Depth orderings.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "extract_qd/core/depth_ordering.hpp"
+
+namespace eqd {
+
+namespace {
+
+// Stable insertion of each newcomer behind every member it does not beat: a stable sort that
+// favours incumbents (and earlier newcomers) on ties, without a temporary buffer.
+template <typename Better>
+void insert_newcomers(Members& members, std::size_t incumbents, Better better) {
+  for (std::size_t i = std::min(incumbents, members.size()); i < members.size(); ++i) {
+    const auto begin = members.begin();
+    const auto place = std::upper_bound(begin, begin + static_cast<long>(i), members[i],
+                                        [&](const auto& x, const auto& m) { return better(*x, *m); });
+    std::rotate(place, begin + static_cast<long>(i), begin + static_cast<long>(i) + 1);
+  }
+}
+
+bool fitter(const Individual& a, const Individual& b) { return a.estimates.fitness > b.estimates.fitness; }
+
+void truncate(Members& members, std::size_t depth) {
+  if (members.size() > depth) members.resize(depth);
+}
+
+bool dominates(const Individual& a, const Individual& b) {
+  const double fa = a.estimates.fitness, fb = b.estimates.fitness;
+  const double ra = reproducibility(a), rb = reproducibility(b);
+  return fa >= fb && ra >= rb && (fa > fb || ra > rb);
+}
+
+}  // namespace
+
+void FitnessRankOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng&) const {
+  insert_newcomers(members, incumbents, fitter);
+  truncate(members, depth);
+}
+
+void ReproducibilityRankOrdering::arrange(Members& members, std::size_t, std::size_t depth, Rng&) const {
+  std::stable_sort(members.begin(), members.end(), [](const auto& a, const auto& b) {
+    if (reproducibility(*a) != reproducibility(*b)) return reproducibility(*a) > reproducibility(*b);
+    return a->estimates.fitness > b->estimates.fitness;
+  });
+  truncate(members, depth);
+}
+
+WeightedOrdering::WeightedOrdering(double fitness_weight, double reproducibility_weight)
+    : fitness_weight_(fitness_weight), reproducibility_weight_(reproducibility_weight) {
+  if (!std::isfinite(fitness_weight_) || !std::isfinite(reproducibility_weight_))
+    throw std::invalid_argument("algorithm.ordering weights must be finite");
+}
+
+double WeightedOrdering::score(const Individual& who) const {
+  return fitness_weight_ * who.estimates.fitness + reproducibility_weight_ * reproducibility(who);
+}
+
+void WeightedOrdering::arrange(Members& members, std::size_t, std::size_t depth, Rng&) const {
+  std::stable_sort(members.begin(), members.end(),
+                   [this](const auto& a, const auto& b) { return score(*a) > score(*b); });
+  truncate(members, depth);
+}
+
+void ReplacementOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng&) const {
+  Members cell;
+  cell.reserve(members.size());
+  for (std::size_t i = 0; i < std::min(incumbents, members.size()); ++i) cell.push_back(std::move(members[i]));
+  for (std::size_t i = incumbents; i < members.size(); ++i) {
+    auto& newcomer = members[i];
+    std::size_t place = cell.size();
+    for (std::size_t k = 0; k < cell.size(); ++k) {
+      if (replaces(*newcomer, *cell[k])) {
+        place = k;
+        break;
+      }
+    }
+    if (place == cell.size() && cell.size() >= depth) continue;  // replaces nobody, no room: rejected
+    cell.insert(cell.begin() + static_cast<long>(place), std::move(newcomer));
+    truncate(cell, depth);
+  }
+  members = std::move(cell);
+}
+
+bool LowSpreadOrdering::replaces(const Individual& n, const Individual& m) const {
+  return n.estimates.fitness > m.estimates.fitness && reproducibility(n) > reproducibility(m);
+}
+
+DeltaOrdering::DeltaOrdering(double delta_fitness, double delta_reproducibility)
+    : delta_f_(delta_fitness), delta_r_(delta_reproducibility) {
+  if (!(delta_f_ >= 0.0) || !(delta_r_ >= 0.0) || !std::isfinite(delta_f_) || !std::isfinite(delta_r_))
+    throw std::invalid_argument("algorithm.ordering.delta_fitness and delta_reproducibility must be finite and >= 0");
+}
+
+bool DeltaOrdering::replaces(const Individual& n, const Individual& m) const {
+  const double df = n.estimates.fitness - m.estimates.fitness;
+  const double dr = reproducibility(n) - reproducibility(m);
+  return (df >= delta_f_ && df > 0.0) || (df > 0.0 && dr >= -delta_r_) || (dr >= delta_r_ && dr > 0.0 && df >= -delta_f_);
+}
+
+void SeniorityOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const {
+  Members cell;
+  cell.reserve(depth);
+  for (std::size_t i = 0; i < std::min(incumbents, members.size()); ++i) cell.push_back(std::move(members[i]));
+  for (std::size_t i = incumbents; i < members.size(); ++i) {
+    if (cell.size() < depth) {
+      cell.push_back(std::move(members[i]));
+    } else {
+      std::uniform_int_distribution<std::size_t> slot(0, cell.size() - 1);
+      cell[slot(rng)] = std::move(members[i]);
+    }
+  }
+  std::stable_sort(cell.begin(), cell.end(), [](const auto& a, const auto& b) { return fitter(*a, *b); });
+  members = std::move(cell);
+}
+
+std::vector<std::size_t> pareto_ranks(const std::vector<const Individual*>& who) {
+  const std::size_t n = who.size();
+  std::vector<std::size_t> rank(n, 0);
+  std::vector<std::size_t> dominated_by(n, 0);
+  std::vector<std::vector<std::size_t>> dominating(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j)
+      if (i != j && dominates(*who[i], *who[j])) {
+        dominating[i].push_back(j);
+        ++dominated_by[j];
+      }
+  std::vector<std::size_t> front;
+  for (std::size_t i = 0; i < n; ++i)
+    if (dominated_by[i] == 0) front.push_back(i);
+  for (std::size_t level = 0; !front.empty(); ++level) {
+    std::vector<std::size_t> next;
+    for (std::size_t i : front) {
+      rank[i] = level;
+      for (std::size_t j : dominating[i])
+        if (--dominated_by[j] == 0) next.push_back(j);
+    }
+    front.swap(next);
+  }
+  return rank;
+}
+
+std::vector<double> crowding_distances(const std::vector<const Individual*>& front) {
+  const std::size_t n = front.size();
+  std::vector<double> distance(n, 0.0);
+  if (n <= 2) return std::vector<double>(n, std::numeric_limits<double>::infinity());
+  for (int objective = 0; objective < 2; ++objective) {
+    auto value = [&](std::size_t i) {
+      return objective == 0 ? front[i]->estimates.fitness : reproducibility(*front[i]);
+    };
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return value(a) < value(b); });
+    const double span = value(order.back()) - value(order.front());
+    distance[order.front()] = distance[order.back()] = std::numeric_limits<double>::infinity();
+    if (span <= 0.0) continue;
+    for (std::size_t k = 1; k + 1 < n; ++k)
+      distance[order[k]] += (value(order[k + 1]) - value(order[k - 1])) / span;
+  }
+  return distance;
+}
+
+void ParetoRankOrdering::arrange(Members& members, std::size_t, std::size_t depth, Rng&) const {
+  std::vector<const Individual*> who;
+  for (const auto& m : members) who.push_back(m.get());
+  const std::vector<std::size_t> rank = pareto_ranks(who);
+  std::vector<std::size_t> order(members.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (rank[a] != rank[b]) return rank[a] < rank[b];
+    return fitter(*members[a], *members[b]);
+  });
+  Members sorted;
+  sorted.reserve(members.size());
+  for (std::size_t i : order) sorted.push_back(std::move(members[i]));
+  members = std::move(sorted);
+  truncate(members, depth);
+}
+
+void ParetoFrontOrdering::arrange(Members& members, std::size_t, std::size_t depth, Rng&) const {
+  std::vector<const Individual*> who;
+  for (const auto& m : members) who.push_back(m.get());
+  const std::vector<std::size_t> rank = pareto_ranks(who);
+  Members front;
+  for (std::size_t i = 0; i < members.size(); ++i)
+    if (rank[i] == 0) front.push_back(std::move(members[i]));
+  // Too many trade-offs: drop the most crowded one at a time (recomputing distances).
+  while (front.size() > depth) {
+    std::vector<const Individual*> f;
+    for (const auto& m : front) f.push_back(m.get());
+    const std::vector<double> d = crowding_distances(f);
+    const auto worst = std::min_element(d.begin(), d.end()) - d.begin();
+    front.erase(front.begin() + worst);
+  }
+  std::stable_sort(front.begin(), front.end(), [](const auto& a, const auto& b) { return fitter(*a, *b); });
+  members = std::move(front);
+}
+
+void AdaptiveSamplingOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng&) const {
+  insert_newcomers(members, incumbents, fitter);
+  truncate(members, depth);
+}
+
+void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth,
+                                                Rng& rng, Members& deferred) const {
+  Members kept;
+  kept.reserve(members.size());
+  for (std::size_t i = 0; i < std::min(incumbents, members.size()); ++i) kept.push_back(std::move(members[i]));
+  const std::size_t resident = kept.size();
+  for (std::size_t i = incumbents; i < members.size(); ++i) {
+    Individual& newcomer = *members[i];
+    const std::uint64_t have = newcomer.samples.total_received();
+    std::uint64_t needed = newcomer.required_samples;
+    bool beats_someone = false;
+    for (std::size_t k = 0; k < resident; ++k) {
+      Individual& m = *kept[k];
+      if (!(newcomer.estimates.fitness > m.estimates.fitness)) continue;
+      beats_someone = true;
+      // A fresh challenger gets each elite it beats re-evaluated once, and must then match the
+      // elite's sample count; a returning one challenges nobody again.
+      if (newcomer.required_samples == 0 && have < m.samples.total_received() + 1) {
+        m.challenged = true;
+        needed = std::max(needed, m.samples.total_received() + 1);
+      }
+    }
+    if (!beats_someone || have >= needed) {
+      newcomer.required_samples = 0;
+      kept.push_back(std::move(members[i]));
+      continue;
+    }
+    newcomer.required_samples = needed;
+    deferred.push_back(std::move(members[i]));
+  }
+  members = std::move(kept);
+  arrange(members, resident, depth, rng);
+}
+
+}  // namespace eqd

@@ -1,0 +1,197 @@
+#!/usr/bin/env python3
+"""Invalid results published on evaluation_results are rejected and counted, and the run's archive
+still equals eqd_run's.
+
+The test joins the run as a fake worker, "saboteur": it sends heartbeats, so the optimizer hands it
+batches, and it answers its first batches itself, before anyone else has those jobs, with one
+invalid result per job, in turn: NaN fitness, an infinite descriptor, descriptors of the wrong
+dimension, the wrong sample count. Each answer also carries well-formed results (high fitness:
+they would enter the archive if accepted) for ids that were never issued (0, 2^40 + k, a
+re-evaluation id of a correction that does not exist) and for jobs of a generation that has
+already closed (stale), and each batch is answered a second time, well-formed, under a foreign
+run_id. Then the saboteur goes silent: the optimizer declares it dead (worker_timeout 1 s), sends
+its jobs again (result_timeout 1.5 s) to the two real simulators, and the run completes.
+
+Checks: rejected_results (last generation_stats and summary.json) counts at least every result
+published (all are invalid; the real workers can only add late duplicates); the optimizer's
+warnings on /rosout name the right reason for each malformed result (each job was pending, so the
+rejection is not a duplicate's); jobs were resent; archive.csv equals eqd_run's."""
+import os
+import re
+import sys
+import threading
+import unittest
+
+import rospy
+import rostest
+
+from rosgraph_msgs.msg import Log
+from extract_qd.msg import EvaluationRequest, EvaluationResults, GenerationStats, JobResult, WorkerStatus
+
+import eqd_test_support as support
+
+DIM = 2  # descriptor dimension of the arm
+TASK = 'arm_fitness_noise'
+KINDS = ('non_finite', 'non_finite', 'wrong_descriptor_dimension', 'wrong_sample_count')  # by job index % 4
+
+
+def result(job_id, fitness, descriptors):
+    return JobResult(job_id=job_id, status=JobResult.STATUS_OK, error='', fitness=list(fitness),
+                     descriptors=list(descriptors))
+
+
+def good(job_id, samples, fitness=0.5):
+    """Well-formed and better than any arm fitness (at most 0): accepted, it would enter the archive."""
+    return result(job_id, [fitness] * samples, [0.5] * (samples * DIM))
+
+
+def malformed(index, job):
+    s = job.samples
+    kind = index % 4
+    if kind == 0:
+        return result(job.id, [float('nan')] + [-0.1] * (s - 1), [0.5] * (s * DIM))
+    if kind == 1:
+        return result(job.id, [-0.1] * s, [0.5] * (s * DIM - 1) + [float('-inf')])
+    if kind == 2:
+        return result(job.id, [-0.1] * s, [0.5] * (s * (DIM + 1)))
+    return good(job.id, s + 1)
+
+
+class Saboteur(object):
+
+    def __init__(self, name, max_batches):
+        self.name = name
+        self.max_batches = max_batches
+        self.lock = threading.Lock()
+        self.silent = False
+        self.batches = 0
+        self.published = 0              # results published, under any run_id
+        self.expected_warnings = {}     # reason -> results the optimizer must warn about
+        self.stale = 0
+        self.foreign = 0
+        self.old_jobs = {}              # generation -> [(id, samples)] seen in requests of it
+        self.results_pub = rospy.Publisher('evaluation_results', EvaluationResults, queue_size=1000)
+        self.status_pub = rospy.Publisher('worker_status', WorkerStatus, queue_size=10)
+        self.requests_sub = rospy.Subscriber('evaluation_requests', EvaluationRequest, self.on_request,
+                                             queue_size=100000)
+        self.timer = None
+
+    def start_heartbeat(self):
+        self.timer = rospy.Timer(rospy.Duration(0.25), self.beat)
+
+    def beat(self, _event):
+        with self.lock:
+            if self.silent:
+                return
+        self.status_pub.publish(WorkerStatus(stamp=rospy.Time.now(), worker_id=self.name, task=TASK, threads=1,
+                                             jobs_done=0, batches_pending=0))
+
+    def warn(self, reason, n=1):
+        self.expected_warnings[reason] = self.expected_warnings.get(reason, 0) + n
+
+    def on_request(self, req):
+        with self.lock:
+            # Jobs of a closed generation: a request for generation g is only sent once every
+            # generation before g has closed.
+            stale = [job for g, jobs in self.old_jobs.items() if g < req.generation for job in jobs]
+            self.old_jobs = {g: jobs for g, jobs in self.old_jobs.items() if g >= req.generation}
+            if req.generation not in self.old_jobs:
+                self.old_jobs[req.generation] = [(j.id, j.samples) for j in req.jobs[:4]]
+            if req.worker_id != self.name or self.silent:
+                return
+            self.batches += 1
+            bad = [malformed(i, job) for i, job in enumerate(req.jobs)]
+            for i in range(len(req.jobs)):
+                self.warn(KINDS[i % 4])
+            bad += [good(0, 2), good((1 << 40) + self.batches, 2), good((1 << 63) | (4000 << 40) | 1, 16)]
+            self.warn('unknown_id', 2)  # the third goes the correction path, which counts it silently
+            bad += [good(job_id, samples) for job_id, samples in stale]
+            self.stale += len(stale)
+            self.results_pub.publish(EvaluationResults(run_id=req.run_id, worker_id=self.name, batch_id=req.batch_id,
+                                                       compute_time=0.0, results=bad))
+            foreign = [good(j.id, j.samples) for j in req.jobs]
+            self.results_pub.publish(EvaluationResults(run_id='foreign-' + req.run_id, worker_id=self.name,
+                                                       batch_id=req.batch_id, compute_time=0.0, results=foreign))
+            self.foreign += len(foreign)
+            self.published += len(bad) + len(foreign)
+            if self.batches >= self.max_batches:
+                self.silent = True  # from now on a dead worker: no heartbeat, no answer
+
+
+class WarningLog(object):
+    """Counts the optimizer's 'rejected result from saboteur (REASON)' warnings on /rosout."""
+    PATTERN = re.compile(r'rejected result from (\S+) \(([a-z_]+)\)')
+
+    def __init__(self, node, worker):
+        self.node, self.worker = node, worker
+        self.lock = threading.Lock()
+        self.counts = {}
+        self.sub = rospy.Subscriber('/rosout', Log, self.on_log, queue_size=100000)
+
+    def on_log(self, msg):
+        if msg.name != self.node:
+            return
+        m = self.PATTERN.search(msg.msg)
+        if m and m.group(1) == self.worker:
+            with self.lock:
+                self.counts[m.group(2)] = self.counts.get(m.group(2), 0) + 1
+
+    def snapshot(self):
+        with self.lock:
+            return dict(self.counts)
+
+
+class MalformedResults(unittest.TestCase):
+
+    def test_malformed_results_are_rejected(self):
+        out = support.private_param('output_dir')
+        seed = int(support.private_param('seed'))
+        generations = int(support.private_param('generations'))
+        ns = rospy.get_namespace().rstrip('/')
+        name = ns + '/saboteur'
+
+        stats = support.TopicLog('generation_stats', GenerationStats)
+        warnings = WarningLog(ns + '/optimizer', name)
+        saboteur = Saboteur(name, int(support.private_param('sabotaged_batches')))
+        support.wait_for_publisher(warnings.sub, ns + '/optimizer', 30)
+        for endpoint, what in ((stats.subscriber, 'generation_stats'), (saboteur.requests_sub, 'evaluation_requests'),
+                               (saboteur.results_pub, 'evaluation_results (the optimizer subscribing)'),
+                               (saboteur.status_pub, 'worker_status (the optimizer subscribing)')):
+            support.wait_for_connections(endpoint, 30, 'a connection on ' + what)
+        # The optimizer waits for three live workers: the saboteur is the third.
+        saboteur.start_heartbeat()
+
+        summary = support.wait_for_summary(out, 45)
+        self.assertEqual(summary['generations'], generations)
+        support.wait_for(lambda: stats.last() is not None and stats.last().generation == generations - 1, 10,
+                         'the last generation_stats')
+        final = stats.last()
+        with saboteur.lock:
+            published, expected, batches = saboteur.published, dict(saboteur.expected_warnings), saboteur.batches
+            stale, foreign = saboteur.stale, saboteur.foreign
+        self.assertEqual(batches, saboteur.max_batches)
+        self.assertGreater(stale, 0, 'no stale result was published')
+        support.wait_for(lambda: all(warnings.snapshot().get(k, 0) >= n for k, n in expected.items()), 10,
+                         'the optimizer warnings %s' % expected)
+        rospy.loginfo('published %d invalid results (%d stale, %d foreign); warnings %s (expected %s); '
+                      'rejected_results %d, resent_jobs %d', published, stale, foreign, warnings.snapshot(),
+                      expected, final.rejected_results, final.resent_jobs)
+        self.assertEqual(warnings.snapshot(), expected)
+        # Every result published is invalid and was sent in the first generations (the run has
+        # many more), so each was counted before the last generation closed.
+        self.assertGreaterEqual(final.rejected_results, published)
+        self.assertEqual(summary['rejected_results'], final.rejected_results)
+        self.assertGreater(final.resent_jobs, 0)
+        self.assertEqual(final.live_workers, 2)
+        self.assertEqual([s.generation for s in stats.messages()], list(range(generations)))
+
+        reference = support.reference_run(os.path.join(out, 'eqd_run'), seed, generations)
+        support.assert_same_file(self, os.path.join(reference, 'archive.csv'), os.path.join(out, 'archive.csv'))
+        support.assert_same_file(self, os.path.join(reference, 'corrected_archive.csv'),
+                                 os.path.join(out, 'corrected_archive.csv'))
+        support.remove_output(out)
+
+
+if __name__ == '__main__':
+    rospy.init_node('malformed_results_test')
+    rostest.rosrun('extract_qd', 'malformed_results', MalformedResults, sys.argv)

@@ -11,15 +11,25 @@
 
 namespace eqd {
 
-std::vector<const Individual*> UniformTopSelection::select(const GridContainer& container, std::size_t count,
-                                                           Rng& rng) const {
-  const std::vector<std::size_t> filled = container.filled_cell_indices();
-  if (filled.empty()) throw std::logic_error("selection from an empty container");
-  std::uniform_int_distribution<std::size_t> pick(0, filled.size() - 1);
+namespace {
+// Draws `count` parents: a cell uniformly from `cells`, then `within(cell, rng)` picks its member.
+template <typename Within>
+std::vector<const Individual*> draw_parents(const GridContainer& container, const std::vector<std::size_t>& cells,
+                                            std::size_t count, Rng& rng, Within within) {
+  if (cells.empty()) throw std::logic_error("selection from an empty container");
+  std::uniform_int_distribution<std::size_t> pick(0, cells.size() - 1);
   std::vector<const Individual*> parents;
   parents.reserve(count);
-  for (std::size_t i = 0; i < count; ++i) parents.push_back(container.top(filled[pick(rng)]));
+  for (std::size_t i = 0; i < count; ++i) parents.push_back(within(container.cells()[cells[pick(rng)]], rng));
   return parents;
+}
+
+const Individual* top_of(const GridContainer::Cell& cell, Rng&) { return cell.front().get(); }
+}  // namespace
+
+std::vector<const Individual*> UniformTopSelection::select(const GridContainer& container, std::size_t count,
+                                                           Rng& rng) const {
+  return draw_parents(container, container.filled_cell_indices(), count, rng, top_of);
 }
 
 GaussianVariation::GaussianVariation(double sigma) : sigma_(sigma) {
@@ -163,26 +173,20 @@ const Individual* weighted_pick(const std::vector<const Individual*>& who, const
 
 std::vector<const Individual*> FitnessProportionalDepthSelection::select(const GridContainer& container,
                                                                          std::size_t count, Rng& rng) const {
-  const std::vector<std::size_t> filled = container.filled_cell_indices();
-  if (filled.empty()) throw std::logic_error("selection from an empty container");
-  std::uniform_int_distribution<std::size_t> pick(0, filled.size() - 1);
-  std::vector<const Individual*> parents;
-  parents.reserve(count);
   std::vector<const Individual*> who;
   std::vector<double> weight;
-  for (std::size_t i = 0; i < count; ++i) {
-    const auto& cell = container.cells()[filled[pick(rng)]];
-    who.clear();
-    weight.clear();
-    double lowest = std::numeric_limits<double>::infinity();
-    for (const auto& m : cell) lowest = std::min(lowest, m->estimates.fitness);
-    for (const auto& m : cell) {
-      who.push_back(m.get());
-      weight.push_back(m->estimates.fitness - lowest + 1e-9);
-    }
-    parents.push_back(weighted_pick(who, weight, rng));
-  }
-  return parents;
+  return draw_parents(container, container.filled_cell_indices(), count, rng,
+                      [&](const GridContainer::Cell& cell, Rng& r) {
+                        who.clear();
+                        weight.clear();
+                        double lowest = std::numeric_limits<double>::infinity();
+                        for (const auto& m : cell) lowest = std::min(lowest, m->estimates.fitness);
+                        for (const auto& m : cell) {
+                          who.push_back(m.get());
+                          weight.push_back(m->estimates.fitness - lowest + 1e-9);
+                        }
+                        return weighted_pick(who, weight, r);
+                      });
 }
 
 std::vector<std::size_t> EdgeSelection::edge_cells(const GridContainer& container) {
@@ -207,34 +211,23 @@ std::vector<const Individual*> EdgeSelection::select(const GridContainer& contai
                                                      Rng& rng) const {
   std::vector<std::size_t> cells = edge_cells(container);
   if (cells.empty()) cells = container.filled_cell_indices();
-  if (cells.empty()) throw std::logic_error("selection from an empty container");
-  std::uniform_int_distribution<std::size_t> pick(0, cells.size() - 1);
-  std::vector<const Individual*> parents;
-  parents.reserve(count);
-  for (std::size_t i = 0; i < count; ++i) parents.push_back(container.top(cells[pick(rng)]));
-  return parents;
+  return draw_parents(container, cells, count, rng, top_of);
 }
 
 std::vector<const Individual*> CrowdingSelection::select(const GridContainer& container, std::size_t count,
                                                          Rng& rng) const {
-  const std::vector<std::size_t> filled = container.filled_cell_indices();
-  if (filled.empty()) throw std::logic_error("selection from an empty container");
-  std::uniform_int_distribution<std::size_t> pick(0, filled.size() - 1);
-  std::vector<const Individual*> parents;
-  parents.reserve(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    const auto& cell = container.cells()[filled[pick(rng)]];
-    std::vector<const Individual*> front;
-    for (const auto& m : cell) front.push_back(m.get());
-    std::vector<double> d = crowding_distances(front);
-    double largest = 0.0;
-    for (double v : d)
-      if (std::isfinite(v)) largest = std::max(largest, v);
-    for (double& v : d)
-      if (!std::isfinite(v)) v = largest > 0.0 ? 2.0 * largest : 1.0;
-    parents.push_back(weighted_pick(front, d, rng));
-  }
-  return parents;
+  return draw_parents(container, container.filled_cell_indices(), count, rng,
+                      [](const GridContainer::Cell& cell, Rng& r) {
+                        std::vector<const Individual*> front;
+                        for (const auto& m : cell) front.push_back(m.get());
+                        std::vector<double> d = crowding_distances(front);
+                        double largest = 0.0;
+                        for (double v : d)
+                          if (std::isfinite(v)) largest = std::max(largest, v);
+                        for (double& v : d)
+                          if (!std::isfinite(v)) v = largest > 0.0 ? 2.0 * largest : 1.0;
+                        return weighted_pick(front, d, r);
+                      });
 }
 
 AdaptiveExtraction::AdaptiveExtraction(std::size_t max_extracts) : max_(max_extracts) {}

@@ -16,9 +16,9 @@ from extract_qd.srv import GetArchive, GetCorrectedArchive, SaveCheckpoint
 import eqd_test_support as support
 
 
-def g10(value):
-    """A value as the output files print it (10 significant digits), read back."""
-    return float('%.10g' % value)
+def printed(value):
+    """A value as the output files print it (17 significant digits, so exactly), read back."""
+    return float('%.17g' % value)
 
 
 class TwoSimulators(unittest.TestCase):
@@ -51,7 +51,7 @@ class TwoSimulators(unittest.TestCase):
         top_cells = [e.cell for e in top.elites]
         self.assertEqual(top_cells, sorted(set(top_cells)), 'top-layer cells are not unique and ascending')
         self.assertTrue(all(c < top.cells for c in top_cells))
-        self.assertEqual(g10(top.qd_score), summary['illusory_qd_score'])
+        self.assertEqual(printed(top.qd_score), summary['illusory_qd_score'])
         self.assertAlmostEqual(top.filled_cells / float(top.cells), summary['illusory_coverage'], places=9)
 
         # Full depth: more elites, ranks 0..n-1 (n <= depth) per cell, its top layer the one above,
@@ -83,15 +83,13 @@ class TwoSimulators(unittest.TestCase):
         truth = get_corrected(reevaluations=0, force_reevaluation=False)
         self.assertTrue(truth.success, truth.message)
         self.assertEqual(truth.method, 'ground_truth')
-        self.assertLessEqual(abs(truth.corrected_qd_score - summary['corrected_qd_score']),
-                             1e-9 * abs(summary['corrected_qd_score']))
-        self.assertEqual(g10(truth.corrected_qd_score), summary['corrected_qd_score'])
-        self.assertEqual(g10(truth.coverage), summary['corrected_coverage'])
-        self.assertEqual(g10(truth.max_fitness), summary['corrected_max_fitness'])
+        self.assertEqual(printed(truth.corrected_qd_score), summary['corrected_qd_score'])
+        self.assertEqual(printed(truth.coverage), summary['corrected_coverage'])
+        self.assertEqual(printed(truth.max_fitness), summary['corrected_max_fitness'])
         corrected_rows = support.csv_rows(os.path.join(out, 'corrected_archive.csv'))
         self.assertEqual(len(corrected_rows), len(truth.elites))
         self.assertEqual([(int(r['cell']), int(r['id']), float(r['fitness'])) for r in corrected_rows],
-                         [(e.cell, e.id, g10(e.fitness)) for e in truth.elites])
+                         [(e.cell, e.id, printed(e.fitness)) for e in truth.elites])
         offset = summary['fitness_offset']
         self.assertAlmostEqual(sum(e.fitness + offset for e in truth.elites), truth.corrected_qd_score, places=9)
 

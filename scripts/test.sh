@@ -15,7 +15,8 @@ grep -E "^\[  (PASSED|FAILED) |^\[==========\]|FAILURE|Ran [0-9]+ test|^OK|^FAIL
 if [ $status -ne 0 ]; then tail -n 80 "$workspace/test.log"; fi
 catkin_test_results --verbose build/test_results > "$workspace/test_results.txt" 2>&1 || status=$?
 echo "catkin_test_results: $(tail -n 1 "$workspace/test_results.txt")"
-# Count test cases ourselves (catkin_test_results counts gtest cases twice) for one plain closing line.
+# Count test cases ourselves (catkin_test_results counts gtest cases and rostests twice) for one
+# plain closing line.
 read -r passed failed < <(/usr/bin/python3 - "$workspace/build/test_results" <<'PY'
 import pathlib, sys, xml.etree.ElementTree as ET
 passed = failed = 0
@@ -25,10 +26,13 @@ for path in pathlib.Path(sys.argv[1]).rglob("*.xml"):
     except ET.ParseError:
         failed += 1
         continue
+    # rostest writes a wrapper file (rostest-*.xml) beside the test node's own cases (rosunit-*.xml):
+    # count the wrapper only when it failed (a test node that crashed writes no cases of its own).
+    wrapper = path.name.startswith("rostest-")
     for case in root.iter("testcase"):
         bad = case.find("failure") is not None or case.find("error") is not None
         failed += bad
-        passed += not bad
+        passed += not bad and not wrapper
 print(passed, failed)
 PY
 )

@@ -8,7 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs message_generation)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs sensor_msgs message_generation)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
@@ -25,7 +25,7 @@ generate_messages(DEPENDENCIES std_msgs)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES extract_qd_core extract_qd_ros
-  CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs
+  CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs sensor_msgs
 )
 
 set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
@@ -47,6 +47,7 @@ add_library(extract_qd_core
   src/runner/thread_pool.cpp
   src/runner/experiment.cpp
   src/runner/outputs.cpp
+  src/runner/archive_image.cpp
 )
 target_include_directories(extract_qd_core PUBLIC include)
 target_include_directories(extract_qd_core SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})

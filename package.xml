@@ -17,6 +17,7 @@
   <depend>roscpp</depend>
   <depend>rosbag</depend>
   <depend>std_msgs</depend>
+  <depend>sensor_msgs</depend>
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>roslaunch</exec_depend>

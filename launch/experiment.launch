@@ -18,6 +18,7 @@
   <arg name="checkpoint_every" default="0" doc="generations between checkpoints (0: never)"/>
   <arg name="resume_from" default="" doc="checkpoint file to continue from"/>
   <arg name="config" default="" doc="optional YAML overlay (algorithm/task/run sections) loaded last"/>
+  <arg name="image_every" default="10" doc="generations between archive_image heatmaps (0: none)"/>
 
   <node name="optimizer" pkg="extract_qd" type="optimizer_node" output="screen" required="$(arg exit_when_done)">
     <rosparam command="load" file="$(find extract_qd)/config/run_defaults.yaml"/>
@@ -34,6 +35,7 @@
     <param name="min_workers" type="int" value="$(arg min_workers)"/>
     <param name="exit_when_done" type="bool" value="$(arg exit_when_done)"/>
     <param name="wait_for_recorder" type="bool" value="$(arg record)"/>
+    <param name="image_every" type="int" value="$(arg image_every)"/>
   </node>
 
   <include file="$(find extract_qd)/launch/simulators.launch" if="$(eval int(arg('workers')) > 0)">

@@ -125,4 +125,15 @@ YAML::Node to_yaml(const XmlRpc::XmlRpcValue& value) {
   }
 }
 
+sensor_msgs::Image to_msg(const ArchiveImage& image) {
+  sensor_msgs::Image msg;
+  msg.height = image.height;
+  msg.width = image.width;
+  msg.encoding = image.encoding;
+  msg.is_bigendian = 0;
+  msg.step = image.step();
+  msg.data = image.data;
+  return msg;
+}
+
 }  // namespace eqd::ros_conversions

@@ -79,6 +79,16 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   exit_when_done_ = param(private_nh_, "exit_when_done", exit_when_done_);
   exit_delay_s_ = param(private_nh_, "exit_delay", exit_delay_s_);
   wait_for_recorder_ = param(private_nh_, "wait_for_recorder", wait_for_recorder_);
+  const int image_every = param(private_nh_, "image_every", 10);
+  const int image_scale = param(private_nh_, "image_scale", 0);
+  if (image_every < 0) throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_every") + "' must be >= 0");
+  if (image_scale < 0) throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_scale") + "' must be >= 0");
+  image_every_ = static_cast<std::uint64_t>(image_every);
+  image_options_.scale = static_cast<std::uint32_t>(image_scale);
+  image_options_.encoding = param<std::string>(private_nh_, "image_encoding", "rgb8");
+  if (image_options_.encoding != "rgb8" && image_options_.encoding != "mono8")
+    throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_encoding") + "' must be rgb8 or mono8, not '" +
+                                image_options_.encoding + "'");
   output_ = resume_if_requested(experiment_, *algorithm_);
   seen_generation_ = algorithm_->generation();
   std::ostringstream id;
@@ -89,6 +99,8 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   requests_pub_ = nh_.advertise<extract_qd::EvaluationRequest>("evaluation_requests", 4096);
   stats_pub_ = nh_.advertise<extract_qd::GenerationStats>("generation_stats", 1000);
   config_pub_ = nh_.advertise<std_msgs::String>("experiment_config", 1, /*latch=*/true);
+  // Latched: a viewer that opens mid-run gets the latest archive at once.
+  if (image_every_ > 0) image_pub_ = nh_.advertise<sensor_msgs::Image>("archive_image", 1, /*latch=*/true);
 
   ros::SubscribeOptions results_opts = ros::SubscribeOptions::create<extract_qd::EvaluationResults>(
       "evaluation_results", 1000, boost::bind(&OptimizerNode::on_results, this, boost::placeholders::_1),
@@ -341,12 +353,25 @@ void OptimizerNode::after_generation_closed() {
              static_cast<unsigned long long>(m.evaluations), m.illusory_qd_score, 100.0 * m.coverage,
              m.average_samples, rate, stats.live_workers, left);
   }
+  if (image_every_ > 0 && (seen_generation_ % image_every_ == 0 || seen_generation_ == total)) publish_archive_image();
   const std::uint64_t every = experiment_.run.checkpoint_every;
   if (every > 0 && seen_generation_ % every == 0) write_checkpoint(checkpoint_path(experiment_));
   for (const std::string& path : checkpoint_requests_) write_checkpoint(path);
   if (!checkpoint_requests_.empty()) {
     checkpoint_requests_.clear();
     changed_.notify_all();
+  }
+}
+
+void OptimizerNode::publish_archive_image() {
+  try {
+    sensor_msgs::Image image = conv::to_msg(render_archive_image(algorithm_->container(), image_options_));
+    image.header.stamp = ros::Time::now();
+    image.header.frame_id = "archive";
+    image.header.seq = static_cast<std::uint32_t>(seen_generation_);
+    image_pub_.publish(image);
+  } catch (const std::exception& e) {
+    ROS_ERROR_THROTTLE(60.0, "optimizer: archive image not published: %s", e.what());
   }
 }
 

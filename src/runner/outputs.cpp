@@ -42,6 +42,18 @@ std::string quoted(const std::string& text) {
   return out + "\"";
 }
 
+std::string int_list(const std::vector<int>& values) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) out += (i ? ", " : "") + std::to_string(values[i]);
+  return out + "]";
+}
+
+std::string number_list(const Vector& values) {
+  std::string out = "[";
+  for (Eigen::Index i = 0; i < values.size(); ++i) out += (i ? ", " : "") + number(values[i]);
+  return out + "]";
+}
+
 std::ofstream open_for_write(const std::string& path) {
   std::ofstream out(path);
   if (!out) throw std::runtime_error("cannot write '" + path + "'");
@@ -110,6 +122,7 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
   {
     const GenerationMetrics last = output.history.empty() ? GenerationMetrics{} : output.history.back();
     const Budget& b = algorithm.budget();
+    const GridGeometry& geometry = algorithm.container().geometry();
     std::ofstream json = open_for_write(directory + "/summary.json");
     json << "{\n"
          << "  \"algorithm\": " << quoted(experiment.algorithm.name) << ",\n"
@@ -123,6 +136,9 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
          << "  \"max_extracts_per_generation\": " << b.max_extracts << ",\n"
          << "  \"depth\": " << experiment.algorithm.depth << ",\n"
          << "  \"cells\": " << algorithm.container().geometry().num_cells() << ",\n"
+         << "  \"cells_per_dimension\": " << int_list(geometry.cells_per_dimension()) << ",\n"
+         << "  \"descriptor_lower\": " << number_list(geometry.bounds().lower) << ",\n"
+         << "  \"descriptor_upper\": " << number_list(geometry.bounds().upper) << ",\n"
          << "  \"corrected_with\": "
          << quoted(experiment.task->has_ground_truth() ? "ground_truth"
                                                        : std::to_string(experiment.run.reevaluations) + "_reevaluations")

@@ -7,9 +7,11 @@
 #include <extract_qd/EvaluationJob.h>
 #include <extract_qd/GenerationStats.h>
 #include <extract_qd/JobResult.h>
+#include <sensor_msgs/Image.h>
 
 #include "extract_qd/core/algorithm.hpp"
 #include "extract_qd/core/metrics.hpp"
+#include "extract_qd/runner/archive_image.hpp"
 
 namespace eqd::ros_conversions {
 
@@ -23,6 +25,9 @@ extract_qd::Elite to_msg(const Individual& individual, std::size_t cell, std::si
 extract_qd::Elite to_msg(const CorrectedElite& elite);
 
 extract_qd::GenerationStats to_msg(const GenerationMetrics& metrics);
+
+// The rendered archive heatmap as a sensor_msgs/Image (header left for the caller).
+sensor_msgs::Image to_msg(const ArchiveImage& image);
 
 // A rosparam tree (as from `rosparam load`) as YAML, so rosparam and eqd_run share one parser.
 YAML::Node to_yaml(const XmlRpc::XmlRpcValue& value);

@@ -18,6 +18,7 @@
 #include <extract_qd/WorkerStatus.h>
 
 #include "extract_qd/core/dispatcher.hpp"
+#include "extract_qd/runner/archive_image.hpp"
 #include "extract_qd/runner/experiment.hpp"
 
 namespace eqd {
@@ -57,6 +58,7 @@ class OptimizerNode {
   CorrectedArchive finish_correction(const Correction& correction) const;
   void write_checkpoint(const std::string& path);
   void finish_run(const CorrectedArchive& corrected);
+  void publish_archive_image();
   double now() const;
 
   ros::NodeHandle nh_;
@@ -72,10 +74,13 @@ class OptimizerNode {
   bool exit_when_done_ = true;
   double exit_delay_s_ = 1.0;
   bool wait_for_recorder_ = false;
+  std::uint64_t image_every_ = 10;  // generations between archive_image messages; 0 = never
+  ArchiveImageOptions image_options_;
 
   ros::Publisher requests_pub_;
   ros::Publisher stats_pub_;
   ros::Publisher config_pub_;
+  ros::Publisher image_pub_;
   ros::Subscriber results_sub_;
   ros::Subscriber status_sub_;
   ros::ServiceServer archive_srv_;

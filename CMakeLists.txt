@@ -113,6 +113,8 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(eqd_ros_unit_tests extract_qd_ros)
     target_compile_options(eqd_ros_unit_tests PRIVATE ${EQD_WARNINGS})
   endif()
+  # Campaign and analysis scripts (python unittest under nose): needs eqd_run built.
+  catkin_add_nosetests(test/python/test_campaign.py DEPENDENCIES eqd_run TIMEOUT 300)
   find_package(rostest REQUIRED)
   file(GLOB EQD_ROS_TESTS RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/test/ros/*.test)
   foreach(test_file ${EQD_ROS_TESTS})

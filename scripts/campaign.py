@@ -165,6 +165,12 @@ def resolve_path(path):
     return os.path.join(REPO, path)
 
 
+def shown_path(path):
+    """A path relative to the repository when inside it (for messages and reports)."""
+    path = os.path.abspath(path)
+    return os.path.relpath(path, REPO) if path.startswith(REPO + os.sep) else path
+
+
 def fingerprint(data):
     text = json.dumps(data, sort_keys=True, separators=(',', ':'), default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:16]
@@ -267,7 +273,8 @@ def load_campaign(path, args):
         overlay = resolve_path(spec['config']) if spec.get('config') else None
         reasons = []
         if task not in tasks_known:
-            reasons.append('no task config %s/tasks/%s.yaml on this checkout (known tasks: %s)' % (cdir, task, ', '.join(tasks_known)))
+            reasons.append('no task config %s/tasks/%s.yaml on this checkout (known tasks: %s)' % (
+                shown_path(cdir), task, ', '.join(tasks_known)))
         if overlay and not os.path.exists(overlay):
             reasons.append('overlay %s does not exist' % os.path.relpath(overlay, REPO))
         selected = selected_tasks is None or task in selected_tasks
@@ -504,8 +511,13 @@ class Progress:
 # ---------------------------------------------------------------------------------------------
 
 
-def write_manifest(path, campaign_path, campaign, plan, runs, unavailable, runner, output):
+def write_manifest(path, campaign_path, campaign, plan, runs, unavailable, runner, output, invocation):
+    previous = read_json(path) or {}
+    history = [h for h in previous.get('invocations', [])
+               if h.get('started') != invocation['started'] and h.get('runs_done')]
+    history.append(invocation)
     data = {
+        'invocations': history,
         'campaign': campaign.get('name', os.path.splitext(os.path.basename(campaign_path))[0]),
         'campaign_file': os.path.abspath(campaign_path),
         'description': campaign.get('description', ''),
@@ -616,12 +628,6 @@ def main(argv=None):
         unknown = sorted(set(ros_options) - ROSLAUNCH_KEYS)
         if unknown:
             raise CampaignError('roslaunch: unknown keys %s (known: %s)' % (', '.join(unknown), ', '.join(sorted(ROSLAUNCH_KEYS))))
-        eqd_run = None
-        if not args.dry_run:
-            if runner == 'eqd_run':
-                eqd_run = find_eqd_run(args.eqd_run)
-            else:
-                check_roslaunch()
     except CampaignError as e:
         print('campaign.py: %s' % e, file=sys.stderr)
         return 2
@@ -636,6 +642,16 @@ def main(argv=None):
             r.message = 'finished before'
         else:
             todo.append(r)
+    eqd_run = None
+    if todo and not args.dry_run:
+        try:
+            if runner == 'eqd_run':
+                eqd_run = find_eqd_run(args.eqd_run)
+            else:
+                check_roslaunch()
+        except CampaignError as e:
+            print('campaign.py: %s' % e, file=sys.stderr)
+            return 2
     print('campaign %s: %d runs (%d finished before, %d to run) -> %s; runner %s, %d job(s)%s' % (
         campaign.get('name', args.campaign), len(runs), len(runs) - len(todo), len(todo), output, runner, jobs,
         (', eqd_run ' + eqd_run) if eqd_run else ''), flush=True)
@@ -645,7 +661,9 @@ def main(argv=None):
         return 0
     os.makedirs(output, exist_ok=True)
     manifest = os.path.join(output, 'campaign.json')
-    write_manifest(manifest, args.campaign, campaign, plan, runs, unavailable, runner, output)
+    invocation = {'started': time.strftime('%Y-%m-%dT%H:%M:%S'), 'jobs': jobs, 'threads_per_run': threads,
+                  'runs_done': 0, 'seconds': 0.0, 'host_cpus': os.cpu_count()}
+    write_manifest(manifest, args.campaign, campaign, plan, runs, unavailable, runner, output, invocation)
 
     progress = Progress(len(todo), jobs, args.quiet)
     pending = list(todo)
@@ -679,13 +697,15 @@ def main(argv=None):
                 free_slots.append(r.slot)
                 finish(r, rc)
                 progress.record(r)
+                invocation['runs_done'] = progress.done
+                invocation['seconds'] = round(time.time() - progress.start, 1)
                 if r.status == 'FAILED':
                     print('campaign.py: run %s FAILED (exit %s); log: %s\n%s' % (
                         r.label, rc, r.log, ''.join('    ' + l + '\n' for l in tail(r.log, 5).splitlines())),
                         file=sys.stderr, flush=True)
                 if not args.quiet or r.status == 'FAILED':
                     progress.line(r, pending, running)
-                write_manifest(manifest, args.campaign, campaign, plan, runs, unavailable, runner, output)
+                write_manifest(manifest, args.campaign, campaign, plan, runs, unavailable, runner, output, invocation)
             if running and time.time() - last_status > 30 and not args.quiet:
                 last_status = time.time()
                 eta = progress.eta(pending, running)
@@ -708,7 +728,8 @@ def main(argv=None):
             r.log_file.close()
     finally:
         signal.signal(signal.SIGTERM, old)
-    write_manifest(manifest, args.campaign, campaign, plan, runs, unavailable, runner, output)
+    invocation['seconds'] = round(time.time() - progress.start, 1)
+    write_manifest(manifest, args.campaign, campaign, plan, runs, unavailable, runner, output, invocation)
 
     counts = {}
     for r in runs:

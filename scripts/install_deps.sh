@@ -10,7 +10,14 @@ packages=(
   python3-rosnode python3-rosmsg rosbash
   libeigen3-dev libyaml-cpp-dev libgtest-dev googletest libbenchmark-dev
   libmujoco-dev libqhull-dev libmujoco-samples libbullet-dev liburdfdom-dev liburdfdom-tools
+  ros-sensor-msgs libsensor-msgs-dev python3-sensor-msgs
+  python3-yaml python3-numpy python3-scipy python3-matplotlib
 )
+# Optional: the live view (rviz with config/rviz/extract_qd.rviz, scripts/live_view.py in a Tk
+# window) and its headless screenshot (Xvfb, ImageMagick). EQD_LIVE_VIEW=1 installs them too.
+if [ "${EQD_LIVE_VIEW:-0}" = "1" ]; then
+  packages+=(rviz python3-tk xvfb imagemagick)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -100,7 +100,7 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   stats_pub_ = nh_.advertise<extract_qd::GenerationStats>("generation_stats", 1000);
   config_pub_ = nh_.advertise<std_msgs::String>("experiment_config", 1, /*latch=*/true);
   // Latched: a viewer that opens mid-run gets the latest archive at once.
-  if (image_every_ > 0) image_pub_ = nh_.advertise<sensor_msgs::Image>("archive_image", 1, /*latch=*/true);
+  if (image_every_ > 0) image_pub_ = nh_.advertise<sensor_msgs::Image>("archive_image", 4, /*latch=*/true);
 
   ros::SubscribeOptions results_opts = ros::SubscribeOptions::create<extract_qd::EvaluationResults>(
       "evaluation_results", 1000, boost::bind(&OptimizerNode::on_results, this, boost::placeholders::_1),

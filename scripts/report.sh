@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Regenerates a campaign's report (figures, p-values, README.md with the paper's claims checked):
+#   bash scripts/report.sh CAMPAIGN_OUTPUT [REPORT_DIR]
+# REPORT_DIR defaults to docs/report/. The committed docs/report/ comes from
+#   /usr/bin/python3 scripts/campaign.py config/campaigns/paper_main.yaml --skip-unavailable --jobs 2
+#   bash scripts/report.sh output/campaigns/paper_main
+# Exit code of analyse.py: 0 clean, 1 some run folder bad or missing (the report is still written).
+set -euo pipefail
+here="$(dirname "${BASH_SOURCE[0]}")"
+source "$here/env.sh"
+if [ $# -lt 1 ]; then
+  echo "usage: bash scripts/report.sh CAMPAIGN_OUTPUT [REPORT_DIR]" >&2
+  exit 2
+fi
+exec /usr/bin/python3 "$repo/scripts/analyse.py" "$1" --report "${2:-$repo/docs/report}"

@@ -127,7 +127,8 @@ class CampaignTest(unittest.TestCase):
         rc, stdout, stderr = run_script('analyse.py', out)
         self.assertEqual(rc, 0, stdout + stderr)
         self.assertIn('task no_such_task not run', stderr)
-        self.assertIn('no_such_task', open(os.path.join(out, 'report', 'README.md')).read())
+        with open(os.path.join(out, 'report', 'README.md')) as f:
+            self.assertIn('no_such_task', f.read())
 
     def test_a_failing_run_is_reported_and_the_campaign_goes_on(self):
         out = os.path.join(self.tmp, 'failing')
@@ -145,7 +146,7 @@ class CampaignTest(unittest.TestCase):
 
     def test_analyse_reports_bad_and_missing_folders(self):
         out = os.path.join(self.tmp, 'analyse')
-        rc, stdout, stderr = self.quick(out, '--presets', 'me,as,eme', '--seeds', '1,2,3')
+        rc, stdout, stderr = self.quick(out)
         self.assertEqual(rc, 0, stdout + stderr)
         report = os.path.join(out, 'report')
         rc, stdout, stderr = run_script('analyse.py', out, '--report', report)
@@ -158,13 +159,14 @@ class CampaignTest(unittest.TestCase):
             if name.endswith('.png'):
                 self.assertEqual(open(path, 'rb').read(8), b'\x89PNG\r\n\x1a\n', name)
         rows = list(csv.DictReader(open(os.path.join(report, 'pvalues.csv'))))
-        self.assertEqual(sorted(set(r['method'] for r in rows)), ['as', 'me'])
+        self.assertEqual(sorted(set(r['method'] for r in rows)), ['as', 'deep_grid', 'me'])
         self.assertTrue(all(r['state'] == 'undefined' for r in rows if r['method'] == 'as'))
-        tested = [r for r in rows if r['method'] == 'me']
-        self.assertEqual(len(tested), 4)  # 2 tasks x 2 metrics
+        tested = [r for r in rows if r['method'] != 'as']
+        self.assertEqual(len(tested), 8)  # 2 tasks x 2 metrics x 2 methods
         for r in tested:
             self.assertTrue(0.0 <= float(r['p']) <= float(r['p_holm']) <= 1.0, r)
-        self.assertIn('undefined', open(os.path.join(report, 'README.md')).read())
+        with open(os.path.join(report, 'README.md')) as f:
+            self.assertIn('undefined', f.read())
 
         # Break three folders and remove one: each is named, and the exit code says so.
         corrupt = os.path.join(out, 'arm_fitness_noise', 'me', 'seed_1')
@@ -182,14 +184,15 @@ class CampaignTest(unittest.TestCase):
         self.assertIn('arm_descriptor_noise/eme/seed_3: no summary.json', stderr)
         self.assertIn('arm_descriptor_noise/me/seed_2: run folder missing', stderr)
         self.assertIn('arm_descriptor_noise/me: 2 of 3 planned seeds usable', stderr)
-        readme = open(os.path.join(report, 'README.md')).read()
+        with open(os.path.join(report, 'README.md')) as f:
+            readme = f.read()
         self.assertIn('Problems found', readme)
         self.assertIn('arm_descriptor_noise/me/seed_2', readme)
 
         # The campaign itself redoes exactly those four.
-        rc, stdout, stderr = self.quick(out, '--presets', 'me,as,eme', '--seeds', '1,2,3')
+        rc, stdout, stderr = self.quick(out)
         self.assertEqual(rc, 0, stdout + stderr)
-        self.assertIn('(14 finished before, 4 to run)', stdout)
+        self.assertIn('(20 finished before, 4 to run)', stdout)
         rc, stdout, stderr = run_script('analyse.py', out, '--report', report)
         self.assertEqual(rc, 0, stdout + stderr)
 

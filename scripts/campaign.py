@@ -30,6 +30,7 @@ import copy
 import hashlib
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -580,7 +581,8 @@ def finish(run, returncode):
         run.message = 'corrected QD %.2f, samples %.1f' % (summary['corrected_qd_score'], summary.get('average_samples') or 0)
         return
     if BUDGET_MESSAGE in text:
-        reason = next((l.strip() for l in text.splitlines() if BUDGET_MESSAGE in l), BUDGET_MESSAGE)
+        reason = next((re.sub(r'\x1b\[[0-9;]*m', '', l).strip() for l in text.splitlines() if BUDGET_MESSAGE in l),
+                      BUDGET_MESSAGE)
         with open(os.path.join(run.directory, 'undefined.json'), 'w') as f:
             json.dump({'fingerprint': run.fingerprint, 'reason': reason}, f, indent=1)
         run.status = 'undefined'
@@ -697,6 +699,7 @@ def main(argv=None):
                 free_slots.append(r.slot)
                 finish(r, rc)
                 progress.record(r)
+                last_status = time.time()
                 invocation['runs_done'] = progress.done
                 invocation['seconds'] = round(time.time() - progress.start, 1)
                 if r.status == 'FAILED':

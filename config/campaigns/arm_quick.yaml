@@ -1,4 +1,4 @@
-# A small campaign for tests and a first look (about 10 s on 2 cores):
+# A small campaign for tests and a first look (a few seconds on 2 cores):
 #   /usr/bin/python3 scripts/campaign.py config/campaigns/arm_quick.yaml --jobs 2
 #   /usr/bin/python3 scripts/analyse.py output/campaigns/arm_quick
 # At S = 256 Archive-Sampling is undefined on the arm (256 cells x depth 2 = 512 extracts > 256),

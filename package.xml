@@ -21,6 +21,11 @@
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>roslaunch</exec_depend>
+  <!-- scripts/campaign.py, analyse.py, live_view.py -->
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>

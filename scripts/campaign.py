@@ -235,8 +235,8 @@ def load_campaign(path, args):
 
     bad_presets = [p for p in presets if p not in presets_known]
     for task, spec in tasks.items():
-        for p in (spec or {}).get('presets', []) or []:
-            if p not in presets and p not in bad_presets:
+        for p in (spec or {}).get('presets', []) or [] if isinstance(spec, dict) else []:
+            if p not in presets_known and p not in bad_presets:
                 bad_presets.append(p)
     if bad_presets:
         raise CampaignError('unknown preset(s) %s; known presets (%s/algorithms): %s' %

@@ -353,7 +353,10 @@ void OptimizerNode::after_generation_closed() {
              static_cast<unsigned long long>(m.evaluations), m.illusory_qd_score, 100.0 * m.coverage,
              m.average_samples, rate, stats.live_workers, left);
   }
-  if (image_every_ > 0 && (seen_generation_ % image_every_ == 0 || seen_generation_ == total)) publish_archive_image();
+  // Rendered only for a listener, except the last one, which stays latched for late viewers.
+  if (image_every_ > 0 && ((seen_generation_ % image_every_ == 0 && image_pub_.getNumSubscribers() > 0) ||
+                           seen_generation_ == total))
+    publish_archive_image();
   const std::uint64_t every = experiment_.run.checkpoint_every;
   if (every > 0 && seen_generation_ % every == 0) write_checkpoint(checkpoint_path(experiment_));
   for (const std::string& path : checkpoint_requests_) write_checkpoint(path);

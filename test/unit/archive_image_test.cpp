@@ -46,8 +46,8 @@ TEST(ArchiveImage, SizeAndStepFollowCellsAndScale) {
 
 TEST(ArchiveImage, AutoScaleAimsAtTargetSize) {
   const ArchiveImage arm = render_cells_image(std::vector<double>(256, kEmpty), {16, 16});
-  EXPECT_EQ(arm.scale, 32u);
-  EXPECT_EQ(arm.width, 512u);
+  EXPECT_EQ(arm.scale, 16u);
+  EXPECT_EQ(arm.width, 256u);
   ArchiveImageOptions o;
   o.target_size = 10;
   const ArchiveImage big = render_cells_image(std::vector<double>(32 * 32, kEmpty), {32, 32}, o);

@@ -11,8 +11,8 @@ namespace eqd {
 
 struct ArchiveImageOptions {
   std::string encoding = "rgb8";  // "rgb8" (viridis colour map) or "mono8" (grey levels 1..255)
-  std::uint32_t scale = 0;        // pixels per cell side; 0 = auto: the longer side near target_size
-  std::uint32_t target_size = 512;
+  std::uint32_t scale = 0;        // pixels per cell side; 0 = auto: the longer side near target_size (at least 1)
+  std::uint32_t target_size = 256;
   // Colour range of the fitness; when !(fitness_upper > fitness_lower) the shown cells' own min..max.
   double fitness_lower = 0.0;
   double fitness_upper = 0.0;

@@ -1,0 +1,212 @@
+// Hexapod on MuJoCo 2.2. MuJoCo compiles URDF but welds the root to the world and creates no
+// actuators, so the validated URDF description is turned into MJCF text here (a free joint on
+// the root, one position servo per joint with the same PD law and torque limit as the Bullet
+// backend, a floor) and compiled once per task from an in-memory VFS. Each worker owns an mjData;
+// mj_resetData before every rollout makes rollouts independent and deterministic. MuJoCo's
+// built-in sensor noise (an unseeded global generator) is never used: noise is added by the task.
+#include <mujoco/mujoco.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <stdexcept>
+
+#include "extract_qd/tasks/hexapod/hexapod.hpp"
+
+namespace eqd {
+namespace {
+
+using urdf_model::Pose;
+using urdf_model::Shape;
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+std::string vec3(const Eigen::Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+std::string quat(const Eigen::Quaterniond& q) { return num(q.w()) + " " + num(q.x()) + " " + num(q.y()) + " " + num(q.z()); }
+
+void write_link(std::ostringstream& x, const HexapodSetup& s, int link, int depth) {
+  const urdf_model::Robot& robot = s.robot;
+  const urdf_model::Link& l = robot.links[static_cast<std::size_t>(link)];
+  const std::string pad(static_cast<std::size_t>(2 * depth + 4), ' ');
+  const Eigen::Matrix3d r = l.inertial.rotation.toRotationMatrix();
+  const Eigen::Matrix3d inertia = r * l.inertia * r.transpose();  // in the link frame
+  x << pad << "  <inertial pos=\"" << vec3(l.inertial.position) << "\" mass=\"" << num(l.mass) << "\" fullinertia=\""
+    << num(inertia(0, 0)) << " " << num(inertia(1, 1)) << " " << num(inertia(2, 2)) << " " << num(inertia(0, 1)) << " "
+    << num(inertia(0, 2)) << " " << num(inertia(1, 2)) << "\"/>\n";
+  for (const Shape& g : l.collisions) {
+    x << pad << "  <geom pos=\"" << vec3(g.origin.position) << "\" quat=\"" << quat(g.origin.rotation) << "\" ";
+    if (g.type == Shape::Type::kBox) x << "type=\"box\" size=\"" << vec3(0.5 * g.box_size) << "\"/>\n";
+    else if (g.type == Shape::Type::kCylinder) x << "type=\"cylinder\" size=\"" << num(g.radius) << " " << num(0.5 * g.length) << "\"/>\n";
+    else x << "type=\"sphere\" size=\"" << num(g.radius) << "\"/>\n";
+  }
+  for (const urdf_model::Joint& j : robot.joints) {
+    if (j.parent != link) continue;
+    x << pad << "  <body name=\"" << robot.links[static_cast<std::size_t>(j.child)].name << "\" pos=\""
+      << vec3(j.origin.position) << "\" quat=\"" << quat(j.origin.rotation) << "\">\n";
+    if (j.type == urdf_model::Joint::Type::kRevolute)
+      x << pad << "    <joint name=\"" << j.name << "\" type=\"hinge\" axis=\"" << vec3(j.axis) << "\" limited=\"true\" range=\""
+        << num(j.lower) << " " << num(j.upper) << "\"/>\n";
+    write_link(x, s, j.child, depth + 1);
+    x << pad << "  </body>\n";
+  }
+}
+
+std::mutex& load_mutex() {  // keep MuJoCo's XML parser to one thread at a time
+  static std::mutex m;
+  return m;
+}
+
+struct ModelDeleter {
+  void operator()(mjModel* m) const { mj_deleteModel(m); }
+};
+struct DataDeleter {
+  void operator()(mjData* d) const { mj_deleteData(d); }
+};
+
+class MujocoBackend;
+
+class MujocoSimulator final : public HexapodSimulator {
+ public:
+  MujocoSimulator(std::shared_ptr<const HexapodSetup> setup, std::shared_ptr<const mjModel> model)
+      : setup_(std::move(setup)), model_(std::move(model)), data_(mj_makeData(model_.get())) {
+    if (!data_) throw std::runtime_error("mujoco: mj_makeData failed");
+  }
+
+  HexapodOutcome rollout(const double* genes) override {
+    HexapodOutcome out;
+    const mjModel* m = model_.get();
+    mjData* d = data_.get();
+    const HexapodConfig& c = setup_->config;
+    mj_resetData(m, d);
+    double targets[kHexapodJoints];
+    for (std::uint64_t k = 0; k < c.controller_steps(); ++k) {
+      hexapod_targets(genes, k, c.gait_period_steps, targets);
+      for (int t = 0; t < kHexapodJoints; ++t) d->ctrl[t] = targets[t];  // actuators are in target order
+      for (std::uint64_t s = 0; s < c.substeps(); ++s) mj_step(m, d);
+      const double v = std::abs(d->qvel[0]) + std::abs(d->qvel[1]) + std::abs(d->qvel[2]);
+      const double p = std::abs(d->qpos[0]) + std::abs(d->qpos[1]) + std::abs(d->qpos[2]);
+      if (d->warning[mjWARN_BADQACC].number > 0 || !std::isfinite(p + v) || p > 100 || v > 100) {
+        out.ok = false;
+        out.error = "mujoco: unstable simulation at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
+        return out;
+      }
+    }
+    if (d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0) {
+      out.ok = false;
+      out.error = "mujoco: contact or constraint buffer full";
+      return out;
+    }
+    // The free joint sits at the base-link origin: qpos = position, then quaternion (w x y z).
+    const Eigen::Quaterniond q(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]);
+    const Eigen::Vector3d forward = q.normalized() * Eigen::Vector3d::UnitX();
+    out.x = d->qpos[0];
+    out.y = d->qpos[1];
+    out.z = d->qpos[2];
+    out.yaw = std::atan2(forward.y(), forward.x());
+    return out;
+  }
+
+  std::vector<Pose> kinematics(const Pose& root, const std::vector<double>& q) override {
+    const mjModel* m = model_.get();
+    mjData* d = data_.get();
+    mj_resetData(m, d);
+    for (int k = 0; k < 3; ++k) d->qpos[k] = root.position[k];
+    d->qpos[3] = root.rotation.w();
+    d->qpos[4] = root.rotation.x();
+    d->qpos[5] = root.rotation.y();
+    d->qpos[6] = root.rotation.z();
+    const urdf_model::Robot& robot = setup_->robot;
+    for (std::size_t j = 0; j < robot.joints.size(); ++j) {
+      if (robot.joints[j].type != urdf_model::Joint::Type::kRevolute) continue;
+      const int id = mj_name2id(m, mjOBJ_JOINT, robot.joints[j].name.c_str());
+      d->qpos[m->jnt_qposadr[id]] = q[j];
+    }
+    mj_kinematics(m, d);
+    std::vector<Pose> poses;
+    for (const urdf_model::Link& l : robot.links) {
+      const int b = mj_name2id(m, mjOBJ_BODY, l.name.c_str());
+      Pose p;
+      p.position = Eigen::Vector3d(d->xpos[3 * b], d->xpos[3 * b + 1], d->xpos[3 * b + 2]);
+      p.rotation = Eigen::Quaterniond(d->xquat[4 * b], d->xquat[4 * b + 1], d->xquat[4 * b + 2], d->xquat[4 * b + 3]);
+      poses.push_back(p);
+    }
+    return poses;
+  }
+
+ private:
+  std::shared_ptr<const HexapodSetup> setup_;
+  std::shared_ptr<const mjModel> model_;
+  std::unique_ptr<mjData, DataDeleter> data_;
+};
+
+class MujocoBackend final : public HexapodBackend {
+ public:
+  explicit MujocoBackend(std::shared_ptr<const HexapodSetup> setup) : setup_(std::move(setup)) {
+    const std::string xml = hexapod_mjcf(*setup_);
+    const char* file = "hexapod.xml";
+    auto vfs = std::make_unique<mjVFS>();  // large (all file slots inline): on the heap
+    mj_defaultVFS(vfs.get());
+    if (mj_makeEmptyFileVFS(vfs.get(), file, static_cast<int>(xml.size())) != 0)
+      throw std::runtime_error("mujoco: cannot create the in-memory MJCF file");
+    std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), file)], xml.data(), xml.size());
+    char error[1024] = "";
+    mjModel* m = nullptr;
+    {
+      std::lock_guard<std::mutex> lock(load_mutex());
+      m = mj_loadXML(file, vfs.get(), error, sizeof error);
+    }
+    mj_deleteVFS(vfs.get());
+    if (!m) throw std::runtime_error(std::string("mujoco: the MJCF generated from the URDF does not compile: ") + error);
+    model_ = std::shared_ptr<const mjModel>(m, ModelDeleter());
+    if (m->nu != kHexapodJoints) throw std::runtime_error("mujoco: expected 18 actuators, model has " + std::to_string(m->nu));
+  }
+  std::unique_ptr<HexapodSimulator> make_simulator() const override {
+    return std::make_unique<MujocoSimulator>(setup_, model_);
+  }
+
+ private:
+  std::shared_ptr<const HexapodSetup> setup_;
+  std::shared_ptr<const mjModel> model_;
+};
+
+}  // namespace
+
+std::string hexapod_mjcf(const HexapodSetup& s) {
+  const HexapodConfig& c = s.config;
+  const urdf_model::Robot& robot = s.robot;
+  std::ostringstream x;
+  const std::string friction = num(c.friction) + " 0.005 0.0001";
+  x << "<mujoco model=\"" << robot.name << "\">\n"
+    << "  <!-- generated by extract_qd from " << c.urdf_path() << " -->\n"
+    << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
+    << "  <option timestep=\"" << num(c.time_step) << "\" gravity=\"0 0 -9.81\" integrator=\"Euler\"/>\n"
+    << "  <size njmax=\"600\" nconmax=\"150\"/>\n"
+    << "  <default><geom contype=\"1\" conaffinity=\"0\" condim=\"3\" friction=\"" << friction << "\"/></default>\n"
+    << "  <worldbody>\n"
+    << "    <geom name=\"floor\" type=\"plane\" size=\"0 0 1\" contype=\"0\" conaffinity=\"1\"/>\n"
+    << "    <body name=\"" << robot.links[0].name << "\" pos=\"0 0 " << num(s.spawn_height) << "\">\n"
+    << "      <freejoint name=\"root\"/>\n";
+  write_link(x, s, 0, 0);
+  x << "    </body>\n  </worldbody>\n  <actuator>\n";
+  // force = kp (ctrl - q) - kd qdot, clamped to the URDF effort: the Bullet backend's law.
+  for (int t = 0; t < kHexapodJoints; ++t) {
+    const urdf_model::Joint& j = robot.joints[static_cast<std::size_t>(s.joint_of_target[static_cast<std::size_t>(t)])];
+    x << "    <general name=\"" << j.name << "\" joint=\"" << j.name << "\" gaintype=\"fixed\" gainprm=\""
+      << num(c.position_gain) << "\" biastype=\"affine\" biasprm=\"0 " << num(-c.position_gain) << " "
+      << num(-c.velocity_gain) << "\" forcelimited=\"true\" forcerange=\"" << num(-j.effort) << " " << num(j.effort) << "\"/>\n";
+  }
+  x << "  </actuator>\n</mujoco>\n";
+  return x.str();
+}
+
+std::shared_ptr<const HexapodBackend> make_mujoco_backend(std::shared_ptr<const HexapodSetup> setup) {
+  return std::make_shared<MujocoBackend>(std::move(setup));
+}
+
+}  // namespace eqd

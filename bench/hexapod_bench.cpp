@@ -1,0 +1,196 @@
+// Hexapod rollouts on Bullet and on MuJoCo in one run: speed per core, and how far the two
+// simulators agree on the same gaits.
+//
+//   hexapod_bench [--rollouts N] [--seed S]
+//
+// Default N = 30 random gaits (genes U(-1, 1), seeded) per simulator, plus five fixed gaits. Each
+// simulator runs on this thread only, one after the other, with the task's default configuration
+// (3 s episodes, 1 ms physics step, 25 Hz controller). Speed figures use this thread's CPU time
+// (rollouts per CPU-second = per core; steadier than wall time on a shared machine) and wall
+// time. A linear fit of CPU time against episode length (1 and 75 controller steps) splits a
+// rollout into a fixed cost (building the world or resetting mjData) and a cost per physics
+// step. A table goes to stderr; stdout gets `figure <name> <value> <unit>` lines (bench/README.md).
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "extract_qd/tasks/hexapod/hexapod.hpp"
+
+namespace {
+
+using eqd::HexapodOutcome;
+
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+void figure(const std::string& name, double value, const char* unit) {
+  std::printf("figure %s %.6g %s\n", name.c_str(), value, unit);
+}
+
+struct Gait {
+  std::string name;
+  std::vector<double> genes;
+};
+
+// Tripod: legs 0, 2, 4 (left front, left rear, right middle) in phase, the others half a cycle
+// later; the femur lifts a quarter cycle ahead of the hip so feet swing forward in the air.
+std::vector<double> tripod(double hip_amplitude, double lift_shift, double right_hip_sign) {
+  std::vector<double> g(24, 0.0);
+  for (int leg = 0; leg < 6; ++leg) {
+    const double group = (leg == 0 || leg == 2 || leg == 4) ? 0.0 : 1.0;
+    g[static_cast<std::size_t>(leg)] = hip_amplitude * (leg >= 3 ? right_hip_sign : 1.0);
+    g[static_cast<std::size_t>(6 + leg)] = group;
+    g[static_cast<std::size_t>(12 + leg)] = 0.5;
+    double phase = group + lift_shift;
+    if (phase > 1.0) phase -= 2.0;
+    if (phase < -1.0) phase += 2.0;
+    g[static_cast<std::size_t>(18 + leg)] = phase;
+  }
+  return g;
+}
+
+std::vector<Gait> gaits(std::size_t random, std::uint64_t seed) {
+  std::vector<Gait> out{{"zero", std::vector<double>(24, 0.0)},
+                        {"tripod_forward", tripod(1.0, 0.5, 1.0)},
+                        {"tripod_backward", tripod(1.0, -0.5, 1.0)},
+                        {"tripod_turn", tripod(1.0, 0.5, -1.0)},
+                        {"tripod_short", tripod(0.4, 0.5, 1.0)}};
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t r = 0; r < random; ++r) {
+    Gait g{"random_" + std::to_string(r), std::vector<double>(24)};
+    for (double& v : g.genes) v = u(rng);
+    out.push_back(g);
+  }
+  return out;
+}
+
+struct Run {
+  std::vector<HexapodOutcome> outcomes;
+  double cpu_s = 0, wall_s = 0;
+};
+
+Run run(const eqd::HexapodTask& task, const std::vector<Gait>& list) {
+  auto sim = task.make_simulator();
+  Run r;
+  const double c0 = thread_cpu_s();
+  const auto w0 = std::chrono::steady_clock::now();
+  for (const Gait& g : list) r.outcomes.push_back(sim->rollout(g.genes.data()));
+  r.cpu_s = thread_cpu_s() - c0;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  for (std::size_t i = 0; i < list.size(); ++i)
+    if (!r.outcomes[i].ok) throw std::runtime_error(list[i].name + ": " + r.outcomes[i].error);
+  return r;
+}
+
+double correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  const double n = static_cast<double>(a.size());
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i] / n, mb += b[i] / n;
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return sab / std::sqrt(saa * sbb);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    std::size_t rollouts = 30;
+    std::uint64_t seed = 5;
+    for (int i = 1; i < argc; ++i) {
+      const std::string a = argv[i];
+      if ((a == "--rollouts" || a == "--seed") && i + 1 < argc) {
+        const unsigned long long v = std::stoull(argv[++i]);
+        if (a == "--rollouts") rollouts = std::max<std::size_t>(3, v);
+        else seed = v;
+      } else {
+        throw std::invalid_argument("unknown option " + a + " (usage: hexapod_bench [--rollouts N] [--seed S])");
+      }
+    }
+    const std::vector<Gait> list = gaits(rollouts, seed);
+    std::vector<Run> runs;
+    for (const char* simulator : {"bullet", "mujoco"}) {
+      eqd::HexapodConfig c;
+      c.simulator = simulator;
+      const eqd::HexapodTask task(c);
+      eqd::HexapodConfig s = c;
+      s.episode_duration = c.control_step;  // one controller step: the fixed cost dominates
+      const eqd::HexapodTask short_task(s);
+      std::vector<Gait> few(list.begin() + 5, list.end());
+      runs.push_back(run(task, list));
+      const Run brief = run(short_task, few);
+      const Run& full = runs.back();
+      const double n = static_cast<double>(list.size());
+      const double steps = static_cast<double>(c.controller_steps() * c.substeps());
+      const double per_full = full.cpu_s / n, per_short = brief.cpu_s / static_cast<double>(few.size());
+      const double per_step = (per_full - per_short) / (steps - static_cast<double>(c.substeps()));
+      const double fixed = per_short - per_step * static_cast<double>(c.substeps());
+      const std::string base = std::string("hexapod_") + simulator;
+      figure(base + "_rollouts_per_s_per_core", n / full.cpu_s, "rollouts/s");
+      figure(base + "_rollouts_per_wall_s", n / full.wall_s, "rollouts/s");
+      figure(base + "_rollout_cpu_ms", 1e3 * per_full, "ms");
+      figure(base + "_physics_step_us", 1e6 * per_step, "us");
+      figure(base + "_setup_per_rollout_us", 1e6 * fixed, "us");
+      figure(base + "_realtime_factor", c.episode_duration / per_full, "x");
+      std::fprintf(stderr, "%s: %zu rollouts of %.1f s in %.2f s CPU (%.2f s wall); %.1f us per physics step, %.0f us setup\n",
+                   simulator, list.size(), c.episode_duration, full.cpu_s, full.wall_s, 1e6 * per_step, 1e6 * fixed);
+    }
+    figure("hexapod_mujoco_vs_bullet_speed_ratio", runs[0].cpu_s / runs[1].cpu_s, "x");
+
+    std::fprintf(stderr, "%-16s %9s %9s %8s   %9s %9s %8s\n", "gait", "bullet x", "y", "yaw", "mujoco x", "y", "yaw");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const HexapodOutcome& b = runs[0].outcomes[i];
+      const HexapodOutcome& m = runs[1].outcomes[i];
+      if (i < 10)
+        std::fprintf(stderr, "%-16s %+9.3f %+9.3f %+8.3f   %+9.3f %+9.3f %+8.3f\n", list[i].name.c_str(), b.x, b.y, b.yaw, m.x, m.y, m.yaw);
+      if (i < 5)
+        for (std::size_t s = 0; s < 2; ++s) {
+          const HexapodOutcome& o = runs[s].outcomes[i];
+          const std::string base = std::string("hexapod_") + (s ? "mujoco_" : "bullet_") + list[i].name;
+          figure(base + "_x", o.x, "m");
+          figure(base + "_y", o.y, "m");
+          figure(base + "_yaw", o.yaw, "rad");
+        }
+    }
+    // Agreement over the random gaits.
+    std::vector<double> bx, by, byaw, mx, my, myaw;
+    double same_x_sign = 0, dist_sum = 0, err_diff = 0;
+    for (std::size_t i = 5; i < list.size(); ++i) {
+      const HexapodOutcome& b = runs[0].outcomes[i];
+      const HexapodOutcome& m = runs[1].outcomes[i];
+      bx.push_back(b.x), by.push_back(b.y), byaw.push_back(b.yaw), mx.push_back(m.x), my.push_back(m.y), myaw.push_back(m.yaw);
+      same_x_sign += (b.x > 0) == (m.x > 0) ? 1 : 0;
+      dist_sum += std::hypot(b.x - m.x, b.y - m.y);
+      err_diff += std::abs(eqd::direction_error(b.x, b.y, b.yaw) - eqd::direction_error(m.x, m.y, m.yaw));
+    }
+    const double k = static_cast<double>(bx.size());
+    figure("hexapod_agreement_x_correlation", correlation(bx, mx), "r");
+    figure("hexapod_agreement_y_correlation", correlation(by, my), "r");
+    figure("hexapod_agreement_yaw_correlation", correlation(byaw, myaw), "r");
+    figure("hexapod_agreement_same_x_direction_share", same_x_sign / k, "share");
+    figure("hexapod_agreement_mean_final_position_distance", dist_sum / k, "m");
+    figure("hexapod_agreement_mean_abs_fitness_difference", err_diff / k, "rad");
+    double travel = 0;
+    for (std::size_t i = 0; i < bx.size(); ++i) travel += std::hypot(bx[i], by[i]) / k;
+    figure("hexapod_bullet_random_gait_mean_distance", travel, "m");
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hexapod_bench: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,12 @@
+# Reduced hexapod budget for a wiring check on a small machine (overlay for eqd_run --config or
+# experiment.launch config:=...). The paper's budget is S = 1024 samples per generation; here
+# S = 64 and 20 generations, R = 32 re-evaluations per elite for the corrected archive. A job is one
+# rollout whatever its sample count (the simulation is deterministic, the noise is added per
+# sample), so a generation costs 64 rollouts for ME and 16 + 24 = 40 for EME. Measured wall
+# times on this 2-core machine are in docs/hexapod.md.
+algorithm:
+  sampling_size: 64          # EME: 16 extracted elites + 24 offspring x 2 samples; ME: 64 offspring
+run:
+  generations: 20
+  reevaluations: 32          # R: samples per elite for the corrected archive (one rollout each)
+  threads: 2

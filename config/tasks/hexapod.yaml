@@ -16,6 +16,6 @@ task:
   position_gain: 20.0        # kp of the joint servos, N m / rad; torque clamped to the URDF effort limit
   velocity_gain: 0.1         # kd of the joint servos, N m s / rad
   friction: 1.0              # Coulomb friction coefficient between feet (any part) and ground
-  position_range: 1.0        # m: final x and y in [-1, 1] map linearly to descriptor [0, 1] (clipped)
+  position_range: 0.75       # m: final x and y in [-0.75, 0.75] map linearly to descriptor [0, 1] (clipped)
   cells_per_dimension: 32    # 32 x 32 = 1024 cells
   fitness_offset: 3.241592653589793  # QD-score offset: pi (worst error) + 2 x fitness_noise, as the arm's 1 + 2 sigma

@@ -170,8 +170,8 @@ TEST_P(HexapodBackends, NoiseFreeDescriptorIsInBoundsAndFitnessIsMinusTheError) 
     }
     const HexapodOutcome o = sim->rollout(g.data());
     EXPECT_DOUBLE_EQ(r.fitness[0], -direction_error(o.x, o.y, o.yaw));
-    EXPECT_DOUBLE_EQ(r.descriptors[0], (o.x + 1.0) / 2.0);
-    EXPECT_DOUBLE_EQ(r.descriptors[1], (o.y + 1.0) / 2.0);
+    EXPECT_DOUBLE_EQ(r.descriptors[0], (o.x + 0.75) / 1.5);  // position_range 0.75 m
+    EXPECT_DOUBLE_EQ(r.descriptors[1], (o.y + 0.75) / 1.5);
     EXPECT_LE(r.fitness[0], 0.0);
     EXPECT_GE(r.fitness[0], -M_PI);
   }

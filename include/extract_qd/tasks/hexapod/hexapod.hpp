@@ -30,7 +30,7 @@ struct HexapodConfig {
   double position_gain = 20.0;       // kp, N m / rad
   double velocity_gain = 0.1;        // kd, N m s / rad
   double friction = 1.0;             // Coulomb coefficient, feet and ground
-  double position_range = 1.0;       // m: final x, y in [-range, range] map to descriptor [0, 1]
+  double position_range = 0.75;      // m: final x, y in [-range, range] map to descriptor [0, 1]
   std::uint64_t cells_per_dimension = 32;
   double fitness_offset = -1.0;      // < 0: pi + 2 fitness_noise (set by from_yaml)
 

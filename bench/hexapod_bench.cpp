@@ -1,13 +1,14 @@
 // Hexapod rollouts on Bullet and on MuJoCo in one run: speed per core, and how far the two
 // simulators agree on the same gaits.
 //
-//   hexapod_bench [--rollouts N] [--seed S]
+//   hexapod_bench [--rollouts N] [--rounds R] [--seed S]
 //
-// Default N = 30 random gaits (genes U(-1, 1), seeded) per simulator, plus five fixed gaits. Each
-// simulator runs on this thread only, one after the other, with the task's default configuration
-// (3 s episodes, 1 ms physics step, 25 Hz controller). Speed figures use this thread's CPU time
-// (rollouts per CPU-second = per core; steadier than wall time on a shared machine) and wall
-// time. A linear fit of CPU time against episode length (1 and 75 controller steps) splits a
+// Default N = 30 random gaits (genes U(-1, 1), seeded) per simulator, plus five fixed gaits, and
+// R = 3 rounds. Each simulator runs on this thread only, with the task's default configuration
+// (3 s episodes, 1 ms physics step, 25 Hz controller); a round runs Bullet then MuJoCo, and each
+// speed figure comes from the round with the least CPU time for that simulator (the least
+// disturbed on a shared machine). Speed figures use this thread's CPU time (rollouts per
+// CPU-second = per core) and wall time. A linear fit of CPU time against episode length (1 and 75 controller steps) splits a
 // rollout into a fixed cost (building the world or resetting mjData) and a cost per physics
 // step. A table goes to stderr; stdout gets `figure <name> <value> <unit>` lines (bench/README.md).
 #include <time.h>
@@ -16,6 +17,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -110,31 +112,44 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
 
 int main(int argc, char** argv) {
   try {
-    std::size_t rollouts = 30;
+    std::size_t rollouts = 30, rounds = 3;
     std::uint64_t seed = 5;
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
-      if ((a == "--rollouts" || a == "--seed") && i + 1 < argc) {
+      if ((a == "--rollouts" || a == "--rounds" || a == "--seed") && i + 1 < argc) {
         const unsigned long long v = std::stoull(argv[++i]);
         if (a == "--rollouts") rollouts = std::max<std::size_t>(3, v);
+        else if (a == "--rounds") rounds = std::max<std::size_t>(1, v);
         else seed = v;
       } else {
-        throw std::invalid_argument("unknown option " + a + " (usage: hexapod_bench [--rollouts N] [--seed S])");
+        throw std::invalid_argument("unknown option " + a + " (usage: hexapod_bench [--rollouts N] [--rounds R] [--seed S])");
       }
     }
     const std::vector<Gait> list = gaits(rollouts, seed);
-    std::vector<Run> runs;
-    for (const char* simulator : {"bullet", "mujoco"}) {
+    const char* simulators[2] = {"bullet", "mujoco"};
+    std::vector<std::unique_ptr<eqd::HexapodTask>> tasks, short_tasks;
+    for (const char* simulator : simulators) {
       eqd::HexapodConfig c;
       c.simulator = simulator;
-      const eqd::HexapodTask task(c);
-      eqd::HexapodConfig s = c;
-      s.episode_duration = c.control_step;  // one controller step: the fixed cost dominates
-      const eqd::HexapodTask short_task(s);
-      std::vector<Gait> few(list.begin() + 5, list.end());
-      runs.push_back(run(task, list));
-      const Run brief = run(short_task, few);
-      const Run& full = runs.back();
+      tasks.push_back(std::make_unique<eqd::HexapodTask>(c));
+      c.episode_duration = c.control_step;  // one controller step: the fixed cost dominates
+      short_tasks.push_back(std::make_unique<eqd::HexapodTask>(c));
+    }
+    const std::vector<Gait> few(list.begin() + 5, list.end());
+    std::vector<Run> runs(2), briefs(2);
+    for (std::size_t round = 0; round < rounds; ++round) {
+      for (std::size_t k = 0; k < 2; ++k) {
+        Run full = run(*tasks[k], list);
+        Run brief = run(*short_tasks[k], few);
+        if (round == 0 || full.cpu_s < runs[k].cpu_s) runs[k] = full;
+        if (round == 0 || brief.cpu_s < briefs[k].cpu_s) briefs[k] = brief;
+      }
+    }
+    for (std::size_t k = 0; k < 2; ++k) {
+      const char* simulator = simulators[k];
+      const eqd::HexapodConfig& c = tasks[k]->setup().config;
+      const Run& full = runs[k];
+      const Run& brief = briefs[k];
       const double n = static_cast<double>(list.size());
       const double steps = static_cast<double>(c.controller_steps() * c.substeps());
       const double per_full = full.cpu_s / n, per_short = brief.cpu_s / static_cast<double>(few.size());
@@ -151,6 +166,7 @@ int main(int argc, char** argv) {
                    simulator, list.size(), c.episode_duration, full.cpu_s, full.wall_s, 1e6 * per_step, 1e6 * fixed);
     }
     figure("hexapod_mujoco_vs_bullet_speed_ratio", runs[0].cpu_s / runs[1].cpu_s, "x");
+    std::fprintf(stderr, "(best of %zu rounds per simulator)\n", rounds);
 
     std::fprintf(stderr, "%-16s %9s %9s %8s   %9s %9s %8s\n", "gait", "bullet x", "y", "yaw", "mujoco x", "y", "yaw");
     for (std::size_t i = 0; i < list.size(); ++i) {

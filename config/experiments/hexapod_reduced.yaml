@@ -9,4 +9,4 @@ algorithm:
 run:
   generations: 20
   reevaluations: 32          # R: samples per elite for the corrected archive (one rollout each)
-  threads: 2
+  threads: 2                 # eqd_run only; the nodes use their ~threads parameter

@@ -177,6 +177,16 @@ TEST_P(HexapodBackends, NoiseFreeDescriptorIsInBoundsAndFitnessIsMinusTheError) 
   }
 }
 
+TEST_P(HexapodBackends, UnstablePhysicsFailsWithAReasonInsteadOfThrowing) {
+  // A 20 ms step with stiff servos blows up on both simulators.
+  const HexapodTask task(config(std::string("simulator: ") + GetParam() +
+                                ", time_step: 0.02, position_gain: 5000, velocity_gain: 50, episode_duration: 1.0"));
+  const EvaluationResult r = task.make_worker()->evaluate(4, random_genes(7), 2, 1);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("unstable simulation"), std::string::npos) << r.error;
+  EXPECT_TRUE(r.fitness.empty());
+}
+
 INSTANTIATE_TEST_SUITE_P(BulletAndMujoco, HexapodBackends, ::testing::Values("bullet", "mujoco"));
 
 TEST(HexapodNoise, GaussianWithTheConfiguredSigmas) {

@@ -140,7 +140,7 @@ class BulletSimulator final : public HexapodSimulator {
         }
         const btVector3 p = mb.getBasePos();
         const btVector3 v = mb.getBaseVel();
-        if (!std::isfinite(p.x() + p.y() + p.z() + v.x() + v.y() + v.z()) || p.length() > 100 || v.length() > 100) {
+        if (!hexapod_base_sane(p.x(), p.y(), p.z(), v.x(), v.y(), v.z())) {  // COM of the base: close enough
           out.ok = false;
           out.error = "bullet: unstable simulation at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
           return out;

@@ -73,6 +73,12 @@ double direction_error(double x, double y, double yaw, double still_radius) {
   return std::abs(std::remainder(yaw - desired, 2.0 * M_PI));  // remainder wraps to [-pi, pi]
 }
 
+bool hexapod_base_sane(double x, double y, double z, double vx, double vy, double vz) {
+  if (!std::isfinite(x + y + z + vx + vy + vz)) return false;
+  return std::hypot(x, y) <= kHexapodMaxBaseDistance && std::abs(z) <= kHexapodMaxBaseHeight &&
+         std::sqrt(vx * vx + vy * vy + vz * vz) <= kHexapodMaxBaseSpeed;
+}
+
 namespace {
 
 class HexapodWorker final : public TaskWorker {

@@ -89,9 +89,9 @@ class MujocoSimulator final : public HexapodSimulator {
       hexapod_targets(genes, k, c.gait_period_steps, targets);
       for (int t = 0; t < kHexapodJoints; ++t) d->ctrl[t] = targets[t];  // actuators are in target order
       for (std::uint64_t s = 0; s < c.substeps(); ++s) mj_step(m, d);
-      const double v = std::abs(d->qvel[0]) + std::abs(d->qvel[1]) + std::abs(d->qvel[2]);
-      const double p = std::abs(d->qpos[0]) + std::abs(d->qpos[1]) + std::abs(d->qpos[2]);
-      if (d->warning[mjWARN_BADQACC].number > 0 || !std::isfinite(p + v) || p > 100 || v > 100) {
+      // Free joint: qpos starts with the base-link position, qvel with its linear velocity.
+      if (d->warning[mjWARN_BADQACC].number > 0 ||
+          !hexapod_base_sane(d->qpos[0], d->qpos[1], d->qpos[2], d->qvel[0], d->qvel[1], d->qvel[2])) {
         out.ok = false;
         out.error = "mujoco: unstable simulation at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
         return out;

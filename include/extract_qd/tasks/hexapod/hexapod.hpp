@@ -54,6 +54,15 @@ void hexapod_targets(const double* genes, std::uint64_t k, std::uint64_t period,
 // the arc is undefined and the desired heading is the initial one (0).
 double direction_error(double x, double y, double yaw, double still_radius = 0.01);
 
+// A rollout is declared unstable (ok = false) when the base leaves these bounds at a controller
+// step: this 2.3 kg robot with 2 N m motors walks well under 1 m/s and cannot jump 2 m.
+constexpr double kHexapodMaxBaseSpeed = 10.0;   // m/s
+constexpr double kHexapodMaxBaseHeight = 2.0;   // m
+constexpr double kHexapodMaxBaseDistance = 50.0;  // m from the start, in the plane
+
+// Finite and within the bounds above.
+bool hexapod_base_sane(double x, double y, double z, double vx, double vy, double vz);
+
 // What one noise-free rollout produced. ok=false carries the reason (unstable physics...).
 struct HexapodOutcome {
   bool ok = true;

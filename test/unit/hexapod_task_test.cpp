@@ -86,6 +86,9 @@ TEST(HexapodConfigKeys, DefaultsAndErrorsNameTheKey) {
   EXPECT_EQ(d.substeps(), 40u);
   EXPECT_EQ(d.controller_steps(), 75u);
   EXPECT_NEAR(d.fitness_offset, M_PI + 0.1, 1e-12);
+  EXPECT_NEAR(HexapodConfig{}.fitness_offset, M_PI + 0.1, 1e-12);
+  EXPECT_NEAR(config("fitness_noise: 0.2").fitness_offset, M_PI + 0.4, 1e-12);
+  EXPECT_DOUBLE_EQ(config("fitness_noise: 0.2, fitness_offset: 4").fitness_offset, 4.0);
   EXPECT_THROW_NAMING(config("simulatr: mujoco"), "task.simulatr");
   EXPECT_THROW_NAMING(config("simulator: ode"), "task.simulator");
   EXPECT_THROW_NAMING(config("fitness_noise: -1"), "task.fitness_noise");

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <array>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,7 +33,7 @@ struct HexapodConfig {
   double friction = 1.0;             // Coulomb coefficient, feet and ground
   double position_range = 0.75;      // m: final x, y in [-range, range] map to descriptor [0, 1]
   std::uint64_t cells_per_dimension = 32;
-  double fitness_offset = -1.0;      // < 0: pi + 2 fitness_noise (set by from_yaml)
+  double fitness_offset = M_PI + 0.1;  // pi + 2 fitness_noise; from_yaml derives it from the configured noise
 
   static HexapodConfig from_yaml(const YAML::Node& node, const std::string& prefix);
   std::string urdf_path() const;

@@ -35,7 +35,7 @@ void write_individual(std::ostream& out, const Individual& who) {
   put(out, who.id);
   put(out, who.parent_id);
   put(out, who.birth_generation);
-  put<std::uint8_t>(out, who.challenged ? 1 : 0);
+  put<std::uint8_t>(out, static_cast<std::uint8_t>((who.challenged ? 1 : 0) | (who.returning_elite ? 2 : 0)));
   put(out, who.required_samples);
   binary::put_vector(out, who.genotype);
   who.samples.write(out);
@@ -157,6 +157,7 @@ std::unique_ptr<Individual> ExtractQD::read_individual(std::istream& in, std::si
                                 " genes, this task has " + std::to_string(task_.genotype.lower.size()));
   auto who = std::make_unique<Individual>(id, std::move(genotype), dim, config_.sample_buffer_size, parent, birth);
   who->challenged = (flags & 1) != 0;
+  who->returning_elite = (flags & 2) != 0;
   who->required_samples = required;
   who->samples.read(in);
   who->recompute_estimates(config_.fitness_estimator);

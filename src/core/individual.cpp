@@ -56,11 +56,14 @@ void Individual::recompute_estimates(FitnessEstimator estimator) {
   estimates.fitness = estimator == FitnessEstimator::kMedian ? estimates.fitness_median : estimates.fitness_mean;
 
   const std::size_t dim = samples.descriptor_dimension();
-  Vector mean = Vector::Zero(static_cast<Eigen::Index>(dim));
-  for (std::size_t s = 0; s < n; ++s) {
-    mean += Eigen::Map<const Vector>(samples.descriptor_at(s), static_cast<Eigen::Index>(dim));
+  // Mean taken relative to the first sample: identical samples then give their value exactly and
+  // a spread of exactly 0, so reproducibility orderings never decide on rounding noise.
+  const Eigen::Map<const Vector> first(samples.descriptor_at(0), static_cast<Eigen::Index>(dim));
+  Vector offset = Vector::Zero(static_cast<Eigen::Index>(dim));
+  for (std::size_t s = 1; s < n; ++s) {
+    offset += Eigen::Map<const Vector>(samples.descriptor_at(s), static_cast<Eigen::Index>(dim)) - first;
   }
-  mean /= static_cast<double>(n);
+  Vector mean = first + offset / static_cast<double>(n);
   double squared = 0.0;
   for (std::size_t s = 0; s < n; ++s) {
     squared += (Eigen::Map<const Vector>(samples.descriptor_at(s), static_cast<Eigen::Index>(dim)) - mean)

@@ -252,6 +252,7 @@ std::vector<std::unique_ptr<Individual>> AdaptiveExtraction::extract(GridContain
   for (auto it = slots.rbegin(); it != slots.rend(); ++it) {
     out.push_back(container.take(it->first, it->second));
     out.back()->challenged = false;
+    out.back()->returning_elite = true;
   }
   std::reverse(out.begin() + static_cast<long>(first), out.end());
   return out;

@@ -208,9 +208,18 @@ void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t in
                                                 Rng& rng, Members& deferred) const {
   Members kept;
   kept.reserve(members.size());
-  for (std::size_t i = 0; i < std::min(incumbents, members.size()); ++i) kept.push_back(std::move(members[i]));
+  const std::size_t ordered = std::min(incumbents, members.size());
+  for (std::size_t i = 0; i < ordered; ++i) kept.push_back(std::move(members[i]));
+  // Elites back from their re-evaluation are residents, never challengers, and the newcomers of
+  // the same batch are judged against them too.
+  for (std::size_t i = ordered; i < members.size(); ++i) {
+    if (!members[i]->returning_elite) continue;
+    members[i]->returning_elite = false;
+    kept.push_back(std::move(members[i]));
+  }
   const std::size_t resident = kept.size();
-  for (std::size_t i = incumbents; i < members.size(); ++i) {
+  for (std::size_t i = ordered; i < members.size(); ++i) {
+    if (!members[i]) continue;  // a resident moved above
     Individual& newcomer = *members[i];
     const std::uint64_t have = newcomer.samples.total_received();
     std::uint64_t needed = newcomer.required_samples;
@@ -235,7 +244,7 @@ void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t in
     deferred.push_back(std::move(members[i]));
   }
   members = std::move(kept);
-  arrange(members, resident, depth, rng);
+  arrange(members, ordered, depth, rng);  // residents and accepted newcomers by fitness rank
 }
 
 }  // namespace eqd

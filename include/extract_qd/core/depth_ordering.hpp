@@ -111,7 +111,8 @@ class ParetoFrontOrdering final : public DepthOrdering {
 // Adapt-ME: a fresh newcomer that beats members of its cell on fewer samples than they have (+1)
 // marks them challenged (the adaptive extraction re-evaluates each once) and is deferred to the
 // container's buffer until it has that many samples; then, or when it no longer beats anyone,
-// fitness rank applies.
+// fitness rank applies. Elites back from their re-evaluation (`returning_elite`) re-enter as
+// residents first, so the batch's challengers and offspring are judged against them.
 class AdaptiveSamplingOrdering final : public DepthOrdering {
  public:
   std::string name() const override { return "adaptive"; }

@@ -61,6 +61,7 @@ struct Individual {
   std::uint64_t birth_generation;
   bool challenged = false;  // Adapt-ME: a newcomer with fewer samples claimed to beat it
   std::uint64_t required_samples = 0;  // Adapt-ME: a deferred challenger waits for this many samples
+  bool returning_elite = false;  // Adapt-ME: re-evaluated grid elite, re-inserted before challengers
 
   void recompute_estimates(FitnessEstimator estimator);
 };

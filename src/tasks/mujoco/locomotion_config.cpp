@@ -1,0 +1,201 @@
+// Task presets and YAML parsing of the MuJoCo locomotion tasks. The values and their sources are
+// documented in docs/mujoco_tasks.md and config/tasks/<name>.yaml.
+#include <cstdlib>
+#include <limits>
+#include <stdexcept>
+
+#include "extract_qd/core/config.hpp"
+#include "extract_qd/tasks/mujoco/locomotion.hpp"
+
+#ifndef EXTRACT_QD_SOURCE_URDF_DIR
+#define EXTRACT_QD_SOURCE_URDF_DIR "urdf"
+#endif
+
+namespace eqd {
+
+std::vector<std::string> locomotion_task_names() {
+  return {"walker", "ant", "qdrl_walker", "qdrl_cheetah", "qdrl_ant"};
+}
+
+std::string model_directory() {
+  if (const char* env = std::getenv("EXTRACT_QD_URDF_DIR"); env && *env) return env;
+  return EXTRACT_QD_SOURCE_URDF_DIR;
+}
+
+std::string resolve_model_path(const std::string& model) {
+  if (!model.empty() && model.front() == '/') return model;
+  return model_directory() + "/" + model;
+}
+
+LocomotionConfig LocomotionConfig::defaults_for(const std::string& task_name) {
+  LocomotionConfig c;
+  c.name = task_name;
+  const bool qdrl = task_name.rfind("qdrl_", 0) == 0;
+  if (task_name == "walker" || task_name == "qdrl_walker") {
+    // Gym Walker2d: dt 0.002 x 4, ctrl cost 1e-3, healthy z (0.8, 2), |pitch| < 1.
+    c.robot = Robot::kWalker;
+    c.model = "walker.xml";
+    c.frame_skip = 4;
+    c.initial_state_noise = 0.05;
+    c.ctrl_cost_weight = 0.001;
+    c.survival_reward = 1.0;
+    c.healthy_z_min = 0.8;
+    c.healthy_z_max = 2.0;
+    c.healthy_angle_max = 1.0;
+    c.fitness_offset_per_step = 2.0;
+  } else if (task_name == "ant" || task_name == "qdrl_ant") {
+    // Gym Ant: dt 0.01 x 5, ctrl cost 0.5, healthy z [0.2, 1].
+    c.robot = Robot::kAnt;
+    c.model = "ant.xml";
+    c.frame_skip = 5;
+    c.initial_state_noise = 0.1;
+    c.ctrl_cost_weight = 0.5;
+    c.survival_reward = 1.0;
+    c.healthy_z_min = 0.2;
+    c.healthy_z_max = 1.0;
+    c.healthy_angle_max = std::numeric_limits<double>::infinity();
+    c.fitness_offset_per_step = 3.0;  // 1 - 0.5 x 8 = -3 is the worst step of the ant omni reward
+  } else if (task_name == "qdrl_cheetah") {
+    // Gym HalfCheetah: dt 0.01 x 5, ctrl cost 0.1, no health condition (it cannot fall).
+    c.robot = Robot::kHalfCheetah;
+    c.model = "halfcheetah.xml";
+    c.frame_skip = 5;
+    c.initial_state_noise = 0.1;
+    c.ctrl_cost_weight = 0.1;
+    c.survival_reward = 0.0;
+    c.terminate_when_unhealthy = false;
+    c.healthy_z_min = -std::numeric_limits<double>::infinity();
+    c.healthy_z_max = std::numeric_limits<double>::infinity();
+    c.healthy_angle_max = std::numeric_limits<double>::infinity();
+    c.fitness_offset_per_step = 3.0;
+  } else {
+    throw std::invalid_argument("config key 'task.name': '" + task_name + "' is not a MuJoCo locomotion task");
+  }
+  if (task_name == "ant") {
+    c.descriptor = LocomotionDescriptor::kFinalPosition;
+    c.forward_reward_weight = 0.0;  // omnidirectional: no preferred direction
+    c.position_bound = 15.0;
+    c.cells_per_dimension = {32, 32};
+  } else {
+    c.descriptor = LocomotionDescriptor::kFeetContact;
+    c.forward_reward_weight = 1.0;
+  }
+  if (task_name == "walker") c.cells_per_dimension = {16, 16};
+  if (task_name == "qdrl_ant") c.fitness_offset_per_step = 5.0;  // the speed term can add -0.9 per step
+  if (qdrl) {
+    c.hidden_layers = {64, 64};
+    c.episode_length = 1000;
+    c.cells_per_dimension = task_name == "qdrl_ant" ? std::vector<int>{6, 6, 6, 6} : std::vector<int>{32, 32};
+  } else {
+    c.hidden_layers = {8};
+    c.episode_length = 250;
+  }
+  return c;
+}
+
+namespace {
+
+std::vector<int> int_list(const YAML::Node& node, const ConfigReader& r, const std::string& key, bool allow_empty,
+                          int minimum) {
+  const YAML::Node v = node[key];
+  std::vector<int> out;
+  const auto bad = [&] {
+    return std::invalid_argument("config key '" + r.path(key) + "' must be " +
+                                 (allow_empty ? "a list" : "a non-empty list") + " of integers >= " +
+                                 std::to_string(minimum));
+  };
+  if (v.IsScalar()) {
+    out.push_back(0);
+  } else if (!v.IsSequence()) {
+    throw bad();
+  }
+  try {
+    if (v.IsScalar()) {
+      out[0] = v.as<int>();
+    } else {
+      for (const auto& item : v) out.push_back(item.as<int>());
+    }
+  } catch (const YAML::Exception&) {
+    throw bad();
+  }
+  if (out.empty() && !allow_empty) throw bad();
+  for (int x : out)
+    if (x < minimum) throw bad();
+  return out;
+}
+
+bool boolean(const YAML::Node& node, const ConfigReader& r, const std::string& key, bool fallback) {
+  if (!r.has(key)) return fallback;
+  try {
+    return node[key].as<bool>();
+  } catch (const YAML::Exception&) {
+    throw std::invalid_argument("config key '" + r.path(key) + "' must be true or false");
+  }
+}
+
+}  // namespace
+
+LocomotionConfig LocomotionConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
+  const ConfigReader r(node, prefix);
+  const std::string name = r.string("name", "walker");
+  LocomotionConfig c = defaults_for(name);
+  const bool planar = c.robot != Robot::kAnt;
+  const bool position = c.descriptor == LocomotionDescriptor::kFinalPosition;
+  if (planar && position) throw std::logic_error("planar final-position task");
+  // Keys meaningful for this task only, so a key of another task is reported as unknown.
+  if (planar) {
+    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "initial_state_noise",
+                      "fitness_noise", "descriptor_noise", "forward_reward_weight", "ctrl_cost_weight",
+                      "survival_reward", "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max",
+                      "healthy_angle_max", "cells_per_dimension", "fitness_offset_per_step", "genotype_bound"});
+  } else if (position) {
+    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "initial_state_noise",
+                      "fitness_noise", "descriptor_noise", "forward_reward_weight", "ctrl_cost_weight",
+                      "survival_reward", "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max",
+                      "position_bound", "cells_per_dimension", "fitness_offset_per_step", "genotype_bound"});
+  } else {
+    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "initial_state_noise",
+                      "fitness_noise", "descriptor_noise", "forward_reward_weight", "ctrl_cost_weight",
+                      "survival_reward", "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max",
+                      "cells_per_dimension", "fitness_offset_per_step", "genotype_bound"});
+  }
+  constexpr double kBig = 1e9;
+  const double inf = std::numeric_limits<double>::infinity();
+  c.model = r.string("model", c.model);
+  if (c.model.empty()) throw std::invalid_argument("config key '" + r.path("model") + "' must not be empty");
+  c.episode_length = r.count("episode_length", c.episode_length, 1);
+  c.frame_skip = r.count("frame_skip", c.frame_skip, 1);
+  if (r.has("hidden_layers")) c.hidden_layers = int_list(node, r, "hidden_layers", true, 1);
+  c.initial_state_noise = r.real_in("initial_state_noise", c.initial_state_noise, 0.0, kBig);
+  c.fitness_noise = r.real_in("fitness_noise", c.fitness_noise, 0.0, kBig);
+  c.descriptor_noise = r.real_in("descriptor_noise", c.descriptor_noise, 0.0, kBig);
+  c.forward_reward_weight = r.real_in("forward_reward_weight", c.forward_reward_weight, -kBig, kBig);
+  c.ctrl_cost_weight = r.real_in("ctrl_cost_weight", c.ctrl_cost_weight, 0.0, kBig);
+  c.survival_reward = r.real_in("survival_reward", c.survival_reward, -kBig, kBig);
+  c.terminate_when_unhealthy = boolean(node, r, "terminate_when_unhealthy", c.terminate_when_unhealthy);
+  c.healthy_z_min = r.real_in("healthy_z_min", c.healthy_z_min, -inf, inf);
+  c.healthy_z_max = r.real_in("healthy_z_max", c.healthy_z_max, -inf, inf);
+  if (!(c.healthy_z_min < c.healthy_z_max))
+    throw std::invalid_argument("config keys '" + r.path("healthy_z_min") + "' and '" + r.path("healthy_z_max") +
+                                "': the minimum must be below the maximum");
+  if (planar) c.healthy_angle_max = r.real_in("healthy_angle_max", c.healthy_angle_max, 0.0, inf);
+  if (position) {
+    c.position_bound = r.real_in("position_bound", c.position_bound, 0.0, kBig);
+    if (!(c.position_bound > 0.0))
+      throw std::invalid_argument("config key '" + r.path("position_bound") + "' must be > 0");
+  }
+  if (r.has("cells_per_dimension")) {
+    std::vector<int> cells = int_list(node, r, "cells_per_dimension", false, 1);
+    const std::size_t dim = c.cells_per_dimension.size();
+    if (cells.size() == 1) cells.assign(dim, cells[0]);
+    if (cells.size() != dim)
+      throw std::invalid_argument("config key '" + r.path("cells_per_dimension") + "' needs 1 or " +
+                                  std::to_string(dim) + " values (descriptor dimensions)");
+    c.cells_per_dimension = cells;
+  }
+  c.fitness_offset_per_step = r.real_in("fitness_offset_per_step", c.fitness_offset_per_step, -kBig, kBig);
+  c.genotype_bound = r.real_in("genotype_bound", c.genotype_bound, 1e-9, kBig);
+  return c;
+}
+
+}  // namespace eqd

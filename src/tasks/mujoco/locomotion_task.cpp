@@ -1,0 +1,129 @@
+// LocomotionTask: loads and checks the MJCF model once, builds the TaskSpec, registers the
+// task names. The rollout itself is in rollout.cpp.
+#include <mujoco/mujoco.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <mutex>
+#include <stdexcept>
+
+#include "extract_qd/tasks/mujoco/locomotion.hpp"
+#include "mujoco_support.hpp"
+
+namespace eqd {
+
+namespace mujoco_detail {
+
+namespace {
+thread_local std::string last_warning_text;
+void keep_warning(const char* message) { last_warning_text = message ? message : ""; }
+}  // namespace
+
+void install_quiet_warning_handler() {
+  // MuJoCo's default warning handler prints to stdout and appends to ./MUJOCO_LOG.TXT. Our
+  // rollouts detect every warning through mjData::warning and report it as a failed evaluation,
+  // so the text is only kept (per thread) for that reason. Installed once, only if no other
+  // handler is set.
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (!mju_user_warning) mju_user_warning = &keep_warning;
+  });
+}
+
+std::string last_warning() { return last_warning_text; }
+
+}  // namespace mujoco_detail
+
+namespace {
+
+struct RobotLayout {
+  int nq, nv, nu;
+  int observations;
+  std::vector<const char*> feet;
+};
+
+RobotLayout layout_of(Robot robot) {
+  switch (robot) {
+    case Robot::kWalker: return {9, 9, 6, 17, {"right_foot", "left_foot"}};
+    case Robot::kHalfCheetah: return {9, 9, 6, 18, {"bfoot", "ffoot"}};
+    case Robot::kAnt:
+    default:
+      return {15, 14, 8, 29, {"front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"}};
+  }
+}
+
+}  // namespace
+
+LocomotionTask::LocomotionTask(LocomotionConfig config, const std::string& prefix) : config_(std::move(config)) {
+  mujoco_detail::install_quiet_warning_handler();
+  const std::string key = prefix + ".model";
+  model_path_ = resolve_model_path(config_.model);
+  if (!std::filesystem::is_regular_file(model_path_))
+    throw std::invalid_argument("config key '" + key + "': no model file " + model_path_ +
+                                " (relative names are looked up in " + model_directory() +
+                                ", set EXTRACT_QD_URDF_DIR to change it)");
+  char error[1000] = "";
+  model_.reset(mj_loadXML(model_path_.c_str(), nullptr, error, sizeof(error)));
+  if (!model_) throw std::invalid_argument("config key '" + key + "': MuJoCo cannot load " + model_path_ + ": " + error);
+
+  {
+    const RobotLayout layout = layout_of(config_.robot);
+    const auto fail = [&](const std::string& what) {
+      return std::invalid_argument("config key '" + key + "': " + model_path_ + " does not fit task " + config_.name +
+                                   ": " + what);
+    };
+    if (model_->nq != layout.nq || model_->nv != layout.nv || model_->nu != layout.nu)
+      throw fail("expected nq " + std::to_string(layout.nq) + ", nv " + std::to_string(layout.nv) + ", nu " +
+                 std::to_string(layout.nu) + "; the model has " + std::to_string(model_->nq) + ", " +
+                 std::to_string(model_->nv) + ", " + std::to_string(model_->nu));
+    const int root_type = model_->njnt > 0 ? model_->jnt_type[0] : -1;
+    if (config_.robot == Robot::kAnt ? root_type != mjJNT_FREE : root_type != mjJNT_SLIDE)
+      throw fail(config_.robot == Robot::kAnt ? "the first joint must be the torso's free joint"
+                                              : "the first joint must be the root x slide");
+    floor_geom_ = mj_name2id(model_.get(), mjOBJ_GEOM, "floor");
+    if (floor_geom_ < 0) throw fail("no geom named 'floor'");
+    for (const char* foot : layout.feet) {
+      const int id = mj_name2id(model_.get(), mjOBJ_GEOM, foot);
+      if (id < 0) throw fail(std::string("no foot geom named '") + foot + "'");
+      foot_geoms_.push_back(id);
+    }
+    observation_size_ = layout.observations;
+    action_size_ = model_->nu;
+    control_dt_ = model_->opt.timestep * static_cast<double>(config_.frame_skip);
+  }
+
+  const Mlp mlp(observation_size_, config_.hidden_layers, action_size_);
+  genotype_size_ = mlp.parameter_count();
+  const auto n = static_cast<Eigen::Index>(genotype_size_);
+  spec_.name = config_.name;
+  spec_.genotype = {Vector::Constant(n, -config_.genotype_bound), Vector::Constant(n, config_.genotype_bound)};
+  spec_.initial_genotype = mlp.lecun_uniform_bounds();
+  spec_.initial_genotype = {spec_.initial_genotype.lower.cwiseMax(spec_.genotype.lower),
+                            spec_.initial_genotype.upper.cwiseMin(spec_.genotype.upper)};
+  if (config_.descriptor == LocomotionDescriptor::kFinalPosition) {
+    spec_.descriptor = {Vector::Constant(2, -config_.position_bound), Vector::Constant(2, config_.position_bound)};
+  } else {
+    const auto k = static_cast<Eigen::Index>(foot_geoms_.size());
+    spec_.descriptor = {Vector::Zero(k), Vector::Ones(k)};
+  }
+  if (config_.cells_per_dimension.size() != spec_.descriptor.dimension()) {
+    throw std::invalid_argument("config key '" + prefix + ".cells_per_dimension' needs " +
+                                std::to_string(spec_.descriptor.dimension()) + " values");
+  }
+  spec_.cells_per_dimension = config_.cells_per_dimension;
+  spec_.fitness_offset = config_.fitness_offset_per_step * static_cast<double>(config_.episode_length);
+}
+
+LocomotionTask::~LocomotionTask() = default;
+void LocomotionTask::ModelDeleter::operator()(mjModel_* m) const { mj_deleteModel(m); }
+
+std::unique_ptr<TaskWorker> LocomotionTask::make_worker() const { return std::make_unique<LocomotionWorker>(*this); }
+
+namespace {
+std::unique_ptr<Task> make_locomotion(const YAML::Node& section, const std::string& prefix) {
+  return std::make_unique<LocomotionTask>(LocomotionConfig::from_yaml(section, prefix), prefix);
+}
+const TaskRegistration locomotion_registration(locomotion_task_names(), &make_locomotion);
+}  // namespace
+
+}  // namespace eqd

@@ -15,7 +15,7 @@ task:
   terminate_when_unhealthy: true
   healthy_z_min: 0.2            # torso height range (m) of the health condition (Gym Ant)
   healthy_z_max: 1.0
-  position_bound: 15.0          # descriptor bounds [-15, 15] m on x and y (placeholder)
+  position_bound: 30.0          # descriptor bounds [-30, 30] m on x and y (QDax ant_omni); clipped
   cells_per_dimension: 32       # 32 x 32 = 1024 cells (paper)
   fitness_offset_per_step: 3.0  # worst step reward is 1 - 0.5 x 8 = -3, so fitness + offset >= 0
   genotype_bound: 10.0

@@ -74,7 +74,7 @@ LocomotionConfig LocomotionConfig::defaults_for(const std::string& task_name) {
   if (task_name == "ant") {
     c.descriptor = LocomotionDescriptor::kFinalPosition;
     c.forward_reward_weight = 0.0;  // omnidirectional: no preferred direction
-    c.position_bound = 15.0;
+    c.position_bound = 30.0;  // QDax ant_omni: [-30, 30]^2
     c.cells_per_dimension = {32, 32};
   } else {
     c.descriptor = LocomotionDescriptor::kFeetContact;

@@ -8,9 +8,11 @@
   <arg name="workers" default="2" doc="simulator nodes started on this machine (0: only remote ones)"/>
   <arg name="worker_threads" default="1" doc="evaluation threads per simulator node"/>
   <arg name="seed" default="0"/>
-  <arg name="generations" default="1000"/>
-  <arg name="sampling_size" default="1024" doc="evaluations per generation, S"/>
-  <arg name="reevaluations" default="512" doc="R for the corrected archive (tasks without ground truth)"/>
+  <!-- Empty: keep the value of the config files (run_defaults.yaml: 1000 generations, R 512; the
+       preset: S 1024), or of the `config` overlay, so a reduced-budget overlay takes effect. -->
+  <arg name="generations" default="" doc="run.generations (empty: from the config files)"/>
+  <arg name="sampling_size" default="" doc="evaluations per generation, S (empty: from the config files)"/>
+  <arg name="reevaluations" default="" doc="R for the corrected archive (empty: from the config files)"/>
   <arg name="record" default="false" doc="record requests, results and stats to OUTPUT_DIR/evaluations.bag"/>
   <arg name="output_dir" default="$(env HOME)/extract_qd_runs/$(arg task)_$(arg algorithm)_seed$(arg seed)"/>
   <arg name="exit_when_done" default="true" doc="false: keep answering services after the run"/>
@@ -25,12 +27,12 @@
     <rosparam command="load" file="$(find extract_qd)/config/tasks/$(arg task).yaml"/>
     <rosparam command="load" file="$(arg config)" if="$(eval arg('config') != '')"/>
     <param name="run/seed" type="int" value="$(arg seed)"/>
-    <param name="run/generations" type="int" value="$(arg generations)"/>
-    <param name="run/reevaluations" type="int" value="$(arg reevaluations)"/>
+    <param name="run/generations" type="int" value="$(arg generations)" if="$(eval arg('generations') != '')"/>
+    <param name="run/reevaluations" type="int" value="$(arg reevaluations)" if="$(eval arg('reevaluations') != '')"/>
     <param name="run/output" type="str" value="$(arg output_dir)"/>
     <param name="run/checkpoint_every" type="int" value="$(arg checkpoint_every)"/>
     <param name="run/resume_from" type="str" value="$(arg resume_from)"/>
-    <param name="algorithm/sampling_size" type="int" value="$(arg sampling_size)"/>
+    <param name="algorithm/sampling_size" type="int" value="$(arg sampling_size)" if="$(eval arg('sampling_size') != '')"/>
     <param name="min_workers" type="int" value="$(arg min_workers)"/>
     <param name="exit_when_done" type="bool" value="$(arg exit_when_done)"/>
   </node>

@@ -1,0 +1,12 @@
+# Reduced budget for EME on `walker` (overlay for `eqd_run --config` or experiment.launch config:=),
+# small enough to finish in a few minutes on 2 cores. The task itself is unchanged.
+#   eqd_run --task walker --algorithm eme --config config/experiments/walker_reduced.yaml
+# The paper's budget is S = 1024 evaluations per generation and R = 512; this file keeps EME's
+# shares (25% extracts, offspring at N = 2) at S = 128: 32 extracts + 48 offspring x 2 samples.
+# Measured times: see the end of this file and docs/mujoco_tasks.md.
+algorithm:
+  sampling_size: 128         # evaluations per generation (paper: 1024)
+run:
+  generations: 100           # including the random initial generation: 12,800 evaluations
+  reevaluations: 16          # R: samples per elite for the corrected archive (paper: 512)
+  threads: 2                 # evaluation threads of eqd_run

@@ -83,7 +83,7 @@ install(TARGETS extract_qd_core extract_qd_ros eqd_run optimizer_node simulator_
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/extract_qd/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # Benchmarks (Google Benchmark); bench/run builds and runs them.
 find_package(benchmark QUIET)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -224,6 +225,7 @@ TEST(MujocoRollout, AbsurdGearDivergesIntoARejectedEvaluation) {
   EXPECT_FALSE(r.ok);
   EXPECT_EQ(r.job_id, 5u);
   EXPECT_NE(r.error.find("rollout diverged"), std::string::npos) << r.error;
+  std::printf("[ reason   ] %s\n", r.error.c_str());
   EXPECT_TRUE(r.fitness.empty());
   // The worker is still usable afterwards.
   const auto normal = build("walker");

@@ -31,6 +31,7 @@ void install_quiet_warning_handler() {
 }
 
 std::string last_warning() { return last_warning_text; }
+void clear_last_warning() { last_warning_text.clear(); }
 
 }  // namespace mujoco_detail
 

@@ -9,5 +9,6 @@ namespace eqd::mujoco_detail {
 void install_quiet_warning_handler();
 // The last MuJoCo warning text seen on this thread (empty if none, or another handler is set).
 std::string last_warning();
+void clear_last_warning();
 
 }  // namespace eqd::mujoco_detail

@@ -116,6 +116,7 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
   // Initial state: the model's rest pose plus U(-r, r) on every qpos and qvel (nq + nv draws
   // whatever r, so r = 0 gives the unperturbed state exactly).
   mj_resetData(m, d);
+  mujoco_detail::clear_last_warning();
   const double r = c.initial_state_noise;
   for (int i = 0; i < m->nq; ++i) d->qpos[i] += r * (2.0 * unit(rng) - 1.0);
   for (int i = 0; i < m->nv; ++i) d->qvel[i] += r * (2.0 * unit(rng) - 1.0);

@@ -3,10 +3,16 @@
 #   eqd_run --task walker --algorithm eme --config config/experiments/walker_reduced.yaml
 # The paper's budget is S = 1024 evaluations per generation and R = 512; this file keeps EME's
 # shares (25% extracts, offspring at N = 2) at S = 128: 32 extracts + 48 offspring x 2 samples.
-# Measured times: see the end of this file and docs/mujoco_tasks.md.
+# Measured times at the end of this file; see also docs/mujoco_tasks.md.
 algorithm:
   sampling_size: 128         # evaluations per generation (paper: 1024)
 run:
   generations: 100           # including the random initial generation: 12,800 evaluations
   reevaluations: 16          # R: samples per elite for the corrected archive (paper: 512)
   threads: 2                 # evaluation threads of eqd_run
+
+# Measured (seed 0, this 2-core machine shared with other sessions):
+#   eqd_run: 43 s wall at load average 3.5, 121 s at 5.5 (76-78 s CPU, same archive both times);
+#   experiment.launch workers:=2: 93 s from roslaunch to exit, archive byte-identical to eqd_run's.
+#   Corrected QD-score 65,244.24 (R = 16; coverage 45.3%, 116 of 256 cells; max fitness 249.25);
+#   illusory QD-score 125,045.15 (coverage 82.8%).

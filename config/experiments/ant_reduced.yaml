@@ -8,7 +8,7 @@
 algorithm:
   sampling_size: 64          # evaluations per generation (paper: 1024)
 run:
-  generations: 50            # including the random initial generation: 3,200 evaluations
+  generations: 50            # including the random initial one (offspring only): 3,184 evaluations
   reevaluations: 16          # R: samples per elite for the corrected archive (paper: 512)
   threads: 2                 # evaluation threads of eqd_run
 

@@ -7,7 +7,7 @@
 algorithm:
   sampling_size: 128         # evaluations per generation (paper: 1024)
 run:
-  generations: 100           # including the random initial generation: 12,800 evaluations
+  generations: 100           # including the random initial one (offspring only): 12,768 evaluations
   reevaluations: 16          # R: samples per elite for the corrected archive (paper: 512)
   threads: 2                 # evaluation threads of eqd_run
 

@@ -17,8 +17,9 @@
 // Rates per wall second and per CPU second (ours: thread CPU clocks; testspeed: the child's
 // rusage minus the CPU of a 1-step run, i.e. without loading and compiling the model). The CPU-second rates are the
 // per-core figures that hold on a busy machine; the wall rates and thread gains need idle cores.
-// Each figure is the best of R rounds (default 2; 1 with --quick), interleaved, since on a shared
-// machine the fastest run is the least disturbed. stdout: `figure <name> <value> <unit>` lines;
+// Each of our measurements directly follows testspeed's on the same model, so both see the same
+// machine; each figure is the best of R rounds (default 2; 1 with --quick), since on a shared
+// machine the fastest run is the least disturbed (testspeed's: best over the tasks of a model). stdout: `figure <name> <value> <unit>` lines;
 // stderr: a table. See bench/README.md.
 #include <sys/resource.h>
 #include <time.h>
@@ -216,26 +217,27 @@ int main(int argc, char** argv) {
     double load[3] = {0, 0, 0};
     if (getloadavg(load, 3) < 1) load[0] = -1;
     std::map<std::string, std::string> model_of;
+    std::map<std::string, double> startup;  // model -> CPU of loading it (least of 3 one-step runs)
     for (int round = 0; round < o.rounds; ++round) {
-      std::map<std::string, bool> timed_model;
       for (const std::string& name : o.tasks) {
         const auto probe = make(name, false, 1);
         const std::string path = probe->model_path();
         const std::string model = model_name(path);
         model_of[name] = model;
         const std::uint64_t steps = steps_for(path, o.quick);
-        if (!timed_model[model]) {
-          double startup = 0.0;  // CPU of loading the model, the least of 3 one-step runs
+        if (!startup.count(model)) {
           for (int k = 0; k < 3; ++k) {
             const double c = testspeed(o, path, 1, 1).cpu_s;
-            startup = k == 0 ? c : std::min(startup, c);
+            startup[model] = k == 0 ? c : std::min(startup[model], c);
           }
-          keep("mujoco_" + model + "_testspeed", testspeed(o, path, steps, 1, startup));
-          keep("mujoco_" + model + "_testspeed_2_threads", testspeed(o, path, steps, 2, startup));
-          timed_model[model] = true;
         }
+        // Each of our measurements right after testspeed's on the same model, so both see the
+        // same machine; testspeed's figures are the best over every task of that model.
         const auto matched = make(name, true, steps);
+        const std::string ts = "mujoco_" + model + "_testspeed";
+        keep(ts, testspeed(o, path, steps, 1, startup[model]));
         keep("mujoco_" + name + "_rollout", ours(*matched, steps, 1, 0.0));
+        keep(ts + "_2_threads", testspeed(o, path, steps, 2, startup[model]));
         keep("mujoco_" + name + "_rollout_2_threads", ours(*matched, steps, 2, 0.0));
         keep("mujoco_" + name + "_task_rollout", ours(*probe, steps, 1, 1.0));
       }

@@ -99,18 +99,20 @@ int evaluate_one(const Arguments& a) {
   const std::uint64_t noise_seed = eqd::purpose_seed(e.run.seed, eqd::SeedPurpose::kNoisyProbe);
   const eqd::EvaluationResult noisy = worker->evaluate(1, genotype, 1, noise_seed);
   if (!noisy.ok) throw std::runtime_error("evaluation failed: " + noisy.error);
-  double f = 0.0;
-  eqd::Vector d;
-  if (e.task->has_ground_truth()) {
-    e.task->ground_truth(genotype, f, d);
-  } else {
-    throw std::invalid_argument("task " + spec.name + " has no noise-free evaluation");
-  }
   const eqd::Vector noisy_d =
       Eigen::Map<const eqd::Vector>(noisy.descriptors.data(), static_cast<Eigen::Index>(noisy.descriptors.size()));
   std::cout.precision(12);
-  std::cout << "{\"noise_free\": {\"fitness\": " << f << ", \"descriptor\": " << json_vector(d)
-            << "}, \"noisy\": {\"fitness\": " << noisy.fitness[0] << ", \"descriptor\": " << json_vector(noisy_d)
+  std::cout << "{\"noise_free\": ";
+  if (e.task->has_ground_truth()) {
+    double f = 0.0;
+    eqd::Vector d;
+    e.task->ground_truth(genotype, f, d);
+    std::cout << "{\"fitness\": " << (f == 0.0 ? 0.0 : f) << ", \"descriptor\": " << json_vector(d) << "}";  // no -0
+  } else {
+    // Simulated tasks have no ground truth (their noise is part of the physics): null, as in JSON.
+    std::cout << "null";
+  }
+  std::cout << ", \"noisy\": {\"fitness\": " << noisy.fitness[0] << ", \"descriptor\": " << json_vector(noisy_d)
             << "}}\n";
   return 0;
 }

@@ -18,6 +18,12 @@
   <depend>rosbag</depend>
   <depend>std_msgs</depend>
   <depend>sensor_msgs</depend>
+  <!-- task backends: Bullet (hexapod), urdfdom (URDF parsing), MuJoCo 2.2 (Debian's libmujoco-dev;
+       its CMake config needs libqhull-dev) -->
+  <depend>bullet</depend>
+  <depend>urdfdom</depend>
+  <depend>libmujoco-dev</depend>
+  <build_depend>libqhull-dev</build_depend>
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>roslaunch</exec_depend>
@@ -32,4 +38,6 @@
   <test_depend>rospy</test_depend>
   <test_depend>rosnode</test_depend>
   <test_depend>rosservice</test_depend>
+  <test_depend>liburdfdom-tools</test_depend>
+  <test_depend>libmujoco-samples</test_depend>
 </package>

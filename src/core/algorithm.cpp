@@ -7,6 +7,15 @@
 
 namespace eqd {
 
+Vector perturbation_direction(std::size_t dimension, std::uint64_t noise_seed, std::uint32_t sample) {
+  constexpr std::uint64_t kPerturbationStream = 0x5045525455524241ULL;  // apart from the task's noise
+  NoiseRng rng(derive_seed(noise_seed ^ kPerturbationStream, sample));
+  std::normal_distribution<double> normal(0.0, 1.0);
+  Vector direction(static_cast<Eigen::Index>(dimension));
+  for (Eigen::Index i = 0; i < direction.size(); ++i) direction[i] = normal(rng);
+  return direction;
+}
+
 const char* to_string(TellStatus status) {
   switch (status) {
     case TellStatus::kAccepted: return "accepted";
@@ -49,6 +58,7 @@ std::shared_ptr<const Variation> make_variation(const AlgorithmConfig& config) {
   if (v.type == "gaussian") return std::make_shared<GaussianVariation>(v.sigma);
   if (v.type == "iso_line_dd") return std::make_shared<IsoLineDDVariation>(v.sigma_iso, v.sigma_line);
   if (v.type == "polynomial") return std::make_shared<PolynomialVariation>(v.eta, v.proportion);
+  if (v.type == "aria_nes") return std::make_shared<AriaNesVariation>(v.perturbation, v.learning_rate);
   throw std::invalid_argument("config key 'algorithm.variation.type': unknown value '" + v.type + "'");
 }
 
@@ -128,6 +138,17 @@ ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
   if (task_.initial_genotype.dimension() != 0 && task_.initial_genotype.dimension() != task_.genotype.dimension())
     throw std::invalid_argument("task initial genotype bounds differ in dimension from the genotype bounds");
   if (config_.samples > 0xFFFFFFFFULL) throw std::invalid_argument("config key 'algorithm.samples' is too large");
+  if (variation_->perturbation_sigma() > 0.0) {
+    // The NES step reads each parent's first-evaluation samples in order: they must all be kept.
+    if (config_.sample_buffer_size < config_.samples)
+      throw std::invalid_argument("variation '" + variation_->name() + "' needs algorithm.sample_buffer_size (" +
+                                  std::to_string(config_.sample_buffer_size) + ") >= algorithm.samples (" +
+                                  std::to_string(config_.samples) + ")");
+    if (config_.extraction.type != "none")
+      throw std::invalid_argument("variation '" + variation_->name() +
+                                  "' needs algorithm.extraction.type none: re-evaluations would mix unperturbed "
+                                  "samples into the parents' perturbation samples");
+  }
 }
 
 const std::vector<Job>& ExtractQD::ask() {
@@ -158,10 +179,10 @@ const std::vector<Job>& ExtractQD::ask() {
   } else {
     const std::size_t per_child = variation_->parents_per_offspring();
     const auto parents = selection_->select(container_, offspring * per_child, rng_);
-    std::vector<const Vector*> group(per_child);
+    std::vector<const Individual*> group(per_child);
     for (std::uint64_t i = 0; i < offspring; ++i) {
-      for (std::size_t p = 0; p < per_child; ++p) group[p] = &parents[i * per_child + p]->genotype;
-      children.push_back(variation_->vary(group, task_.genotype, rng_));
+      for (std::size_t p = 0; p < per_child; ++p) group[p] = parents[i * per_child + p];
+      children.push_back(variation_->vary_individuals(group, container_, task_.genotype, rng_));
       offspring_parent_.push_back(parents[i * per_child]->id);
     }
   }
@@ -175,6 +196,7 @@ const std::vector<Job>& ExtractQD::ask() {
     job.samples = samples;
     job.noise_seed = derive_seed(noise_root, job.id);
     job.reevaluation = reevaluation;
+    if (!reevaluation) job.perturbation_sigma = variation_->perturbation_sigma();
     job_index_.emplace(job.id, jobs_.size());
     jobs_.push_back(std::move(job));
   };
@@ -265,6 +287,8 @@ void ExtractQD::close_generation() {
       if (!r.ok) continue;  // a failed offspring is dropped
       who = std::make_unique<Individual>(job.id, job.genotype, dim, config_.sample_buffer_size,
                                          offspring_parent_[pos - extracted_.size()], generation_);
+      who->perturbation_seed = job.noise_seed;
+      who->perturbation_sigma = job.perturbation_sigma;
       ++offspring;
     }
     if (r.ok) {

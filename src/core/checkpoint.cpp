@@ -14,7 +14,7 @@ using binary::get;
 using binary::put;
 
 namespace {
-constexpr char kMagic[8] = {'E', 'Q', 'D', 'C', 'K', 'P', 'T', '2'};
+constexpr char kMagic[8] = {'E', 'Q', 'D', 'C', 'K', 'P', 'T', '3'};
 constexpr std::uint64_t kEndMarker = 0x454E44454E44454EULL;
 
 void put_metrics(std::ostream& out, const GenerationMetrics& m) {
@@ -37,6 +37,8 @@ void write_individual(std::ostream& out, const Individual& who) {
   put(out, who.birth_generation);
   put<std::uint8_t>(out, static_cast<std::uint8_t>((who.challenged ? 1 : 0) | (who.returning_elite ? 2 : 0)));
   put(out, who.required_samples);
+  put(out, who.perturbation_seed);
+  put(out, who.perturbation_sigma);
   binary::put_vector(out, who.genotype);
   who.samples.write(out);
 }
@@ -151,6 +153,8 @@ std::unique_ptr<Individual> ExtractQD::read_individual(std::istream& in, std::si
   const auto birth = get<std::uint64_t>(in);
   const auto flags = get<std::uint8_t>(in);
   const auto required = get<std::uint64_t>(in);
+  const auto perturbation_seed = get<std::uint64_t>(in);
+  const auto perturbation_sigma = get<double>(in);
   Vector genotype = binary::get_vector(in);
   if (genotype.size() != task_.genotype.lower.size())
     throw std::invalid_argument("checkpoint genotypes have " + std::to_string(genotype.size()) +
@@ -159,6 +163,8 @@ std::unique_ptr<Individual> ExtractQD::read_individual(std::istream& in, std::si
   who->challenged = (flags & 1) != 0;
   who->returning_elite = (flags & 2) != 0;
   who->required_samples = required;
+  who->perturbation_seed = perturbation_seed;
+  who->perturbation_sigma = perturbation_sigma;
   who->samples.read(in);
   who->recompute_estimates(config_.fitness_estimator);
   return who;

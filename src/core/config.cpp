@@ -251,11 +251,13 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
   c.sample_buffer_size = r.count("sample_buffer_size", c.sample_buffer_size, 1);
 
   const ConfigReader v = r.child("variation");
-  c.variation.type = v.choice("type", c.variation.type, {"gaussian", "iso_line_dd", "polynomial"});
+  c.variation.type = v.choice("type", c.variation.type, {"gaussian", "iso_line_dd", "polynomial", "aria_nes"});
   if (c.variation.type == "gaussian") {
     v.reject_unknown({"type", "sigma"});
   } else if (c.variation.type == "polynomial") {
     v.reject_unknown({"type", "eta", "proportion"});
+  } else if (c.variation.type == "aria_nes") {
+    v.reject_unknown({"type", "perturbation", "learning_rate"});
   } else {
     v.reject_unknown({"type", "sigma_iso", "sigma_line"});
   }
@@ -264,6 +266,8 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
   c.variation.sigma_line = v.real_in("sigma_line", c.variation.sigma_line, 0.0, 1e9);
   c.variation.eta = v.real_in("eta", c.variation.eta, 0.0, 1e9);
   c.variation.proportion = v.real_in("proportion", c.variation.proportion, 0.0, 1.0);
+  c.variation.perturbation = v.real_in("perturbation", c.variation.perturbation, 1e-12, 1e9);
+  c.variation.learning_rate = v.real_in("learning_rate", c.variation.learning_rate, 1e-12, 1e9);
 
   const ConfigReader e = r.child("extraction");
   c.extraction.type = e.choice("type", c.extraction.type, {"none", "random_exponential", "whole_container", "adaptive"});

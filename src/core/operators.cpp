@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "extract_qd/core/algorithm.hpp"
 #include "extract_qd/core/extraction.hpp"
 #include "extract_qd/core/selection.hpp"
 #include "extract_qd/core/variation.hpp"
@@ -189,21 +190,24 @@ std::vector<const Individual*> FitnessProportionalDepthSelection::select(const G
                       });
 }
 
-std::vector<std::size_t> EdgeSelection::edge_cells(const GridContainer& container) {
-  const GridGeometry& g = container.geometry();
-  const std::vector<int>& n = g.cells_per_dimension();
+std::vector<std::size_t> empty_neighbours(const GridContainer& container, std::size_t cell) {
+  const std::vector<int>& n = container.geometry().cells_per_dimension();
   std::vector<std::size_t> stride(n.size(), 1);
   for (std::size_t k = n.size(); k-- > 1;) stride[k - 1] = stride[k] * static_cast<std::size_t>(n[k]);
   std::vector<std::size_t> out;
-  for (std::size_t cell : container.filled_cell_indices()) {
-    bool edge = false;
-    for (std::size_t k = 0; k < n.size() && !edge; ++k) {
-      const std::size_t coordinate = (cell / stride[k]) % static_cast<std::size_t>(n[k]);
-      if (coordinate > 0 && !container.top(cell - stride[k])) edge = true;
-      if (coordinate + 1 < static_cast<std::size_t>(n[k]) && !container.top(cell + stride[k])) edge = true;
-    }
-    if (edge) out.push_back(cell);
+  for (std::size_t k = 0; k < n.size(); ++k) {
+    const std::size_t coordinate = (cell / stride[k]) % static_cast<std::size_t>(n[k]);
+    if (coordinate > 0 && !container.top(cell - stride[k])) out.push_back(cell - stride[k]);
+    if (coordinate + 1 < static_cast<std::size_t>(n[k]) && !container.top(cell + stride[k]))
+      out.push_back(cell + stride[k]);
   }
+  return out;
+}
+
+std::vector<std::size_t> EdgeSelection::edge_cells(const GridContainer& container) {
+  std::vector<std::size_t> out;
+  for (std::size_t cell : container.filled_cell_indices())
+    if (!empty_neighbours(container, cell).empty()) out.push_back(cell);
   return out;
 }
 
@@ -256,6 +260,84 @@ std::vector<std::unique_ptr<Individual>> AdaptiveExtraction::extract(GridContain
   }
   std::reverse(out.begin() + static_cast<long>(first), out.end());
   return out;
+}
+
+}  // namespace eqd
+
+namespace eqd {
+
+Vector Variation::vary_individuals(const std::vector<const Individual*>& parents, const GridContainer&,
+                                   const Bounds& bounds, Rng& rng) const {
+  std::vector<const Vector*> genotypes;
+  genotypes.reserve(parents.size());
+  for (const Individual* p : parents) genotypes.push_back(&p->genotype);
+  return vary(genotypes, bounds, rng);
+}
+
+AriaNesVariation::AriaNesVariation(double perturbation, double learning_rate)
+    : sigma_(perturbation), learning_rate_(learning_rate) {
+  if (!(sigma_ > 0.0) || !std::isfinite(sigma_))
+    throw std::invalid_argument("algorithm.variation.perturbation must be a finite value > 0");
+  if (!(learning_rate_ > 0.0) || !std::isfinite(learning_rate_))
+    throw std::invalid_argument("algorithm.variation.learning_rate must be a finite value > 0");
+}
+
+Vector AriaNesVariation::vary(const std::vector<const Vector*>&, const Bounds&, Rng&) const {
+  throw std::logic_error("aria_nes varies individuals (it needs their perturbation samples), not bare genotypes");
+}
+
+Vector AriaNesVariation::step(const Individual& parent, const GridContainer& container, std::size_t target) const {
+  const std::size_t dim = static_cast<std::size_t>(parent.genotype.size());
+  Vector direction = Vector::Zero(parent.genotype.size());
+  const SampleBuffer& samples = parent.samples;
+  const std::size_t n = samples.size();
+  // Without its own perturbation samples kept in order, a parent gives no gradient.
+  if (n < 2 || !(parent.perturbation_sigma > 0.0) || samples.total_received() != n) return direction;
+  const GridGeometry& g = container.geometry();
+  const Vector centre = g.cell_center(target);
+  const std::size_t ddim = samples.descriptor_dimension();
+  // A sample inside the target cell scores its fitness; one outside ranks below every inside
+  // sample, by its distance to the cell's centre (closer is better).
+  struct Key {
+    bool inside;
+    double value;  // fitness inside, minus the distance outside
+    std::size_t sample;
+  };
+  std::vector<Key> keys(n);
+  for (std::size_t s = 0; s < n; ++s) {
+    const Vector d = Eigen::Map<const Vector>(samples.descriptor_at(s), static_cast<Eigen::Index>(ddim));
+    const bool inside = g.cell_of(d) == target;
+    keys[s] = {inside, inside ? samples.fitness_values()[s] : -(d - centre).norm(), s};
+  }
+  std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+    if (a.inside != b.inside) return !a.inside;
+    return a.value != b.value ? a.value < b.value : a.sample < b.sample;
+  });
+  // Centred ranks in [-0.5, 0.5]; equal keys share their mean rank.
+  std::vector<double> utility(n);
+  for (std::size_t begin = 0; begin < n;) {
+    std::size_t end = begin + 1;
+    while (end < n && keys[end].inside == keys[begin].inside && keys[end].value == keys[begin].value) ++end;
+    const double rank = 0.5 * static_cast<double>(begin + end - 1);
+    for (std::size_t k = begin; k < end; ++k) utility[keys[k].sample] = rank / static_cast<double>(n - 1) - 0.5;
+    begin = end;
+  }
+  for (std::size_t s = 0; s < n; ++s) {
+    if (utility[s] == 0.0) continue;
+    direction += utility[s] * perturbation_direction(dim, parent.perturbation_seed, static_cast<std::uint32_t>(s));
+  }
+  return learning_rate_ / (static_cast<double>(n) * parent.perturbation_sigma) * direction;
+}
+
+Vector AriaNesVariation::vary_individuals(const std::vector<const Individual*>& parents,
+                                          const GridContainer& container, const Bounds& bounds, Rng& rng) const {
+  const Individual& parent = *parents.at(0);
+  // An edge parent aims at one of its empty neighbours (exploration); an inner one at its own cell.
+  const std::size_t own = container.geometry().cell_of(parent.estimates.descriptor);
+  const std::vector<std::size_t> empty = empty_neighbours(container, own);
+  std::size_t target = own;
+  if (!empty.empty()) target = empty[std::uniform_int_distribution<std::size_t>(0, empty.size() - 1)(rng)];
+  return bounds.clip(parent.genotype + step(parent, container, target));
 }
 
 }  // namespace eqd

@@ -19,6 +19,7 @@ extract_qd::EvaluationJob to_msg(const Job& job) {
   msg.genotype = to_std(job.genotype);
   msg.samples = job.samples;
   msg.noise_seed = job.noise_seed;
+  msg.perturbation_sigma = job.perturbation_sigma;
   return msg;
 }
 
@@ -29,6 +30,7 @@ Job from_msg(const extract_qd::EvaluationJob& msg) {
   job.genotype = to_eigen(msg.genotype);
   job.samples = msg.samples;
   job.noise_seed = msg.noise_seed;
+  job.perturbation_sigma = msg.perturbation_sigma;
   return job;
 }
 

@@ -20,6 +20,25 @@ TaskRegistration::TaskRegistration(std::vector<std::string> names, TaskFactory f
   }
 }
 
+EvaluationResult TaskWorker::evaluate(const Job& job) {
+  if (!(job.perturbation_sigma > 0.0)) return evaluate(job.id, job.genotype, job.samples, job.noise_seed);
+  // Perturbation sampling: sample s is one evaluation of genotype + sigma * eps_s, with its own seed.
+  EvaluationResult out;
+  out.job_id = job.id;
+  const std::size_t dim = static_cast<std::size_t>(job.genotype.size());
+  for (std::uint32_t s = 0; s < job.samples; ++s) {
+    const Vector genotype = job.genotype + job.perturbation_sigma * perturbation_direction(dim, job.noise_seed, s);
+    EvaluationResult r = evaluate(job.id, genotype, 1, derive_seed(job.noise_seed, s));
+    if (!r.ok) {
+      r.error = "perturbed sample " + std::to_string(s) + ": " + r.error;
+      return r;
+    }
+    out.fitness.insert(out.fitness.end(), r.fitness.begin(), r.fitness.end());
+    out.descriptors.insert(out.descriptors.end(), r.descriptors.begin(), r.descriptors.end());
+  }
+  return out;
+}
+
 void Task::ground_truth(const Vector&, double&, Vector&) const {
   throw std::logic_error("task '" + spec().name + "' has no ground truth; use re-evaluations");
 }

@@ -26,7 +26,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The paper's approaches table (ARIA aside), as the presets configure it. MOME-X's "depth" is the
+// The paper's approaches table, as the presets configure it. MOME-X's "depth" is the
 // bound on each cell's Pareto front (the table's depth 1 counts the front as one layer).
 struct Expected {
   std::uint64_t samples;
@@ -34,6 +34,8 @@ struct Expected {
   std::string ordering;
   std::string selection;
   std::string extraction;
+  std::uint64_t sampling_size = 1024;
+  std::string variation = "iso_line_dd";
 };
 
 const std::map<std::string, Expected>& table() {
@@ -51,6 +53,8 @@ const std::map<std::string, Expected>& table() {
       {"me_delta", {32, 1, "delta", "uniform", "none"}},
       {"as_delta", {2, 2, "delta", "uniform", "whole_container"}},
       {"mome_x", {32, 8, "pareto_front", "crowding", "none"}},
+      // ARIA: an order of magnitude more evaluations (8 offspring x 1024 perturbation samples).
+      {"aria", {1024, 1, "fitness", "edge", "none", 8192, "aria_nes"}},
   };
   return t;
 }
@@ -87,13 +91,13 @@ TEST(Presets, EveryPresetOfTheTableExistsAndBuildsTheModulesItNames) {
     const AlgorithmConfig& c = e.algorithm;
     SCOPED_TRACE(name);
     EXPECT_EQ(c.name, name);
-    EXPECT_EQ(c.sampling_size, 1024u);
+    EXPECT_EQ(c.sampling_size, want.sampling_size);
     EXPECT_EQ(c.samples, want.samples);
     EXPECT_EQ(c.depth, want.depth);
     EXPECT_EQ(c.fitness_estimator, FitnessEstimator::kMedian);
     EXPECT_EQ(make_depth_ordering(c)->name(), want.ordering);
     EXPECT_EQ(make_selection(c)->name(), want.selection);
-    EXPECT_EQ(make_variation(c)->name(), "iso_line_dd");
+    EXPECT_EQ(make_variation(c)->name(), want.variation);
     EXPECT_EQ(make_extraction(c)->name(), want.extraction);
     // The algorithm itself holds what the factories build.
     const ExtractQD a(c, e.task->spec(), 1);
@@ -149,6 +153,7 @@ struct RunSummary {
   std::size_t generations = 0;
   std::uint64_t evaluations = 0;
   std::uint64_t max_generation_samples = 0;
+  std::uint64_t sampling_size = 0;
   std::uint64_t rejected = 0;
   std::size_t corrected_elites = 0;
   std::size_t top_layer = 0;
@@ -175,6 +180,7 @@ RunSummary run_preset(const std::string& task, const std::string& preset, std::u
     previous = m.evaluations;
   }
   s.rejected = out.rejected_results;
+  s.sampling_size = e.algorithm.sampling_size;
   s.corrected_elites = out.corrected.elites.size();
   s.top_layer = a.container().filled_cells();
   s.ordering_built = make_depth_ordering(a.config())->name();
@@ -218,9 +224,9 @@ TEST(Presets, EveryPresetRunsEndToEndOnBothArmTasks) {
     EXPECT_GT(s.corrected_elites, 0u);
     EXPECT_LE(s.corrected_elites, s.top_layer);
     EXPECT_EQ(s.rejected, 0u);
-    EXPECT_LE(s.max_generation_samples, 1024u) << "a generation spent more than S samples";
-    EXPECT_LE(s.evaluations, generations * 1024);
-    EXPECT_GT(s.evaluations, (generations - 1) * 512);
+    EXPECT_LE(s.max_generation_samples, s.sampling_size) << "a generation spent more than S samples";
+    EXPECT_LE(s.evaluations, generations * s.sampling_size);
+    EXPECT_GT(s.evaluations, (generations - 1) * s.sampling_size / 2);
     const auto it = table().find(s.preset);
     if (it != table().end()) {
       EXPECT_EQ(s.ordering_built, it->second.ordering);

@@ -24,7 +24,13 @@ struct Job {
   std::uint32_t samples = 1;
   std::uint64_t noise_seed = 0;
   bool reevaluation = false;  // an extracted elite (true) or a new offspring (false)
+  // > 0: sample s evaluates genotype + perturbation_sigma * perturbation_direction(noise_seed, s)
+  // (ARIA's perturbation sampling); 0: every sample evaluates the genotype itself.
+  double perturbation_sigma = 0.0;
 };
+
+// The standard-normal direction of sample `sample` of a perturbed job, reproducible from its seed.
+Vector perturbation_direction(std::size_t dimension, std::uint64_t noise_seed, std::uint32_t sample);
 
 // What a worker returns for one job.
 struct EvaluationResult {

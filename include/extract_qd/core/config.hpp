@@ -46,12 +46,14 @@ class ConfigReader {
 };
 
 struct VariationConfig {
-  std::string type = "iso_line_dd";  // gaussian | iso_line_dd | polynomial
+  std::string type = "iso_line_dd";  // gaussian | iso_line_dd | polynomial | aria_nes
   double sigma = 0.05;               // gaussian
   double sigma_iso = 0.005;          // iso_line_dd
   double sigma_line = 0.05;          // iso_line_dd
   double eta = 20.0;                 // polynomial: distribution index
   double proportion = 1.0;           // polynomial: probability that a gene mutates
+  double perturbation = 0.02;        // aria_nes: standard deviation of the perturbation samples
+  double learning_rate = 0.002;      // aria_nes: step size of the NES update
 };
 
 struct OrderingConfig {

@@ -62,6 +62,8 @@ struct Individual {
   bool challenged = false;  // Adapt-ME: a newcomer with fewer samples claimed to beat it
   std::uint64_t required_samples = 0;  // Adapt-ME: a deferred challenger waits for this many samples
   bool returning_elite = false;  // Adapt-ME: re-evaluated grid elite, re-inserted before challengers
+  std::uint64_t perturbation_seed = 0;  // ARIA: noise seed of the first evaluation (its directions)
+  double perturbation_sigma = 0.0;      // ARIA: its perturbation size; 0 = unperturbed samples
 
   void recompute_estimates(FitnessEstimator estimator);
 };

@@ -36,6 +36,9 @@ class FitnessProportionalDepthSelection final : public Selection {
 
 // ARIA: uniform over filled cells that touch an empty cell (a neighbour at +-1 in one
 // dimension), top of depth; uniform over all filled cells when none does.
+// Empty cells at +-1 in one dimension of `cell`.
+std::vector<std::size_t> empty_neighbours(const GridContainer& container, std::size_t cell);
+
 class EdgeSelection final : public Selection {
  public:
   std::string name() const override { return "edge"; }

@@ -18,7 +18,8 @@ class TaskWorker {
   // Never throws for bad genotypes or unstable rollouts: returns ok=false with a reason.
   virtual EvaluationResult evaluate(std::uint64_t job_id, const Vector& genotype, std::uint32_t samples,
                                     std::uint64_t noise_seed) = 0;
-  EvaluationResult evaluate(const Job& job) { return evaluate(job.id, job.genotype, job.samples, job.noise_seed); }
+  // A whole job, perturbation sampling included: every evaluation path goes through here.
+  EvaluationResult evaluate(const Job& job);
 };
 
 class Task {

@@ -28,24 +28,28 @@ jobs: 2
 threads: 1
 presets: [me, me_sampling, as, deep_grid, adapt_me, eme]
 seeds: 10
-set:
-  algorithm.sampling_size: 1024     # S, as in the paper
-  run.generations: 1000
-  run.reevaluations: 512            # corrected archive of tasks without ground truth (paper)
+# The budget of the arm runs is set per task: a campaign-wide `set` would come after the robot
+# tasks' overlays and silently give them the paper's full budget too.
 tasks:
   arm_fitness_noise:
+    set:
+      algorithm.sampling_size: 1024   # S, as in the paper
+      run.generations: 1000
     notes: ground-truth correction; 1000 generations x 1024 = 1.02 M evaluations per run
   arm_descriptor_noise:
+    set:
+      algorithm.sampling_size: 1024
+      run.generations: 1000
     notes: ground-truth correction; 1000 generations x 1024 = 1.02 M evaluations per run
   hexapod:
     seeds: 3
     config: config/experiments/hexapod_reduced.yaml   # reduced generations (the overlay says how many)
-    notes: 1024 cells; AS undefined; corrected with 512 re-evaluations per elite
+    notes: 1024 cells; AS undefined; corrected with the overlay's re-evaluations per elite
   walker:
     seeds: 3
     config: config/experiments/walker_reduced.yaml
-    notes: 256 cells; corrected with 512 re-evaluations per elite
+    notes: 256 cells; corrected with the overlay's re-evaluations per elite
   ant:
     seeds: 3
     config: config/experiments/ant_reduced.yaml
-    notes: 1024 cells; AS undefined; corrected with 512 re-evaluations per elite
+    notes: 1024 cells; AS undefined; corrected with the overlay's re-evaluations per elite

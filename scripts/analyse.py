@@ -336,9 +336,14 @@ def compare(runs, reference='eme'):
     return rows
 
 
+def has_p(row):
+    p = row.get('p_holm') if row else None
+    return p is not None and not (isinstance(p, float) and math.isnan(p))
+
+
 def fmt_p(p):
     if p is None or (isinstance(p, float) and math.isnan(p)):
-        return ''
+        return 'n/a: too few seeds for a test'
     if p < 1e-3:
         return '%.1e' % p
     return '%.3f' % p
@@ -629,10 +634,15 @@ def claims(runs, not_run, rows, reference='eme'):
             verdicts.append(True)
         else:
             r = find_row(rows, task, best)
-            tied = r is not None and 'p_holm' in r and not r['significant']
+            if not has_p(r):
+                text = 'best median %s %.2f, %s %.2f, untested (p = %s)' % (
+                    label(best), medians[best], label(reference), medians[reference], fmt_p(None))
+                lines.append('- %s: %s.' % (task_label(task), text))
+                continue  # no verdict from a single seed
+            tied = not r['significant']
             text = 'best median %s %.2f, %s %.2f, %s (p = %s)' % (
                 label(best), medians[best], label(reference), medians[reference],
-                'not significantly different: tied' if tied else 'significantly lower', fmt_p(r.get('p_holm')) if r else '')
+                'not significantly different: tied' if tied else 'significantly lower', fmt_p(r.get('p_holm')))
             verdicts.append(tied)
         lines.append('- %s: %s.' % (task_label(task), text))
     verdict = 'agrees' if verdicts and all(verdicts) else ('disagrees' if verdicts else 'not checked')
@@ -644,7 +654,7 @@ def claims(runs, not_run, rows, reference='eme'):
     for task in ('arm_descriptor_noise', 'arm_fitness_noise', 'ant'):
         if task not in runs:
             if task in not_run:
-                lines.append('- %s: not yet run on this branch (%s).' % (task_label(task), not_run[task]))
+                lines.append('- %s: not run in this campaign (%s).' % (task_label(task), not_run[task]))
             continue
         records = runs[task]
         medians = {m: median_of(records, m) for m in records}
@@ -680,7 +690,7 @@ def claims(runs, not_run, rows, reference='eme'):
             lines.append('- %s: AS is %s.' % (task_label(task), state))
             states.append(state == 'undefined')
         elif task in not_run:
-            lines.append('- %s: not yet run on this branch (%s).' % (task_label(task), not_run[task]))
+            lines.append('- %s: not run in this campaign (%s).' % (task_label(task), not_run[task]))
         else:
             lines.append('- %s: not in this campaign.' % task_label(task))
     for task in runs:
@@ -692,7 +702,7 @@ def claims(runs, not_run, rows, reference='eme'):
     elif states:
         verdict = 'partly checked'
     elif any(t in not_run for t in ('hexapod', 'ant')):
-        verdict = 'not yet run on this branch'
+        verdict = 'not run in this campaign'
     else:
         verdict = 'not checked (not in this campaign)'
     out.append(('AS is undefined on Hexapod and Ant (the whole container does not fit the sampling size)', verdict, lines))
@@ -742,7 +752,7 @@ def claims(runs, not_run, rows, reference='eme'):
                 if task == 'arm_descriptor_noise':
                     verdict = 'agrees' if r['significant'] and r['median_ref'] > r['median_other'] else 'disagrees'
         elif task in not_run:
-            lines.append('- %s: not yet run on this branch.' % task_label(task))
+            lines.append('- %s: not run in this campaign.' % task_label(task))
     out.append(('EME spends more samples than AS on its final elites under descriptor noise and on Walker',
                 verdict, lines))
     return out
@@ -864,7 +874,7 @@ def write_report(output, report, tasks, plan, manifest, runs, problems, not_run,
     lines += ['Criteria: EME "tied" = not significantly different from the method with the best median; Deep-Grid '
               '"weak" = significantly below EME on Arm (descriptor noise) while not significantly below it on Arm '
               '(fitness noise); Adapt-ME "spending its budget on re-evaluations" = a larger share of its evaluations on re-evaluations than '
-              'EME\'s fixed 25 %% and a corrected QD-score significantly below EME\'s (the paper reads this from '
+              'EME\'s fixed 25 % and a corrected QD-score significantly below EME\'s (the paper reads this from '
               'average samples; here both are shown).', '']
     with open(os.path.join(report, 'README.md'), 'w') as f:
         f.write('\n'.join(lines))

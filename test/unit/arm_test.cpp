@@ -1,6 +1,8 @@
 // The planar arm: kinematics against hand-computed poses, noise model, worker errors.
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <cmath>
 #include <random>
 #include <stdexcept>
@@ -11,12 +13,7 @@
 namespace eqd {
 namespace {
 
-Vector vec(std::initializer_list<double> v) {
-  Vector out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
-}
+using test::vec;
 
 struct Pose {
   double fitness;

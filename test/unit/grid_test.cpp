@@ -1,6 +1,8 @@
 // GridGeometry and GridContainer: cell mapping, batch insertion statuses, ranking, truncation, take.
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -13,12 +15,7 @@
 namespace eqd {
 namespace {
 
-Vector vec(std::initializer_list<double> v) {
-  Vector out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
-}
+using test::vec;
 
 Bounds unit_box(int dim) { return {Vector::Zero(dim), Vector::Ones(dim)}; }
 

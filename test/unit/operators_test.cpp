@@ -1,6 +1,8 @@
 // Operators: depth ordering, selection, variation and extraction.
 #include <gtest/gtest.h>
 
+#include "test_support.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -19,12 +21,7 @@
 namespace eqd {
 namespace {
 
-Vector vec(std::initializer_list<double> v) {
-  Vector out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
-}
+using test::vec;
 
 std::unique_ptr<Individual> ind(std::uint64_t id, double fitness, double descriptor) {
   auto p = std::make_unique<Individual>(id, Vector::Constant(2, static_cast<double>(id)), 1, 10, kNoParent, 0);

@@ -1,5 +1,7 @@
 // Runner: Evaluator, determinism, metrics, corrected archive, outputs.
 #include <gtest/gtest.h>
+
+#include "test_support.hpp"
 #include <unistd.h>
 
 #include <atomic>
@@ -20,12 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-Vector vec(std::initializer_list<double> v) {
-  Vector out(static_cast<Eigen::Index>(v.size()));
-  Eigen::Index i = 0;
-  for (double x : v) out[i++] = x;
-  return out;
-}
+using test::vec;
 
 Experiment experiment(const std::string& algorithm, std::uint64_t seed, std::uint64_t generations,
                       std::vector<std::string> extra = {}) {

@@ -250,15 +250,19 @@ TellOutcome ExtractQD::validate(const EvaluationResult& r) const {
 }
 
 std::vector<TellOutcome> ExtractQD::tell(const std::vector<EvaluationResult>& results) {
+  return tell(std::vector<EvaluationResult>(results));
+}
+
+std::vector<TellOutcome> ExtractQD::tell(std::vector<EvaluationResult>&& results) {
   std::vector<TellOutcome> outcomes;
   outcomes.reserve(results.size());
-  for (const EvaluationResult& r : results) {
+  for (EvaluationResult& r : results) {
     TellOutcome o = validate(r);
     if (o.rejected()) {
       ++rejections_[o.status];
     } else {
       const std::size_t pos = job_index_.at(r.job_id);
-      answers_[pos] = r;
+      answers_[pos] = std::move(r);
       answered_[pos] = true;
       --unanswered_;
     }

@@ -175,7 +175,7 @@ void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& ms
     }
   }
   if (!for_algorithm.empty()) {
-    for (const TellOutcome& o : algorithm_->tell(for_algorithm)) {
+    for (const TellOutcome& o : algorithm_->tell(std::move(for_algorithm))) {
       if (!o.rejected()) {
         dispatcher_.completed(o.job_id);
         if (o.status == TellStatus::kEvaluationFailed)

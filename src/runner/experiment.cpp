@@ -167,8 +167,8 @@ RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Eva
   const std::uint64_t every = experiment.run.checkpoint_every;
   while (algorithm.generation() < experiment.run.generations) {
     const std::vector<Job>& jobs = algorithm.ask();
-    const std::vector<EvaluationResult> results = evaluator.evaluate(jobs);
-    for (const TellOutcome& o : algorithm.tell(results)) out.rejected_results += o.rejected() ? 1 : 0;
+    std::vector<EvaluationResult> results = evaluator.evaluate(jobs);
+    for (const TellOutcome& o : algorithm.tell(std::move(results))) out.rejected_results += o.rejected() ? 1 : 0;
     if (algorithm.generation_open())
       throw std::logic_error("generation did not close: some results were rejected");
     out.history.push_back(algorithm.last_metrics());

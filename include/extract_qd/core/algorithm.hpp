@@ -85,6 +85,7 @@ class ExtractQD {
   const std::vector<Job>& ask();
   // Results in any order and grouping. Closes the generation when every job is answered.
   std::vector<TellOutcome> tell(const std::vector<EvaluationResult>& results);
+  std::vector<TellOutcome> tell(std::vector<EvaluationResult>&& results);  // moves accepted samples in
 
   bool generation_open() const { return open_; }
   std::vector<const Job*> pending_jobs() const;

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <map>
 #include <set>
+#include <unordered_map>
+#include <unordered_set>
 #include <string>
 #include <vector>
 
@@ -55,9 +57,10 @@ class Dispatcher {
   DispatchConfig config_;
   std::map<std::string, double> last_seen_;
   std::vector<std::uint64_t> queue_;                      // jobs waiting for a worker
-  std::set<std::uint64_t> requeue_;                       // subset of queue_ sent before
-  std::map<std::uint64_t, std::uint64_t> attempts_;       // outstanding job -> sends so far
-  std::map<std::uint64_t, std::string> last_worker_;      // outstanding job -> worker it was sent to
+  // Per-job bookkeeping is hashed: it is touched once per job per generation.
+  std::unordered_set<std::uint64_t> requeue_;                      // subset of queue_ sent before
+  std::unordered_map<std::uint64_t, std::uint64_t> attempts_;      // outstanding job -> sends so far
+  std::unordered_map<std::uint64_t, std::string> last_worker_;     // outstanding job -> worker it was sent to
   std::map<std::uint64_t, Batch> batches_;
   std::vector<std::uint64_t> exhausted_;
   std::uint64_t next_batch_id_ = 1;

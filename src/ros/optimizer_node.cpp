@@ -311,7 +311,7 @@ void OptimizerNode::step() {
   send(dispatcher_.poll(t));
   for (std::uint64_t id : dispatcher_.take_exhausted()) {
     ROS_ERROR("optimizer: job %llu got no valid answer after %llu attempts; counted as a failed evaluation",
-              static_cast<unsigned long long>(id), static_cast<unsigned long long>(dispatch_config(private_nh_).max_attempts));
+              static_cast<unsigned long long>(id), static_cast<unsigned long long>(dispatcher_.config().max_attempts));
     EvaluationResult failed;
     failed.job_id = id;
     failed.ok = false;

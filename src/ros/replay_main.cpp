@@ -168,12 +168,7 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
     std::fprintf(stderr, "eqd_replay: %s; replaying them (--partial)\n", what.c_str());
   }
   eqd::Evaluator evaluator(e.task, e.run.threads);
-  if (e.task->has_ground_truth()) {
-    out.corrected = eqd::correct_archive(algorithm.container(), *e.task, nullptr);
-  } else {
-    const auto results = evaluator.evaluate(eqd::corrected_archive_jobs(algorithm.container(), e.run.reevaluations, e.run.seed));
-    out.corrected = eqd::correct_archive(algorithm.container(), *e.task, &results);
-  }
+  out.corrected = eqd::correct_in_process(e, algorithm.container(), evaluator);
   eqd::write_outputs(output, e, algorithm, out);
   std::printf("replayed %llu generations (%llu evaluations) from %s: corrected QD-score %.4f; wrote %s/archive.csv\n",
               static_cast<unsigned long long>(algorithm.generation()),

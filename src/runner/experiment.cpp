@@ -137,6 +137,14 @@ CorrectedArchive correct_archive(const GridContainer& container, const Task& tas
   return correct_entries(top_layer_entries(container), container.geometry(), task, reevaluations);
 }
 
+CorrectedArchive correct_in_process(const Experiment& experiment, const GridContainer& container,
+                                    Evaluator& evaluator) {
+  if (experiment.task->has_ground_truth()) return correct_archive(container, *experiment.task, nullptr);
+  const auto results =
+      evaluator.evaluate(corrected_archive_jobs(container, experiment.run.reevaluations, experiment.run.seed));
+  return correct_archive(container, *experiment.task, &results);
+}
+
 RunOutput resume_if_requested(const Experiment& experiment, ExtractQD& algorithm) {
   RunOutput out;
   if (experiment.run.resume_from.empty()) return out;
@@ -179,13 +187,7 @@ RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Eva
   out.optimisation_s = already + seconds_since(start);
 
   const auto correction_start = Clock::now();
-  if (experiment.task->has_ground_truth()) {
-    out.corrected = correct_archive(algorithm.container(), *experiment.task, nullptr);
-  } else {
-    const auto jobs = corrected_archive_jobs(algorithm.container(), experiment.run.reevaluations, experiment.run.seed);
-    const auto results = evaluator.evaluate(jobs);
-    out.corrected = correct_archive(algorithm.container(), *experiment.task, &results);
-  }
+  out.corrected = correct_in_process(experiment, algorithm.container(), evaluator);
   out.correction_s = seconds_since(correction_start);
   return out;
 }

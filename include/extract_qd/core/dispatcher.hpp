@@ -43,6 +43,7 @@ class Dispatcher {
   // Jobs sent max_attempts times without an answer; each is returned once.
   std::vector<std::uint64_t> take_exhausted();
 
+  const DispatchConfig& config() const { return config_; }
   std::uint64_t resent_jobs() const { return resent_; }
   std::size_t queued() const { return queue_.size(); }
   std::size_t batches_in_flight() const { return batches_.size(); }

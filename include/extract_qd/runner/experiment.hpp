@@ -66,6 +66,11 @@ CorrectedArchive correct_entries(std::vector<CorrectedEntry> entries, const Grid
 CorrectedArchive correct_archive(const GridContainer& container, const Task& task,
                                  const std::vector<EvaluationResult>* reevaluations);
 
+// The run's corrected archive computed here: ground truth where the task has one, else R
+// re-evaluations of each top-layer elite on `evaluator` (eqd_run and eqd_replay).
+CorrectedArchive correct_in_process(const Experiment& experiment, const GridContainer& container,
+                                    Evaluator& evaluator);
+
 struct RunProgress {
   const GenerationMetrics& metrics;
   std::uint64_t generations_total;

@@ -160,7 +160,8 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
   }
   for (const auto& [id, mine] : asked)
     if (!check(id, mine))
-      throw std::runtime_error("job " + std::to_string(id) + " was answered but its request is not in the bag");
+      throw std::runtime_error("job " + std::to_string(id) +
+                               " was answered but its request is not in the bag (the bag is truncated or damaged)");
   if (algorithm.generation() < e.run.generations) {
     const std::string what = "the bag holds " + std::to_string(algorithm.generation()) + " of the run's " +
                              std::to_string(e.run.generations) + " generations";

@@ -1,4 +1,4 @@
-<!-- A whole experiment: one optimizer, K simulator workers, optionally a rosbag recorder.
+<!-- A whole experiment: one optimizer, K simulator workers, the optimizer optionally recording its traffic to a bag.
      Every name is relative: wrap the include in <group ns="..."> (or set ROS_NAMESPACE) to run
      several experiments on one master. Example:
        roslaunch extract_qd experiment.launch task:=arm_fitness_noise algorithm:=eme workers:=2 -->
@@ -36,18 +36,13 @@
     <param name="algorithm/sampling_size" type="int" value="$(arg sampling_size)" if="$(eval arg('sampling_size') != '')"/>
     <param name="min_workers" type="int" value="$(arg min_workers)"/>
     <param name="exit_when_done" type="bool" value="$(arg exit_when_done)"/>
-    <param name="wait_for_recorder" type="bool" value="$(arg record)"/>
+    <param name="record_bag" type="str" value="$(arg output_dir)/evaluations.bag" if="$(arg record)"/>
     <param name="image_every" type="int" value="$(arg image_every)"/>
   </node>
 
   <include file="$(find extract_qd)/launch/simulators.launch" if="$(eval int(arg('workers')) > 0)">
     <arg name="count" value="$(arg workers)"/>
     <arg name="threads" value="$(arg worker_threads)"/>
-    <arg name="min_result_subscribers" value="$(eval 2 if arg('record') else 1)"/>
   </include>
 
-  <!-- rosbag cannot create the folder itself; the prefix does. -->
-  <node if="$(arg record)" name="recorder" pkg="rosbag" type="record" output="log"
-        launch-prefix="bash -c 'mkdir -p $(arg output_dir) &amp;&amp; exec &quot;$0&quot; &quot;$@&quot;'"
-        args="--lz4 -O $(arg output_dir)/evaluations.bag evaluation_requests evaluation_results generation_stats experiment_config"/>
 </launch>

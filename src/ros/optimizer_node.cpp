@@ -119,6 +119,16 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   std_msgs::String config;
   config.data = YAML::Dump(experiment_.root);
   config_pub_.publish(config);
+  const std::string bag_path = param(private_nh_, "record_bag", std::string());
+  if (!bag_path.empty()) {
+    const std::filesystem::path folder = std::filesystem::path(bag_path).parent_path();
+    if (!folder.empty()) std::filesystem::create_directories(folder);
+    bag_ = std::make_unique<rosbag::Bag>();
+    bag_->open(bag_path, rosbag::bagmode::Write);  // throws rosbag::BagException: the node stops, saying why
+    bag_->setCompression(rosbag::compression::LZ4);
+    record("experiment_config", config);
+    ROS_INFO("optimizer: recording requests, results and stats to %s", bag_path.c_str());
+  }
   const Budget& b = algorithm_->budget();
   ROS_INFO("optimizer: %s on %s, seed %llu, %llu generations; per generation %llu offspring x %llu samples + up to "
            "%llu extracted elites; output %s",
@@ -146,6 +156,7 @@ void OptimizerNode::on_worker_status(const extract_qd::WorkerStatus::ConstPtr& m
 
 void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
+  record("evaluation_results", *msg);  // everything received, valid or not: replay validates it again
   const double begin = now();
   struct Busy {
     double& total;
@@ -275,6 +286,7 @@ void OptimizerNode::send(const std::vector<Assignment>& assignments) {
       }
     }
     requests_pub_.publish(request);
+    record("evaluation_requests", request);
   }
 }
 
@@ -343,6 +355,7 @@ void OptimizerNode::after_generation_closed() {
   stats.elapsed = t - start_time_;
   stats.generation_time = t - generation_start_;
   stats_pub_.publish(stats);
+  record("generation_stats", stats);
   const std::uint64_t total = experiment_.run.generations;
   if (t - last_log_ >= 2.0 || seen_generation_ == total) {
     last_log_ = t;
@@ -397,6 +410,8 @@ void OptimizerNode::finish_run(const CorrectedArchive& corrected) {
   output_.optimisation_s = output_.elapsed_s.empty() ? 0.0 : output_.elapsed_s.back();
   output_.correction_s = (now() - start_time_) - output_.optimisation_s;
   output_.optimizer_busy_s = busy_s_;
+  if (bag_) bag_->close();  // complete before the outputs appear, so summary.json means the bag is final
+  bag_.reset();
   try {
     write_outputs(experiment_.run.output, experiment_, *algorithm_, output_);
   } catch (const std::exception& e) {

@@ -6,7 +6,6 @@ import sys
 import unittest
 
 import rosbag
-import rosnode
 import rospy
 import rostest
 
@@ -53,18 +52,13 @@ class BagReplay(unittest.TestCase):
         cls.seed = int(support.private_param('seed'))
         cls.generations = int(support.private_param('generations'))
         cls.passed = 0
-        ns = rospy.get_namespace().rstrip('/')
         summary = support.wait_for_summary(cls.out, 40)
         if summary['generations'] != cls.generations:
             raise AssertionError('summary.json: %s generations' % summary['generations'])
-        # Stop the recorder cleanly: rosbag record closes the bag and drops the .active suffix.
+        # The optimizer records its own traffic and closes the bag before it writes summary.json.
         cls.bag = os.path.join(cls.out, 'evaluations.bag')
-        rospy.sleep(0.5)  # let the recorder write the last stats
-        killed, failed = rosnode.kill_nodes([ns + '/recorder'])
-        if failed or killed != [ns + '/recorder']:
-            raise AssertionError('rosnode kill %s/recorder: killed %s, failed %s' % (ns, killed, failed))
-        support.wait_for(lambda: os.path.isfile(cls.bag) and not os.path.exists(cls.bag + '.active'), 30,
-                         'the recorder to close %s' % cls.bag)
+        if not os.path.isfile(cls.bag):
+            raise AssertionError('no %s after the run' % cls.bag)
         cls.size = os.path.getsize(cls.bag)
 
     @classmethod

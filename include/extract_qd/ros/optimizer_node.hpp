@@ -3,6 +3,7 @@
 // and validates their results, publishes stats, answers archive services and checkpoints.
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <rosbag/bag.h>
 
 #include <condition_variable>
 #include <memory>
@@ -57,6 +58,11 @@ class OptimizerNode {
   void handle_correction_result(const EvaluationResult& result);
   CorrectedArchive finish_correction(const Correction& correction) const;
   void write_checkpoint(const std::string& path);
+  // Writes a message to the run's own bag (~record_bag) under the topic's resolved name.
+  template <typename Message>
+  void record(const std::string& topic, const Message& msg) {
+    if (bag_) bag_->write(nh_.resolveName(topic), ros::Time::now(), msg);
+  }
   void finish_run(const CorrectedArchive& corrected);
   void publish_archive_image();
   double now() const;
@@ -74,6 +80,9 @@ class OptimizerNode {
   bool exit_when_done_ = true;
   double exit_delay_s_ = 1.0;
   bool wait_for_recorder_ = false;
+  // The optimizer records its own traffic: it sees every request it sends and every result it
+  // receives, so the bag cannot miss a message the way a lagging `rosbag record` can.
+  std::unique_ptr<rosbag::Bag> bag_;
   std::uint64_t image_every_ = 10;  // generations between archive_image messages; 0 = never
   ArchiveImageOptions image_options_;
 

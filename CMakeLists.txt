@@ -15,6 +15,7 @@ find_package(Threads REQUIRED)
 find_package(mujoco REQUIRED)   # Debian's libmujoco-dev (needs libqhull-dev to configure)
 find_package(Bullet REQUIRED)   # Debian's libbullet-dev: btMultiBody, no URDF importer
 find_package(urdfdom REQUIRED)  # URDF parsing for the Bullet and MuJoCo robots
+find_package(Torch REQUIRED)    # Debian's libtorch-dev: the TD3 networks of the `pga` variation (src/pg/)
 
 add_message_files(FILES
   EvaluationJob.msg EvaluationRequest.msg JobResult.msg EvaluationResults.msg
@@ -33,6 +34,8 @@ set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
 # ROS-free core: algorithm, operators, tasks and the in-process runner. No ROS header in here.
 # Task backends live in src/tasks/ (one subfolder per simulator) and register themselves.
 file(GLOB_RECURSE EQD_TASK_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/tasks/*.cpp)
+# The only code that includes libtorch; its interface (core/policy_gradient.hpp) is torch-free.
+file(GLOB EQD_PG_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/pg/*.cpp)
 add_library(extract_qd_core
   src/core/individual.cpp
   src/core/grid.cpp
@@ -43,7 +46,9 @@ add_library(extract_qd_core
   src/core/metrics.cpp
   src/core/checkpoint.cpp
   src/core/dispatcher.cpp
+  src/core/policy_gradient.cpp
   ${EQD_TASK_SOURCES}
+  ${EQD_PG_SOURCES}
   src/runner/thread_pool.cpp
   src/runner/experiment.cpp
   src/runner/outputs.cpp
@@ -52,7 +57,7 @@ add_library(extract_qd_core
 target_include_directories(extract_qd_core PUBLIC include)
 target_include_directories(extract_qd_core SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(extract_qd_core PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads
-  PRIVATE mujoco::mujoco ${BULLET_LIBRARIES} ${urdfdom_LIBRARIES})
+  PRIVATE mujoco::mujoco ${BULLET_LIBRARIES} ${urdfdom_LIBRARIES} torch)
 target_compile_options(extract_qd_core PRIVATE ${EQD_WARNINGS})
 target_compile_definitions(extract_qd_core PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
   EXTRACT_QD_SOURCE_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")

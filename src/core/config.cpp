@@ -195,6 +195,31 @@ std::uint64_t ConfigReader::count(const std::string& key, std::uint64_t fallback
   return out;
 }
 
+bool ConfigReader::boolean(const std::string& key, bool fallback) const {
+  if (!has(key)) return fallback;
+  const YAML::Node v = node_[key];
+  const std::string text = v.IsScalar() ? v.as<std::string>() : std::string("a non-scalar");
+  if (text == "true") return true;
+  if (text == "false") return false;
+  throw std::invalid_argument("config key '" + path(key) + "' must be true or false, got '" + text + "'");
+}
+
+std::vector<int> ConfigReader::integers(const std::string& key, const std::vector<int>& fallback, int minimum) const {
+  if (!has(key)) return fallback;
+  const YAML::Node v = node_[key];
+  if (!v.IsSequence()) throw std::invalid_argument("config key '" + path(key) + "' must be a list of integers");
+  std::vector<int> out;
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    const std::string text = v[i].IsScalar() ? v[i].as<std::string>() : std::string("a non-scalar");
+    const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos && text.size() < 10;
+    if (!digits || std::stoi(text) < minimum)
+      throw std::invalid_argument("config key '" + path(key) + "' entry " + std::to_string(i) +
+                                  " must be an integer >= " + std::to_string(minimum) + ", got '" + text + "'");
+    out.push_back(std::stoi(text));
+  }
+  return out;
+}
+
 ConfigReader ConfigReader::child(const std::string& key) const {
   if (!has(key)) return ConfigReader(YAML::Node(YAML::NodeType::Map), path(key));
   return ConfigReader(node_[key], path(key));
@@ -213,6 +238,38 @@ void ConfigReader::reject_unknown(std::initializer_list<const char*> known) cons
     }
   }
 }
+
+namespace {
+PolicyGradientConfig read_policy_gradient(const ConfigReader& p) {
+  p.reject_unknown({"proportion_ga", "inject_greedy_actor", "replay_buffer_size", "batch_size", "critic_hidden_layers",
+                    "critic_learning_rate", "greedy_learning_rate", "policy_learning_rate", "discount",
+                    "soft_tau_update", "policy_noise", "noise_clip", "policy_delay", "critic_training_steps",
+                    "pg_training_steps", "reward_scaling", "threads"});
+  PolicyGradientConfig c;
+  c.proportion_ga = p.real_in("proportion_ga", c.proportion_ga, 0.0, 1.0);
+  c.inject_greedy_actor = p.boolean("inject_greedy_actor", c.inject_greedy_actor);
+  c.batch_size = p.count("batch_size", c.batch_size, 1);
+  c.replay_buffer_size = p.count("replay_buffer_size", c.replay_buffer_size, 1);
+  if (c.replay_buffer_size < c.batch_size)
+    throw std::invalid_argument("config key '" + p.path("replay_buffer_size") + "' (" +
+                                std::to_string(c.replay_buffer_size) + ") must be at least batch_size (" +
+                                std::to_string(c.batch_size) + ")");
+  c.critic_hidden_layers = p.integers("critic_hidden_layers", c.critic_hidden_layers, 1);
+  c.critic_learning_rate = p.real_in("critic_learning_rate", c.critic_learning_rate, 1e-12, 10.0);
+  c.greedy_learning_rate = p.real_in("greedy_learning_rate", c.greedy_learning_rate, 1e-12, 10.0);
+  c.policy_learning_rate = p.real_in("policy_learning_rate", c.policy_learning_rate, 1e-12, 10.0);
+  c.discount = p.real_in("discount", c.discount, 0.0, 1.0);
+  c.soft_tau_update = p.real_in("soft_tau_update", c.soft_tau_update, 0.0, 1.0);
+  c.policy_noise = p.real_in("policy_noise", c.policy_noise, 0.0, 1e3);
+  c.noise_clip = p.real_in("noise_clip", c.noise_clip, 0.0, 1e3);
+  c.policy_delay = p.count("policy_delay", c.policy_delay, 1);
+  c.critic_training_steps = p.count("critic_training_steps", c.critic_training_steps, 0);
+  c.pg_training_steps = p.count("pg_training_steps", c.pg_training_steps, 0);
+  c.reward_scaling = p.real_in("reward_scaling", c.reward_scaling, 0.0, 1e9);
+  c.threads = p.count("threads", c.threads, 1);
+  return c;
+}
+}  // namespace
 
 AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
   ConfigReader r(node, prefix);
@@ -251,13 +308,16 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
   c.sample_buffer_size = r.count("sample_buffer_size", c.sample_buffer_size, 1);
 
   const ConfigReader v = r.child("variation");
-  c.variation.type = v.choice("type", c.variation.type, {"gaussian", "iso_line_dd", "polynomial", "aria_nes"});
+  c.variation.type = v.choice("type", c.variation.type, {"gaussian", "iso_line_dd", "polynomial", "aria_nes", "pga"});
   if (c.variation.type == "gaussian") {
     v.reject_unknown({"type", "sigma"});
   } else if (c.variation.type == "polynomial") {
     v.reject_unknown({"type", "eta", "proportion"});
   } else if (c.variation.type == "aria_nes") {
     v.reject_unknown({"type", "perturbation", "learning_rate"});
+  } else if (c.variation.type == "pga") {
+    v.reject_unknown({"type", "sigma_iso", "sigma_line", "policy_gradient"});
+    c.variation.policy_gradient = read_policy_gradient(v.child("policy_gradient"));
   } else {
     v.reject_unknown({"type", "sigma_iso", "sigma_line"});
   }

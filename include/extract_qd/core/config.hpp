@@ -34,6 +34,9 @@ class ConfigReader {
   double real(const std::string& key, double fallback) const;
   double real_in(const std::string& key, double fallback, double lo, double hi) const;
   std::uint64_t count(const std::string& key, std::uint64_t fallback, std::uint64_t minimum = 0) const;
+  bool boolean(const std::string& key, bool fallback) const;
+  // A list of integers, each at least `minimum` (e.g. layer sizes); an empty list is allowed.
+  std::vector<int> integers(const std::string& key, const std::vector<int>& fallback, int minimum) const;
   ConfigReader child(const std::string& key) const;  // empty map when absent
 
   // Throws std::invalid_argument naming the first key not in `known`.
@@ -45,8 +48,31 @@ class ConfigReader {
   std::string prefix_;
 };
 
+// PGA-ME's policy-gradient variation with TD3 (variation type `pga`). Defaults are QDax's
+// PGAMEConfig (Chalumeau et al. 2023), which follow Nilsson & Cully 2021 and TD3 (Fujimoto et al.
+// 2018); README.md "Configuration keys" lists them with their sources.
+struct PolicyGradientConfig {
+  double proportion_ga = 0.5;               // share of offspring made by iso+line-DD
+  bool inject_greedy_actor = true;          // one offspring per generation is the greedy actor
+  std::uint64_t replay_buffer_size = 1000000;  // transitions kept, oldest dropped
+  std::uint64_t batch_size = 256;           // transitions per gradient step
+  std::vector<int> critic_hidden_layers{256, 256};  // ReLU layers of each critic
+  double critic_learning_rate = 3e-4;       // Adam, both critics
+  double greedy_learning_rate = 3e-4;       // Adam, the greedy actor
+  double policy_learning_rate = 1e-3;       // Adam, each policy-gradient offspring (fresh moments)
+  double discount = 0.99;
+  double soft_tau_update = 0.005;           // target <- tau x online + (1 - tau) x target
+  double policy_noise = 0.2;                // target policy smoothing: sd of the action noise
+  double noise_clip = 0.5;                  // ... clipped to +-noise_clip
+  std::uint64_t policy_delay = 2;           // critic steps per greedy-actor and target update
+  std::uint64_t critic_training_steps = 300;  // per generation
+  std::uint64_t pg_training_steps = 100;    // per policy-gradient offspring
+  double reward_scaling = 1.0;
+  std::uint64_t threads = 1;                // torch threads of the learner (results do not depend on it)
+};
+
 struct VariationConfig {
-  std::string type = "iso_line_dd";  // gaussian | iso_line_dd | polynomial | aria_nes
+  std::string type = "iso_line_dd";  // gaussian | iso_line_dd | polynomial | aria_nes | pga
   double sigma = 0.05;               // gaussian
   double sigma_iso = 0.005;          // iso_line_dd
   double sigma_line = 0.05;          // iso_line_dd
@@ -54,6 +80,7 @@ struct VariationConfig {
   double proportion = 1.0;           // polynomial: probability that a gene mutates
   double perturbation = 0.02;        // aria_nes: standard deviation of the perturbation samples
   double learning_rate = 0.002;      // aria_nes: step size of the NES update
+  PolicyGradientConfig policy_gradient;  // pga (its iso+line-DD share uses sigma_iso, sigma_line)
 };
 
 struct OrderingConfig {

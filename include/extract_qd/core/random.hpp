@@ -27,6 +27,7 @@ enum class SeedPurpose : std::uint64_t {
   kEvaluationNoise = 2,  // noise of optimisation jobs
   kReevaluation = 3,   // noise of corrected-archive re-evaluations
   kNoisyProbe = 4,     // `eqd_run --evaluate`
+  kPolicyGradient = 5,  // the TD3 learner: network initialisation, replay batches, target noise
 };
 
 // xoshiro256** (Blackman & Vigna), seeded through SplitMix64: 32 bytes of state, so a fresh

@@ -16,6 +16,16 @@ struct Bounds {
   Vector clip(const Vector& x) const { return x.cwiseMax(lower).cwiseMin(upper); }
 };
 
+// The neural-network controller behind a genotype, for learned variations (policy gradient).
+// The layout is tasks/mlp.hpp's: tanh on every layer, per layer the row-major weight matrix
+// (outputs x inputs) then the bias. Undefined (observation_size 0) for other controllers.
+struct PolicySpec {
+  int observation_size = 0;
+  int action_size = 0;
+  std::vector<int> hidden_layers;
+  bool defined() const { return observation_size > 0 && action_size > 0; }
+};
+
 // What the optimiser must know about a task; evaluation itself lives in tasks/.
 struct TaskSpec {
   std::string name;
@@ -24,6 +34,7 @@ struct TaskSpec {
   Bounds descriptor;
   std::vector<int> cells_per_dimension;  // uniform bins over descriptor bounds
   double fitness_offset = 0.0;           // added to each fitness in QD-scores
+  PolicySpec policy;                     // defined for MLP-controlled tasks
 };
 
 }  // namespace eqd

@@ -18,7 +18,7 @@ find_package(urdfdom REQUIRED)  # URDF parsing for the Bullet and MuJoCo robots
 find_package(Torch REQUIRED)    # Debian's libtorch-dev: the TD3 networks of the `pga` variation (src/pg/)
 
 add_message_files(FILES
-  EvaluationJob.msg EvaluationRequest.msg JobResult.msg EvaluationResults.msg
+  EvaluationJob.msg EvaluationRequest.msg JobResult.msg EvaluationResults.msg Trajectory.msg
   WorkerStatus.msg GenerationStats.msg Elite.msg)
 add_service_files(FILES GetArchive.srv GetCorrectedArchive.srv SaveCheckpoint.srv)
 generate_messages(DEPENDENCIES std_msgs)

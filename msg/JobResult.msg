@@ -6,3 +6,4 @@ uint8 status
 string error             # empty when status is STATUS_OK
 float64[] fitness        # one value per sample (task units)
 float64[] descriptors    # samples x descriptor dimension, row-major
+Trajectory[] trajectories  # one per sample when the job set record_transitions, else empty

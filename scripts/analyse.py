@@ -57,6 +57,7 @@ METHOD_LABELS = {
     'me': 'ME', 'me_sampling': 'ME-Sampling', 'as': 'AS', 'deep_grid': 'Deep-Grid', 'adapt_me': 'Adapt-ME',
     'eme': 'EME', 'me_reprod': 'ME-Reprod', 'me_weighted': 'ME-Weighted', 'as_weighted': 'AS-Weighted',
     'me_low_spread': 'ME-Low-Spread', 'me_delta': 'ME-Delta', 'as_delta': 'AS-Delta', 'mome_x': 'MOME-X',
+    'aria': 'ARIA', 'pga_me': 'PGA-ME', 'epga': 'EPGA',
 }
 TASK_LABELS = {
     'arm_fitness_noise': 'Arm (fitness noise)', 'arm_descriptor_noise': 'Arm (descriptor noise)',

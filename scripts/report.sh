@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates a campaign's report (figures, p-values, README.md with the paper's claims checked):
-#   bash scripts/report.sh CAMPAIGN_OUTPUT [REPORT_DIR]
+#   bash scripts/report.sh CAMPAIGN_OUTPUT [REPORT_DIR] [analyse.py options, e.g. --reference epga]
 # REPORT_DIR defaults to docs/report/. The committed docs/report/ comes from
 #   /usr/bin/python3 scripts/campaign.py config/campaigns/paper_main.yaml --skip-unavailable --jobs 2
 #   bash scripts/report.sh output/campaigns/paper_main
@@ -12,4 +12,7 @@ if [ $# -lt 1 ]; then
   echo "usage: bash scripts/report.sh CAMPAIGN_OUTPUT [REPORT_DIR]" >&2
   exit 2
 fi
-exec /usr/bin/python3 "$repo/scripts/analyse.py" "$1" --report "${2:-$repo/docs/report}"
+campaign="$1"
+report="${2:-$repo/docs/report}"
+shift $(( $# >= 2 ? 2 : 1 ))
+exec /usr/bin/python3 "$repo/scripts/analyse.py" "$campaign" --report "$report" "$@"

@@ -26,6 +26,7 @@ const char* to_string(TellStatus status) {
     case TellStatus::kWrongSampleCount: return "wrong_sample_count";
     case TellStatus::kWrongDescriptorDimension: return "wrong_descriptor_dimension";
     case TellStatus::kNonFinite: return "non_finite";
+    case TellStatus::kMalformedTransitions: return "malformed_transitions";
   }
   return "unknown";
 }
@@ -56,7 +57,8 @@ std::shared_ptr<const Selection> make_selection(const AlgorithmConfig& config) {
 std::shared_ptr<const Variation> make_variation(const AlgorithmConfig& config) {
   const VariationConfig& v = config.variation;
   if (v.type == "gaussian") return std::make_shared<GaussianVariation>(v.sigma);
-  if (v.type == "iso_line_dd") return std::make_shared<IsoLineDDVariation>(v.sigma_iso, v.sigma_line);
+  // pga: the genetic share is iso+line-DD; the policy-gradient share is ExtractQD's learner.
+  if (v.type == "iso_line_dd" || v.type == "pga") return std::make_shared<IsoLineDDVariation>(v.sigma_iso, v.sigma_line);
   if (v.type == "polynomial") return std::make_shared<PolynomialVariation>(v.eta, v.proportion);
   if (v.type == "aria_nes") return std::make_shared<AriaNesVariation>(v.perturbation, v.learning_rate);
   throw std::invalid_argument("config key 'algorithm.variation.type': unknown value '" + v.type + "'");
@@ -122,6 +124,45 @@ GridContainer make_container(const AlgorithmConfig& config, const TaskSpec& task
   return GridContainer(GridGeometry(task.descriptor, task.cells_per_dimension), config.depth,
                        make_depth_ordering(config));
 }
+
+std::size_t policy_parameters(const PolicySpec& p) {
+  std::vector<int> sizes{p.observation_size};
+  sizes.insert(sizes.end(), p.hidden_layers.begin(), p.hidden_layers.end());
+  sizes.push_back(p.action_size);
+  std::size_t n = 0;
+  for (std::size_t l = 0; l + 1 < sizes.size(); ++l)
+    n += static_cast<std::size_t>(sizes[l] + 1) * static_cast<std::size_t>(sizes[l + 1]);
+  return n;
+}
+
+Vector uniform_in(const Bounds& b, Rng& rng) {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Vector x(b.lower.size());
+  for (Eigen::Index k = 0; k < x.size(); ++k) x[k] = b.lower[k] + unit(rng) * (b.upper[k] - b.lower[k]);
+  return x;
+}
+
+std::unique_ptr<PolicyGradientLearner> make_learner(const AlgorithmConfig& config, const TaskSpec& task,
+                                                    std::uint64_t seed) {
+  if (config.variation.type != "pga") return nullptr;
+  const PolicySpec& policy = task.policy;
+  if (!policy.defined())
+    throw std::invalid_argument("config key 'algorithm.variation.type': pga needs a task with a neural-network "
+                                "controller (walker, ant, qdrl_walker, qdrl_cheetah, qdrl_ant); task '" +
+                                task.name + "' has none");
+  if (policy_parameters(policy) != task.genotype.dimension())
+    throw std::invalid_argument("task '" + task.name + "' declares a policy of " +
+                                std::to_string(policy_parameters(policy)) + " parameters but a genotype of " +
+                                std::to_string(task.genotype.dimension()) + " genes");
+  if (config.extraction.type == "adaptive")
+    throw std::invalid_argument("config key 'algorithm.extraction.type': adaptive extraction varies the offspring "
+                                "count, which the pga variation does not support");
+  // The greedy actor starts like a random initial genotype, from its own stream.
+  Rng init(derive_seed(purpose_seed(seed, SeedPurpose::kPolicyGradient), 0));
+  const Vector actor = uniform_in(task.initial_genotype.dimension() > 0 ? task.initial_genotype : task.genotype, init);
+  return make_policy_gradient_learner(config.variation.policy_gradient, policy, actor,
+                                      derive_seed(purpose_seed(seed, SeedPurpose::kPolicyGradient), 1));
+}
 }  // namespace
 
 ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
@@ -133,7 +174,8 @@ ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
       variation_(make_variation(config_)),
       extraction_(make_extraction(config_)),
       container_(make_container(config_, task_)),
-      budget_(plan_budget(config_, container_.capacity())) {
+      budget_(plan_budget(config_, container_.capacity())),
+      learner_(make_learner(config_, task_, seed)) {
   if (task_.genotype.dimension() == 0) throw std::invalid_argument("task genotype dimension must be at least 1");
   if (task_.initial_genotype.dimension() != 0 && task_.initial_genotype.dimension() != task_.genotype.dimension())
     throw std::invalid_argument("task initial genotype bounds differ in dimension from the genotype bounds");
@@ -165,27 +207,7 @@ const std::vector<Job>& ExtractQD::ask() {
   if (extraction_->fills_budget()) {
     offspring = (budget_.sampling_size - extraction_->planned_extracts(container_)) / budget_.samples_per_offspring;
   }
-  std::vector<Vector> children;
-  children.reserve(offspring);
-  if (container_.size() == 0) {
-    std::uniform_real_distribution<double> unit(0.0, 1.0);
-    const Bounds& g = task_.initial_genotype.dimension() > 0 ? task_.initial_genotype : task_.genotype;
-    for (std::uint64_t i = 0; i < offspring; ++i) {
-      Vector x(g.lower.size());
-      for (Eigen::Index k = 0; k < x.size(); ++k) x[k] = g.lower[k] + unit(rng_) * (g.upper[k] - g.lower[k]);
-      children.push_back(std::move(x));
-      offspring_parent_.push_back(kNoParent);
-    }
-  } else {
-    const std::size_t per_child = variation_->parents_per_offspring();
-    const auto parents = selection_->select(container_, offspring * per_child, rng_);
-    std::vector<const Individual*> group(per_child);
-    for (std::uint64_t i = 0; i < offspring; ++i) {
-      for (std::size_t p = 0; p < per_child; ++p) group[p] = parents[i * per_child + p];
-      children.push_back(variation_->vary_individuals(group, container_, task_.genotype, rng_));
-      offspring_parent_.push_back(parents[i * per_child]->id);
-    }
-  }
+  const std::vector<Vector> children = make_offspring(offspring);
   extracted_ = extraction_->extract(container_, rng_);
 
   auto add_job = [&](const Vector& genotype, std::uint32_t samples, bool reevaluation) {
@@ -197,6 +219,7 @@ const std::vector<Job>& ExtractQD::ask() {
     job.noise_seed = derive_seed(noise_root, job.id);
     job.reevaluation = reevaluation;
     if (!reevaluation) job.perturbation_sigma = variation_->perturbation_sigma();
+    job.record_transitions = learner_ != nullptr;
     job_index_.emplace(job.id, jobs_.size());
     jobs_.push_back(std::move(job));
   };
@@ -208,6 +231,50 @@ const std::vector<Job>& ExtractQD::ask() {
   unanswered_ = jobs_.size();
   open_ = true;
   return jobs_;
+}
+
+std::vector<Vector> ExtractQD::make_offspring(std::uint64_t offspring) {
+  std::vector<Vector> children;
+  children.reserve(offspring);
+  offspring_parent_.clear();
+  if (container_.size() == 0) {
+    const Bounds& g = task_.initial_genotype.dimension() > 0 ? task_.initial_genotype : task_.genotype;
+    for (std::uint64_t i = 0; i < offspring; ++i) {
+      children.push_back(uniform_in(g, rng_));
+      offspring_parent_.push_back(kNoParent);
+    }
+    return children;
+  }
+  // PGA-ME's split (QDax): floor(proportion_ga x offspring) genetic children, the rest by policy
+  // gradient, one of which is the greedy actor itself.
+  std::uint64_t genetic = offspring;
+  std::uint64_t gradient = 0;
+  bool greedy = false;
+  if (learner_) {
+    const PolicyGradientConfig& pg = config_.variation.policy_gradient;
+    genetic = static_cast<std::uint64_t>(std::floor(pg.proportion_ga * static_cast<double>(offspring)));
+    gradient = offspring - genetic;
+    greedy = pg.inject_greedy_actor && gradient > 0;
+    if (greedy) --gradient;
+  }
+  const std::size_t per_child = variation_->parents_per_offspring();
+  const auto parents = selection_->select(container_, genetic * per_child + gradient, rng_);
+  std::vector<const Individual*> group(per_child);
+  for (std::uint64_t i = 0; i < genetic; ++i) {
+    for (std::size_t p = 0; p < per_child; ++p) group[p] = parents[i * per_child + p];
+    children.push_back(variation_->vary_individuals(group, container_, task_.genotype, rng_));
+    offspring_parent_.push_back(parents[i * per_child]->id);
+  }
+  for (std::uint64_t i = 0; i < gradient; ++i) {
+    const Individual* parent = parents[genetic * per_child + i];
+    children.push_back(learner_->improve(parent->genotype, task_.genotype));
+    offspring_parent_.push_back(parent->id);
+  }
+  if (greedy) {
+    children.push_back(task_.genotype.clip(learner_->greedy_actor()));
+    offspring_parent_.push_back(kNoParent);
+  }
+  return children;
 }
 
 std::vector<const Job*> ExtractQD::pending_jobs() const {
@@ -246,6 +313,21 @@ TellOutcome ExtractQD::validate(const EvaluationResult& r) const {
     if (!std::isfinite(f)) return reject(TellStatus::kNonFinite, id + " has a non-finite fitness");
   for (double d : r.descriptors)
     if (!std::isfinite(d)) return reject(TellStatus::kNonFinite, id + " has a non-finite descriptor");
+  if (!job.record_transitions) {
+    if (!r.trajectories.empty())
+      return reject(TellStatus::kMalformedTransitions, id + " did not ask for transitions but got " +
+                                                           std::to_string(r.trajectories.size()) + " trajectories");
+  } else {
+    if (r.trajectories.size() != job.samples)
+      return reject(TellStatus::kMalformedTransitions, id + " asked for the transitions of its " +
+                                                           std::to_string(job.samples) + " samples, got " +
+                                                           std::to_string(r.trajectories.size()) + " trajectories");
+    for (std::size_t s = 0; s < r.trajectories.size(); ++s) {
+      const std::string why = check_trajectory(r.trajectories[s], task_.policy);
+      if (!why.empty())
+        return reject(TellStatus::kMalformedTransitions, id + " sample " + std::to_string(s) + ": " + why);
+    }
+  }
   return TellOutcome{r.job_id, TellStatus::kAccepted, {}};
 }
 
@@ -303,6 +385,15 @@ void ExtractQD::close_generation() {
   }
   extracted_.clear();
   const InsertSummary summary = container_.insert(std::move(batch), rng_);
+  if (learner_) {
+    // Every evaluation's transitions, in job-id order, then this generation's critic training.
+    for (EvaluationResult& r : answers_) {
+      for (const Trajectory& t : r.trajectories) learner_->add(t);
+      r.trajectories.clear();
+      r.trajectories.shrink_to_fit();
+    }
+    last_training_ = learner_->train();
+  }
 
   last_metrics_ = illusory_metrics(container_, task_.fitness_offset);
   last_metrics_.generation = generation_;

@@ -14,7 +14,7 @@ using binary::get;
 using binary::put;
 
 namespace {
-constexpr char kMagic[8] = {'E', 'Q', 'D', 'C', 'K', 'P', 'T', '3'};
+constexpr char kMagic[8] = {'E', 'Q', 'D', 'C', 'K', 'P', 'T', '4'};
 constexpr std::uint64_t kEndMarker = 0x454E44454E44454EULL;
 
 void put_metrics(std::ostream& out, const GenerationMetrics& m) {
@@ -109,6 +109,8 @@ void ExtractQD::write_state(std::ostream& out) const {
   }
   put<std::uint64_t>(out, container_.pending().size());
   for (const auto& who : container_.pending()) write_individual(out, *who);
+  put<std::uint8_t>(out, learner_ ? 1 : 0);
+  if (learner_) learner_->write_state(out);
 }
 
 void ExtractQD::read_state(std::istream& in) {
@@ -145,6 +147,11 @@ void ExtractQD::read_state(std::istream& in) {
   std::vector<std::unique_ptr<Individual>> buffer;
   for (std::uint64_t k = 0; k < pending; ++k) buffer.push_back(read_individual(in, dim));
   container_.restore_pending(std::move(buffer));
+  const bool has_learner = get<std::uint8_t>(in) != 0;
+  if (has_learner != (learner_ != nullptr))
+    throw std::runtime_error(std::string("checkpoint is damaged (") + (has_learner ? "has" : "lacks") +
+                             " a policy-gradient learner, this configuration " + (learner_ ? "has" : "lacks") + " one)");
+  if (learner_) learner_->read_state(in);
 }
 
 std::unique_ptr<Individual> ExtractQD::read_individual(std::istream& in, std::size_t dim) const {

@@ -20,6 +20,7 @@ extract_qd::EvaluationJob to_msg(const Job& job) {
   msg.samples = job.samples;
   msg.noise_seed = job.noise_seed;
   msg.perturbation_sigma = job.perturbation_sigma;
+  msg.record_transitions = job.record_transitions;
   return msg;
 }
 
@@ -31,30 +32,55 @@ Job from_msg(const extract_qd::EvaluationJob& msg) {
   job.samples = msg.samples;
   job.noise_seed = msg.noise_seed;
   job.perturbation_sigma = msg.perturbation_sigma;
+  job.record_transitions = msg.record_transitions;
   return job;
 }
 
-extract_qd::JobResult to_msg(const EvaluationResult& result) {
+extract_qd::JobResult to_msg(EvaluationResult&& result) {
   extract_qd::JobResult msg;
   msg.job_id = result.job_id;
   msg.status = result.ok ? extract_qd::JobResult::STATUS_OK : extract_qd::JobResult::STATUS_FAILED;
-  msg.error = result.error;
-  msg.fitness = result.fitness;
-  msg.descriptors = result.descriptors;
+  msg.error = std::move(result.error);
+  msg.fitness = std::move(result.fitness);
+  msg.descriptors = std::move(result.descriptors);
+  msg.trajectories.resize(result.trajectories.size());
+  for (std::size_t i = 0; i < result.trajectories.size(); ++i) {
+    Trajectory& t = result.trajectories[i];
+    extract_qd::Trajectory& m = msg.trajectories[i];
+    m.steps = t.steps;
+    m.observations = std::move(t.observations);
+    m.actions = std::move(t.actions);
+    m.rewards = std::move(t.rewards);
+    m.terminated = t.terminated;
+  }
   return msg;
 }
 
-EvaluationResult from_msg(const extract_qd::JobResult& msg) {
+extract_qd::JobResult to_msg(const EvaluationResult& result) { return to_msg(EvaluationResult(result)); }
+
+EvaluationResult from_msg(extract_qd::JobResult&& msg) {
   EvaluationResult r;
   r.job_id = msg.job_id;
   r.ok = msg.status == extract_qd::JobResult::STATUS_OK;
-  r.error = msg.error;
+  r.error = std::move(msg.error);
   if (msg.status != extract_qd::JobResult::STATUS_OK && msg.status != extract_qd::JobResult::STATUS_FAILED)
-    r.error = "unknown result status " + std::to_string(msg.status) + (msg.error.empty() ? "" : ": " + msg.error);
-  r.fitness = msg.fitness;
-  r.descriptors = msg.descriptors;
+    r.error = "unknown result status " + std::to_string(msg.status) + (r.error.empty() ? "" : ": " + r.error);
+  r.fitness = std::move(msg.fitness);
+  r.descriptors = std::move(msg.descriptors);
+  r.trajectories.resize(msg.trajectories.size());
+  for (std::size_t i = 0; i < msg.trajectories.size(); ++i) {
+    extract_qd::Trajectory& m = msg.trajectories[i];
+    Trajectory& t = r.trajectories[i];
+    t.steps = m.steps;
+    t.observations = std::move(m.observations);
+    t.actions = std::move(m.actions);
+    t.rewards = std::move(m.rewards);
+    t.terminated = m.terminated;
+  }
   return r;
 }
+
+EvaluationResult from_msg(const extract_qd::JobResult& msg) { return from_msg(extract_qd::JobResult(msg)); }
 
 extract_qd::Elite to_msg(const Individual& who, std::size_t cell, std::size_t depth_rank) {
   extract_qd::Elite msg;

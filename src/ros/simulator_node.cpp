@@ -134,8 +134,8 @@ class SimulatorNode {
           reply.results.push_back(eqd::ros_conversions::to_msg(r));
         }
       } else {
-        for (const eqd::EvaluationResult& r : evaluator->evaluate(jobs))
-          reply.results.push_back(eqd::ros_conversions::to_msg(r));
+        for (eqd::EvaluationResult& r : evaluator->evaluate(jobs))
+          reply.results.push_back(eqd::ros_conversions::to_msg(std::move(r)));
       }
       reply.compute_time = (ros::WallTime::now() - start).toSec();
       results_pub_.publish(reply);

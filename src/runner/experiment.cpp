@@ -37,7 +37,31 @@ std::string named_file(const std::string& kind, const std::string& name) {
 
 }  // namespace
 
+namespace {
+// An overlay's `for_variation: {TYPE: {algorithm: ...}}` applies only when the algorithm's
+// variation is TYPE (one reduced-budget file can tune pga_me's TD3 and still serve me). Applied
+// and removed here, so the resolved tree (fingerprints, experiment_config, bags) never holds it.
+void apply_variation_sections(YAML::Node root) {
+  if (!root["for_variation"]) return;
+  const YAML::Node sections = root["for_variation"];
+  if (!sections.IsMap()) throw std::invalid_argument("config key 'for_variation' must map variation types to overlays");
+  const YAML::Node& read_only = root;  // const lookups never insert keys
+  const YAML::Node variation = read_only["algorithm"] ? read_only["algorithm"]["variation"] : YAML::Node();
+  const std::string type = ConfigReader(variation, "algorithm.variation").string("type", "iso_line_dd");
+  YAML::Node chosen;
+  for (const auto& entry : sections) {
+    const std::string name = entry.first.as<std::string>();
+    ConfigReader section(entry.second, "for_variation." + name);
+    section.reject_unknown({"algorithm", "task", "run"});
+    if (name == type) chosen = entry.second;
+  }
+  root.remove("for_variation");
+  if (chosen) merge_yaml(root, chosen);
+}
+}  // namespace
+
 Experiment experiment_from_tree(YAML::Node root) {
+  apply_variation_sections(root);
   ConfigReader top(root, "");
   top.reject_unknown({"algorithm", "task", "run"});
   Experiment e;

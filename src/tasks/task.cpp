@@ -21,6 +21,14 @@ TaskRegistration::TaskRegistration(std::vector<std::string> names, TaskFactory f
 }
 
 EvaluationResult TaskWorker::evaluate(const Job& job) {
+  if (job.record_transitions && !can_record_transitions()) {
+    EvaluationResult refused;
+    refused.job_id = job.id;
+    refused.ok = false;
+    refused.error = "this task's worker cannot record transitions (it has no neural-network controller)";
+    return refused;
+  }
+  record_transitions_ = job.record_transitions;
   if (!(job.perturbation_sigma > 0.0)) return evaluate(job.id, job.genotype, job.samples, job.noise_seed);
   // Perturbation sampling: sample s is one evaluation of genotype + sigma * eps_s, with its own seed.
   EvaluationResult out;
@@ -35,6 +43,7 @@ EvaluationResult TaskWorker::evaluate(const Job& job) {
     }
     out.fitness.insert(out.fitness.end(), r.fitness.begin(), r.fitness.end());
     out.descriptors.insert(out.descriptors.end(), r.descriptors.begin(), r.descriptors.end());
+    for (Trajectory& t : r.trajectories) out.trajectories.push_back(std::move(t));
   }
   return out;
 }

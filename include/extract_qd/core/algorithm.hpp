@@ -11,6 +11,7 @@
 #include "extract_qd/core/extraction.hpp"
 #include "extract_qd/core/grid.hpp"
 #include "extract_qd/core/metrics.hpp"
+#include "extract_qd/core/policy_gradient.hpp"
 #include "extract_qd/core/selection.hpp"
 #include "extract_qd/core/variation.hpp"
 
@@ -27,6 +28,8 @@ struct Job {
   // > 0: sample s evaluates genotype + perturbation_sigma * perturbation_direction(noise_seed, s)
   // (ARIA's perturbation sampling); 0: every sample evaluates the genotype itself.
   double perturbation_sigma = 0.0;
+  // The worker returns each sample's transitions (the policy-gradient variation learns from them).
+  bool record_transitions = false;
 };
 
 // The standard-normal direction of sample `sample` of a perturbed job, reproducible from its seed.
@@ -39,6 +42,7 @@ struct EvaluationResult {
   std::string error;
   std::vector<double> fitness;      // one per sample
   std::vector<double> descriptors;  // samples x descriptor dimension, row-major
+  std::vector<Trajectory> trajectories;  // one per sample when the job asked for transitions, else none
 };
 
 enum class TellStatus {
@@ -50,6 +54,7 @@ enum class TellStatus {
   kWrongSampleCount,
   kWrongDescriptorDimension,
   kNonFinite,
+  kMalformedTransitions,  // missing, unasked-for or ill-shaped trajectories
 };
 const char* to_string(TellStatus status);
 
@@ -100,6 +105,9 @@ class ExtractQD {
   const TaskSpec& task() const { return task_; }
   const GenerationMetrics& last_metrics() const { return last_metrics_; }
   const std::map<TellStatus, std::uint64_t>& rejection_counts() const { return rejections_; }
+  // The TD3 learner of the `pga` variation, else nullptr; and what its last training did.
+  const PolicyGradientLearner* learner() const { return learner_.get(); }
+  const TrainingStats& last_training() const { return last_training_; }
 
   // Whole optimiser state between generations (see checkpoint.hpp); throws if a generation is open.
   void write_state(std::ostream& out) const;
@@ -109,6 +117,7 @@ class ExtractQD {
   TellOutcome validate(const EvaluationResult& result) const;
   std::unique_ptr<Individual> read_individual(std::istream& in, std::size_t descriptor_dimension) const;
   void close_generation();
+  std::vector<Vector> make_offspring(std::uint64_t offspring);
 
   AlgorithmConfig config_;
   TaskSpec task_;
@@ -119,6 +128,8 @@ class ExtractQD {
   std::shared_ptr<const Extraction> extraction_;
   GridContainer container_;
   Budget budget_;
+  std::unique_ptr<PolicyGradientLearner> learner_;
+  TrainingStats last_training_;
 
   bool open_ = false;
   std::uint64_t generation_ = 0;

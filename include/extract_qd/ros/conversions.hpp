@@ -19,7 +19,9 @@ extract_qd::EvaluationJob to_msg(const Job& job);
 Job from_msg(const extract_qd::EvaluationJob& msg);
 
 extract_qd::JobResult to_msg(const EvaluationResult& result);
+extract_qd::JobResult to_msg(EvaluationResult&& result);  // moves the samples and transitions out
 EvaluationResult from_msg(const extract_qd::JobResult& msg);
+EvaluationResult from_msg(extract_qd::JobResult&& msg);
 
 extract_qd::Elite to_msg(const Individual& individual, std::size_t cell, std::size_t depth_rank);
 extract_qd::Elite to_msg(const CorrectedElite& elite);

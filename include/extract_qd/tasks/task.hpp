@@ -18,8 +18,15 @@ class TaskWorker {
   // Never throws for bad genotypes or unstable rollouts: returns ok=false with a reason.
   virtual EvaluationResult evaluate(std::uint64_t job_id, const Vector& genotype, std::uint32_t samples,
                                     std::uint64_t noise_seed) = 0;
-  // A whole job, perturbation sampling included: every evaluation path goes through here.
+  // A whole job, perturbation sampling and transition recording included: every evaluation path
+  // goes through here.
   EvaluationResult evaluate(const Job& job);
+  // Workers that can return each rollout's transitions (MLP controllers) say so.
+  virtual bool can_record_transitions() const { return false; }
+
+ protected:
+  // Set from the job for the duration of evaluate(job): fill EvaluationResult::trajectories.
+  bool record_transitions_ = false;
 };
 
 class Task {

@@ -112,6 +112,7 @@ LocomotionTask::LocomotionTask(LocomotionConfig config, const std::string& prefi
                                 std::to_string(spec_.descriptor.dimension()) + " values");
   }
   spec_.cells_per_dimension = config_.cells_per_dimension;
+  spec_.policy = PolicySpec{observation_size_, action_size_, config_.hidden_layers};
   spec_.fitness_offset = config_.fitness_offset_per_step * static_cast<double>(config_.episode_length);
 }
 

@@ -89,22 +89,25 @@ EvaluationResult LocomotionWorker::evaluate(std::uint64_t job_id, const Vector& 
   const std::size_t dim = task_.spec().descriptor.dimension();
   r.fitness.resize(samples);
   r.descriptors.resize(static_cast<std::size_t>(samples) * dim);
+  if (record_transitions_) r.trajectories.resize(samples);
   for (std::uint32_t s = 0; s < samples; ++s) {
     // Sample s draws only from (noise_seed, s): the same on any worker, thread or process.
-    const std::string why =
-        rollout(derive_seed(noise_seed, s), r.fitness[s], r.descriptors.data() + s * dim, rollouts_[s]);
+    const std::string why = rollout(derive_seed(noise_seed, s), r.fitness[s], r.descriptors.data() + s * dim,
+                                    rollouts_[s], record_transitions_ ? &r.trajectories[s] : nullptr);
     if (!why.empty()) {
       r.ok = false;
       r.error = name + " sample " + std::to_string(s) + ": " + why;
       r.fitness.clear();
       r.descriptors.clear();
+      r.trajectories.clear();
       return r;
     }
   }
   return r;
 }
 
-std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, double* descriptor, RolloutInfo& info) {
+std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, double* descriptor, RolloutInfo& info,
+                                      Trajectory* trajectory) {
   const mjModel* m = task_.model();
   mjData* d = data_;
   const LocomotionConfig& c = task_.config();
@@ -134,9 +137,9 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
   double total = 0.0;
   std::uint64_t steps = 0;
   bool terminated = false;
-  for (std::uint64_t t = 0; t < c.episode_length; ++t) {
-    // Observation (Gym definitions): walker qpos[1:] and clipped qvel; cheetah and ant the
-    // whole qpos (x, and y for the ant, included) and qvel.
+  // Observation (Gym definitions): walker qpos[1:] and clipped qvel; cheetah and ant the whole
+  // qpos (x, and y for the ant, included) and qvel.
+  auto observe = [&] {
     double* o = observation_.data();
     if (c.robot == Robot::kWalker) {
       for (int i = 1; i < nq; ++i) *o++ = d->qpos[i];
@@ -145,6 +148,16 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
       for (int i = 0; i < nq; ++i) *o++ = d->qpos[i];
       for (int i = 0; i < nv; ++i) *o++ = d->qvel[i];
     }
+    if (trajectory) trajectory->observations.insert(trajectory->observations.end(), observation_.begin(), observation_.end());
+  };
+  if (trajectory) {
+    *trajectory = Trajectory{};
+    trajectory->observations.reserve((c.episode_length + 1) * observation_.size());
+    trajectory->actions.reserve(c.episode_length * action_.size());
+    trajectory->rewards.reserve(c.episode_length);
+  }
+  observe();
+  for (std::uint64_t t = 0; t < c.episode_length; ++t) {
     mlp_.forward(observation_.data(), action_.data());
     double energy = 0.0;
     for (int j = 0; j < nu; ++j) {
@@ -164,8 +177,15 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
     const double z = planar ? d->qpos[1] : d->qpos[2];
     const double pitch = planar ? d->qpos[2] : 0.0;
     const bool healthy = z > c.healthy_z_min && z < c.healthy_z_max && std::abs(pitch) < c.healthy_angle_max;
-    total += c.forward_reward_weight * (d->qpos[0] - x_before) / dt - c.ctrl_cost_weight * energy +
-             (healthy ? c.survival_reward : 0.0);
+    const double reward = c.forward_reward_weight * (d->qpos[0] - x_before) / dt - c.ctrl_cost_weight * energy +
+                          (healthy ? c.survival_reward : 0.0);
+    total += reward;
+    observe();  // the next observation, so the trajectory holds steps + 1 of them
+    if (trajectory) {
+      // The action the policy chose (the MLP's tanh output), as the critic will see it.
+      trajectory->actions.insert(trajectory->actions.end(), action_.begin(), action_.end());
+      trajectory->rewards.push_back(static_cast<float>(reward));
+    }
 
     // Feet contact at the end of the control step: any contact between a foot geom and the floor.
     for (std::size_t f = 0; f < feet.size(); ++f) {
@@ -185,6 +205,10 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
 
   info.control_steps = steps;
   info.terminated = terminated;
+  if (trajectory) {
+    trajectory->steps = static_cast<std::uint32_t>(steps);
+    trajectory->terminated = terminated;
+  }
   info.final_x = d->qpos[0];
   info.final_y = planar ? 0.0 : d->qpos[1];
   const Bounds& bounds = task_.spec().descriptor;

@@ -107,6 +107,7 @@ class LocomotionWorker final : public TaskWorker {
 
   EvaluationResult evaluate(std::uint64_t job_id, const Vector& genotype, std::uint32_t samples,
                             std::uint64_t noise_seed) override;
+  bool can_record_transitions() const override { return true; }
   // Rollouts of the last evaluate(), one per sample (empty entries after a failure).
   const std::vector<RolloutInfo>& last_rollouts() const { return rollouts_; }
   // Physics steps (mj_step calls) since construction.
@@ -114,7 +115,9 @@ class LocomotionWorker final : public TaskWorker {
 
  private:
   // One rollout; returns an empty string on success, else why it failed.
-  std::string rollout(std::uint64_t seed, double& fitness, double* descriptor, RolloutInfo& info);
+  // `trajectory`, when given, receives the rollout's transitions.
+  std::string rollout(std::uint64_t seed, double& fitness, double* descriptor, RolloutInfo& info,
+                      Trajectory* trajectory);
 
   const LocomotionTask& task_;
   mjData_* data_ = nullptr;

@@ -1,0 +1,20 @@
+# The paper's QD-RL study (ME, PGA-ME, EPGA at 128 evaluations per generation) on qdrl_walker at
+# the reduced budget of config/experiments/qdrl_walker_reduced.yaml: 40 generations, R = 8, and
+# TD3 with 100 critic and 10 policy-gradient steps per generation and offspring.
+#
+#   /usr/bin/python3 scripts/campaign.py config/campaigns/qdrl_reduced.yaml --jobs 2
+#   bash scripts/report.sh output/campaigns/qdrl_reduced docs/report_qdrl --reference epga
+name: qdrl_reduced
+description: >-
+  Extract-QD paper, QD-RL study at a reduced budget: ME, PGA-ME and EPGA on qdrl_walker, 128
+  evaluations per generation.
+runner: eqd_run
+output: output/campaigns/qdrl_reduced
+jobs: 2
+threads: 1
+presets: [me, pga_me, epga]
+seeds: 3
+tasks:
+  qdrl_walker:
+    config: config/experiments/qdrl_walker_reduced.yaml
+    notes: 1024 cells, 1000-step episodes; corrected with 8 re-evaluations per elite

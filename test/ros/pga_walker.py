@@ -46,7 +46,7 @@ class PgaWalker(unittest.TestCase):
                         self.assertEqual(len(t.rewards), t.steps)
         rospy.loginfo('bag: %d jobs, %d trajectories, %d transitions, %d bytes', len(answered), trajectories, steps,
                       os.path.getsize(bag_path))
-        self.assertEqual(len(answered), 24 * generations)  # every job, resends counted once
+        self.assertEqual(len(answered), summary['evaluations'])  # one sample a job; resends counted once
         self.assertGreater(steps, trajectories)
 
         reference = support.reference_run(os.path.join(out, 'eqd_run'), seed, generations, task='walker',

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <sstream>
 
 #include "extract_qd/runner/experiment.hpp"
@@ -47,7 +48,22 @@ void run_generations(ExtractQD& algorithm, Evaluator& evaluator, int generations
   }
 }
 
+// The archive at full depth (17 digits) and the greedy actor's bits: equal exactly when two runs
+// agree. (The checkpoint bytes would not do: torch's archive format orders its records freely.)
 std::string archive_bytes(const ExtractQD& algorithm) {
+  const std::string path = ::testing::TempDir() + "pga_archive.csv";
+  write_archive_csv(path, algorithm.container());
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (algorithm.learner()) {
+    const Vector greedy = algorithm.learner()->greedy_actor();
+    text.write(reinterpret_cast<const char*>(greedy.data()), static_cast<std::streamsize>(greedy.size() * sizeof(double)));
+  }
+  return text.str();
+}
+
+std::string checkpoint_bytes(const ExtractQD& algorithm) {
   std::ostringstream out;
   algorithm.write_state(out);
   return out.str();
@@ -169,7 +185,7 @@ TEST(PgaAlgorithm, ACheckpointCarriesTheLearner) {
   Evaluator evaluator(e.task, 1);
   ExtractQD straight(e.algorithm, e.task->spec(), e.run.seed);
   run_generations(straight, evaluator, 2);
-  const std::string state = archive_bytes(straight);
+  const std::string state = checkpoint_bytes(straight);
   ExtractQD resumed(e.algorithm, e.task->spec(), e.run.seed);
   std::istringstream in(state);
   resumed.read_state(in);
@@ -182,7 +198,7 @@ TEST(PgaAlgorithm, ACheckpointCarriesTheLearner) {
   plain["variation"] = YAML::Load("{type: iso_line_dd}");
   const Experiment p = small_experiment(plain);
   ExtractQD without(p.algorithm, p.task->spec(), p.run.seed);
-  std::istringstream plain_state(archive_bytes(without));
+  std::istringstream plain_state(checkpoint_bytes(without));
   ExtractQD fresh(e.algorithm, e.task->spec(), e.run.seed);
   EXPECT_THROW(fresh.read_state(plain_state), std::runtime_error);
 }

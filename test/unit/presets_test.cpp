@@ -55,11 +55,13 @@ const std::map<std::string, Expected>& table() {
       {"mome_x", {32, 8, "pareto_front", "crowding", "none"}},
       // ARIA: an order of magnitude more evaluations (8 offspring x 1024 perturbation samples).
       {"aria", {1024, 1, "fitness", "edge", "none", 8192, "aria_nes"}},
+      // The QD-RL study: 128 evaluations per generation; the genetic share of pga is iso+line-DD.
+      {"pga_me", {1, 1, "fitness", "uniform", "none", 128}},
+      {"epga", {1, 8, "fitness", "uniform", "random_exponential", 128}},
   };
   return t;
 }
 
-const std::vector<std::string> kTasks = {"arm_fitness_noise", "arm_descriptor_noise"};
 
 std::vector<std::string> preset_files() {
   std::vector<std::string> out;
@@ -69,9 +71,28 @@ std::vector<std::string> preset_files() {
   return out;
 }
 
+bool learns_policies(const std::string& preset) {
+  return preset == "pga_me" || preset == "epga";
+}
+
+// The policy-gradient presets need an MLP controller: they run on a small walker (4 hidden
+// units, 10-step episodes, 16 x 16 cells) with a small TD3, everything else on the arm tasks.
+std::vector<std::string> tasks_for(const std::string& preset) {
+  if (learns_policies(preset)) return {"walker"};
+  return {"arm_fitness_noise", "arm_descriptor_noise"};
+}
+
 Experiment preset_on(const std::string& task, const std::string& preset, std::uint64_t generations) {
-  return compose_experiment(
-      {task, preset, "", {"run.seed=1", "run.generations=" + std::to_string(generations), "run.threads=1"}});
+  std::vector<std::string> set = {"run.seed=1", "run.generations=" + std::to_string(generations), "run.threads=1"};
+  if (task == "walker") {
+    for (const char* s : {"task.hidden_layers=[4]", "task.episode_length=10", "run.reevaluations=4",
+                          "algorithm.variation.policy_gradient.critic_hidden_layers=[16]",
+                          "algorithm.variation.policy_gradient.batch_size=64",
+                          "algorithm.variation.policy_gradient.critic_training_steps=4",
+                          "algorithm.variation.policy_gradient.pg_training_steps=2"})
+      set.push_back(s);
+  }
+  return compose_experiment({task, preset, "", set});
 }
 
 std::unique_ptr<Individual> with(double fitness, double spread) {
@@ -87,7 +108,7 @@ TEST(Presets, EveryPresetOfTheTableExistsAndBuildsTheModulesItNames) {
   const std::vector<std::string> files = preset_files();
   for (const auto& [name, want] : table()) {
     ASSERT_NE(std::find(files.begin(), files.end(), name), files.end()) << "no config/algorithms/" << name << ".yaml";
-    const Experiment e = preset_on("arm_fitness_noise", name, 10);
+    const Experiment e = preset_on(tasks_for(name).front(), name, 10);
     const AlgorithmConfig& c = e.algorithm;
     SCOPED_TRACE(name);
     EXPECT_EQ(c.name, name);
@@ -159,6 +180,7 @@ struct RunSummary {
   std::size_t top_layer = 0;
   std::string ordering_built;
   double seconds = 0.0;
+  std::size_t learner_transitions = 0;
 };
 
 RunSummary run_preset(const std::string& task, const std::string& preset, std::uint64_t generations) {
@@ -184,17 +206,19 @@ RunSummary run_preset(const std::string& task, const std::string& preset, std::u
   s.corrected_elites = out.corrected.elites.size();
   s.top_layer = a.container().filled_cells();
   s.ordering_built = make_depth_ordering(a.config())->name();
+  if (a.learner()) s.learner_transitions = a.learner()->buffer_size();
   s.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return s;
 }
 
-// Every preset file (ARIA or any later one included) on both arm tasks, 40 generations each.
-TEST(Presets, EveryPresetRunsEndToEndOnBothArmTasks) {
+// Every preset file (ARIA or any later one included) on both arm tasks (the policy-gradient
+// ones on a small walker), 40 generations each.
+TEST(Presets, EveryPresetRunsEndToEnd) {
   const std::uint64_t generations = 40;
   std::vector<std::pair<std::string, std::string>> runs;
   for (const std::string& preset : preset_files())
-    for (const std::string& task : kTasks) runs.emplace_back(task, preset);
-  ASSERT_GE(runs.size(), 2 * table().size());
+    for (const std::string& task : tasks_for(preset)) runs.emplace_back(task, preset);
+  ASSERT_GE(runs.size(), 2 * table().size() - 2);
   std::vector<RunSummary> results(runs.size());
   std::vector<std::string> errors(runs.size());
   // Two threads, each run deterministic on its own.
@@ -224,6 +248,9 @@ TEST(Presets, EveryPresetRunsEndToEndOnBothArmTasks) {
     EXPECT_GT(s.corrected_elites, 0u);
     EXPECT_LE(s.corrected_elites, s.top_layer);
     EXPECT_EQ(s.rejected, 0u);
+    if (learns_policies(s.preset)) {
+      EXPECT_GT(s.learner_transitions, 0u);
+    }
     EXPECT_LE(s.max_generation_samples, s.sampling_size) << "a generation spent more than S samples";
     EXPECT_LE(s.evaluations, generations * s.sampling_size);
     EXPECT_GT(s.evaluations, (generations - 1) * s.sampling_size / 2);

@@ -106,12 +106,13 @@ torch::Tensor ReplayBuffer::sample_observations(Rng& rng, std::size_t batch) con
   return gather_rows(observations_, observation_size_, draw_rows(rng, batch));
 }
 
-torch::Tensor ReplayBuffer::first_observations(std::size_t n) const {
-  n = std::min(n, size_);
-  torch::Tensor out = torch::empty({static_cast<std::int64_t>(n), static_cast<std::int64_t>(observation_size_)},
-                                   torch::kFloat32);
-  std::copy(observations_.begin(), observations_.begin() + static_cast<std::ptrdiff_t>(n * observation_size_),
-            out.data_ptr<float>());
+torch::Tensor ReplayBuffer::observation_rows(std::size_t begin, std::size_t end) const {
+  end = std::min(end, size_);
+  begin = std::min(begin, end);
+  torch::Tensor out = torch::empty(
+      {static_cast<std::int64_t>(end - begin), static_cast<std::int64_t>(observation_size_)}, torch::kFloat32);
+  std::copy(observations_.begin() + static_cast<std::ptrdiff_t>(begin * observation_size_),
+            observations_.begin() + static_cast<std::ptrdiff_t>(end * observation_size_), out.data_ptr<float>());
   return out;
 }
 

@@ -39,8 +39,8 @@ class ReplayBuffer {
   TransitionBatch sample(Rng& rng, std::size_t batch) const;
   // Only the observations of `batch` rows drawn as above (the same draws sample() makes).
   torch::Tensor sample_observations(Rng& rng, std::size_t batch) const;
-  // The observations of rows 0 .. n-1 (n <= size()), no randomness.
-  torch::Tensor first_observations(std::size_t n) const;
+  // The observations of rows begin .. end-1 (end <= size()), no randomness.
+  torch::Tensor observation_rows(std::size_t begin, std::size_t end) const;
 
   // Content, size and write position, bit for bit. read_state leaves the buffer unchanged when
   // it throws (std::runtime_error: "checkpoint is damaged (...)" / "checkpoint is truncated").

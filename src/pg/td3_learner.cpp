@@ -8,9 +8,12 @@
 //    on that critic step's batch.
 //  * Draw order of one critic step: batch_size row indices, then batch_size x action_size
 //    normals of the target policy smoothing. Of one improve() step: batch_size row indices.
-//  * at::set_num_threads(config.threads) is called by every learner made, and is process global.
-//    The numbers do not depend on it (tested with 1 and 2 threads: Debian's OpenBLAS, OpenMP
-//    build, splits matrix products by output blocks, never along the summed dimension).
+//  * Threads: every learner made calls at::set_num_threads(config.threads), which is process
+//    global (the last learner made wins). Same seed, calls and thread count give the same bits.
+//    Different thread counts do not: Debian's OpenBLAS is the OpenMP build, whose thread count
+//    is torch's (both follow the OpenMP setting, so BLAS cannot be kept serial under a threaded
+//    torch), and its threaded sgemm rounds differently from the serial one (a 256x256x256
+//    product differs by ~4e-5). Threads 1 and 2 agree to float rounding (tested).
 //  * The learner is not thread safe; one caller at a time.
 #include <cmath>
 #include <istream>
@@ -194,8 +197,16 @@ class Td3Learner final : public PolicyGradientLearner {
     torch::NoGradGuard no_grad;
     Network actor(actor_sizes_, Activation::kTanhEverywhere);
     actor.set_genotype(genotype);
-    const torch::Tensor observations = buffer_.first_observations(n);
-    return pg::critic_value(*critic1_, observations, actor.forward(observations)).mean().item<double>();
+    // In chunks, to bound the activations' memory; summed in double, in order, by us.
+    constexpr std::size_t kChunk = 4096;
+    double total = 0.0;
+    for (std::size_t begin = 0; begin < n; begin += kChunk) {
+      const torch::Tensor observations = buffer_.observation_rows(begin, std::min(n, begin + kChunk));
+      const torch::Tensor q = pg::critic_value(*critic1_, observations, actor.forward(observations)).contiguous();
+      const float* values = q.data_ptr<float>();
+      for (std::int64_t i = 0; i < q.numel(); ++i) total += static_cast<double>(values[i]);
+    }
+    return total / static_cast<double>(n);
   }
 
   void write_state(std::ostream& out) const override {

@@ -12,3 +12,5 @@ uint64 resent_jobs        # jobs sent again after a missed deadline or a dead wo
 uint32 live_workers
 float64 elapsed           # seconds since the run started
 float64 generation_time   # seconds this generation took, wall clock
+float64 critic_loss       # pga variation: TD3 critic loss of the generation's last training step; 0 otherwise
+uint64 replay_transitions # pga variation: transitions in the replay buffer; 0 otherwise

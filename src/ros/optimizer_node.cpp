@@ -1,6 +1,7 @@
 #include "extract_qd/ros/optimizer_node.hpp"
 
 #include <std_msgs/String.h>
+#include <cstdio>
 #include <unistd.h>
 
 #include <extract_qd/EvaluationRequest.h>
@@ -354,6 +355,10 @@ void OptimizerNode::after_generation_closed() {
   stats.live_workers = static_cast<std::uint32_t>(dispatcher_.live_workers(t).size());
   stats.elapsed = t - start_time_;
   stats.generation_time = t - generation_start_;
+  if (const PolicyGradientLearner* learner = algorithm_->learner()) {
+    stats.critic_loss = algorithm_->last_training().last_critic_loss;
+    stats.replay_transitions = learner->buffer_size();
+  }
   stats_pub_.publish(stats);
   record("generation_stats", stats);
   const std::uint64_t total = experiment_.run.generations;
@@ -361,10 +366,14 @@ void OptimizerNode::after_generation_closed() {
     last_log_ = t;
     const double rate = stats.elapsed > 0 ? static_cast<double>(m.evaluations) / stats.elapsed : 0.0;
     const double left = stats.elapsed / static_cast<double>(seen_generation_) * static_cast<double>(total - seen_generation_);
-    ROS_INFO("gen %llu/%llu  evals %llu  QD %.2f  cov %.1f%%  samples %.1f  %.0f evals/s  workers %u  ETA %.0fs",
+    char learner[96] = "";
+    if (algorithm_->learner())
+      std::snprintf(learner, sizeof(learner), "  critic loss %.3g (%llu transitions)", stats.critic_loss,
+                    static_cast<unsigned long long>(stats.replay_transitions));
+    ROS_INFO("gen %llu/%llu  evals %llu  QD %.2f  cov %.1f%%  samples %.1f  %.0f evals/s  workers %u  ETA %.0fs%s",
              static_cast<unsigned long long>(seen_generation_), static_cast<unsigned long long>(total),
              static_cast<unsigned long long>(m.evaluations), m.illusory_qd_score, 100.0 * m.coverage,
-             m.average_samples, rate, stats.live_workers, left);
+             m.average_samples, rate, stats.live_workers, left, learner);
   }
   // Rendered only for a listener, except the last one, which stays latched for late viewers.
   if (image_every_ > 0 && ((seen_generation_ % image_every_ == 0 && image_pub_.getNumSubscribers() > 0) ||

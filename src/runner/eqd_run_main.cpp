@@ -140,11 +140,15 @@ int run(const Arguments& a) {
     const double done = static_cast<double>(p.metrics.generation + 1);
     const double rate = p.elapsed_s > 0 ? static_cast<double>(p.metrics.evaluations) / p.elapsed_s : 0.0;
     const double left = p.elapsed_s / done * (static_cast<double>(p.generations_total) - done);
-    std::fprintf(stderr, "%sgen %llu/%llu  evals %llu  QD %.2f  cov %.1f%%  max %.4f  samples %.1f  %.0f evals/s  ETA %.0fs%s",
+    char learner[96] = "";
+    if (const eqd::PolicyGradientLearner* l = algorithm.learner())
+      std::snprintf(learner, sizeof(learner), "  critic loss %.3g (%zu transitions)",
+                    algorithm.last_training().last_critic_loss, l->buffer_size());
+    std::fprintf(stderr, "%sgen %llu/%llu  evals %llu  QD %.2f  cov %.1f%%  max %.4f  samples %.1f  %.0f evals/s  ETA %.0fs%s%s",
                  tty ? "\r" : "", static_cast<unsigned long long>(p.metrics.generation + 1),
                  static_cast<unsigned long long>(p.generations_total),
                  static_cast<unsigned long long>(p.metrics.evaluations), p.metrics.illusory_qd_score,
-                 100.0 * p.metrics.coverage, p.metrics.max_fitness, p.metrics.average_samples, rate, left,
+                 100.0 * p.metrics.coverage, p.metrics.max_fitness, p.metrics.average_samples, rate, left, learner,
                  tty ? (last ? "\n" : "  ") : "\n");
   };
   eqd::RunOutput resumed = eqd::resume_if_requested(e, algorithm);

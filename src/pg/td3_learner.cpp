@@ -41,7 +41,7 @@ namespace {
 using pg::Activation;
 using pg::Network;
 
-const char* const kStateTag = "eqd-td3-learner 1";
+const char* const kStateTag = "eqd-td3-learner 2";
 constexpr std::uint64_t kInitialisationStream = 1;  // derive_seed keys of the learner's streams
 constexpr std::uint64_t kTrainingStream = 2;
 
@@ -89,34 +89,6 @@ std::string sizes_text(const std::vector<int>& sizes) {
   std::string text;
   for (int s : sizes) text += (text.empty() ? "" : "-") + std::to_string(s);
   return text;
-}
-
-std::string save_optimizer(const torch::optim::Optimizer& optimizer) {
-  torch::serialize::OutputArchive archive;
-  optimizer.save(archive);
-  std::ostringstream bytes;
-  archive.save_to(bytes);
-  return bytes.str();
-}
-
-// An Adam over `parameters` holding the saved moments; torch maps them to the parameters by order.
-std::unique_ptr<torch::optim::Adam> load_adam(const std::string& bytes, const std::vector<torch::Tensor>& parameters,
-                                              double learning_rate, const std::string& what) {
-  auto optimizer = make_adam(parameters, learning_rate);
-  try {
-    std::istringstream stream(bytes);
-    torch::serialize::InputArchive archive;
-    archive.load_from(stream);
-    optimizer->load(archive);
-  } catch (const std::exception& e) {
-    throw std::runtime_error("checkpoint is damaged (" + what + " optimiser state: " + std::string(e.what()).substr(0, 200) +
-                             ")");
-  }
-  if (optimizer->state().size() > parameters.size())
-    throw std::runtime_error("checkpoint is damaged (" + what + " optimiser has more states than parameters)");
-  for (auto& group : optimizer->param_groups())  // the configuration, not the file, sets the rate
-    static_cast<torch::optim::AdamOptions&>(group.options()).lr(learning_rate);
-  return optimizer;
 }
 
 class Td3Learner final : public PolicyGradientLearner {
@@ -218,8 +190,8 @@ class Td3Learner final : public PolicyGradientLearner {
     rng_text << rng_;
     binary::put_string(out, rng_text.str());
     for (const auto& network : networks()) put_floats(out, network.second->values());
-    binary::put_string(out, save_optimizer(*critic_optimizer_));
-    binary::put_string(out, save_optimizer(*greedy_optimizer_));
+    pg::write_adam_state(out, *critic_optimizer_, critic_parameters());
+    pg::write_adam_state(out, *greedy_optimizer_, greedy_->parameters());
     buffer_.write_state(out);
   }
 
@@ -241,9 +213,9 @@ class Td3Learner final : public PolicyGradientLearner {
     std::vector<std::vector<float>> values;
     for (const auto& network : networks())
       values.push_back(get_floats(in, network.second->parameter_count(), network.first));
-    auto critic_optimizer = load_adam(binary::get_string(in), critic_parameters(), config_.critic_learning_rate, "critic");
+    auto critic_optimizer = pg::read_adam_state(in, critic_parameters(), config_.critic_learning_rate, "critic");
     auto greedy_optimizer =
-        load_adam(binary::get_string(in), greedy_->parameters(), config_.greedy_learning_rate, "greedy actor");
+        pg::read_adam_state(in, greedy_->parameters(), config_.greedy_learning_rate, "greedy actor");
     buffer_.read_state(in);  // last: it changes nothing when it throws, and nothing below throws
 
     critic_steps_ = critic_steps;

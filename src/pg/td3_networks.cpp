@@ -1,8 +1,15 @@
 #include "td3_networks.hpp"
 #include "td3_probe.hpp"
 
+#include "extract_qd/core/binary_io.hpp"
+
+#include <c10/util/string_utils.h>
+
 #include <cmath>
+#include <cstring>
+#include <istream>
 #include <limits>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -127,6 +134,70 @@ void Network::soft_update_from(const Network& online, double tau) {
 
 void Network::set_trainable(bool trainable) {
   for (torch::Tensor& t : parameters()) t.requires_grad_(trainable);
+}
+
+namespace {
+// The key torch's optimisers file a parameter's state under (see torch/optim/serialize.h).
+std::string state_key(const torch::Tensor& parameter) {
+  return c10::guts::to_string(parameter.unsafeGetTensorImpl());
+}
+
+void put_tensor(std::ostream& out, const torch::Tensor& t) {
+  const torch::Tensor dense = t.contiguous();
+  binary::put<std::uint64_t>(out, static_cast<std::uint64_t>(dense.numel()));
+  out.write(reinterpret_cast<const char*>(dense.data_ptr<float>()),
+            static_cast<std::streamsize>(dense.numel() * static_cast<std::int64_t>(sizeof(float))));
+}
+
+// A tensor shaped like `like`, read back; its size must match.
+torch::Tensor get_tensor(std::istream& in, const torch::Tensor& like, const std::string& what) {
+  const auto n = binary::get<std::uint64_t>(in);
+  if (n != static_cast<std::uint64_t>(like.numel()))
+    throw std::runtime_error("checkpoint is damaged (" + what + " optimiser moment of " + std::to_string(n) +
+                             " values for a parameter of " + std::to_string(like.numel()) + ")");
+  torch::Tensor t = torch::empty(like.sizes(), torch::kFloat32);
+  if (!in.read(reinterpret_cast<char*>(t.data_ptr<float>()), static_cast<std::streamsize>(n * sizeof(float))))
+    throw std::runtime_error("checkpoint is truncated");
+  return t;
+}
+}  // namespace
+
+void write_adam_state(std::ostream& out, const torch::optim::Adam& optimizer, const std::vector<torch::Tensor>& parameters) {
+  binary::put<std::uint64_t>(out, parameters.size());
+  for (const torch::Tensor& p : parameters) {
+    const auto found = optimizer.state().find(state_key(p));
+    if (found == optimizer.state().end()) {  // never stepped
+      binary::put<std::uint8_t>(out, 0);
+      continue;
+    }
+    const auto& state = static_cast<const torch::optim::AdamParamState&>(*found->second);
+    binary::put<std::uint8_t>(out, 1);
+    binary::put<std::int64_t>(out, state.step());
+    put_tensor(out, state.exp_avg());
+    put_tensor(out, state.exp_avg_sq());
+  }
+}
+
+std::unique_ptr<torch::optim::Adam> read_adam_state(std::istream& in, const std::vector<torch::Tensor>& parameters,
+                                                    double learning_rate, const std::string& what) {
+  const auto count = binary::get<std::uint64_t>(in);
+  if (count != parameters.size())
+    throw std::runtime_error("checkpoint is damaged (" + what + " optimiser of " + std::to_string(count) +
+                             " parameters, expected " + std::to_string(parameters.size()) + ")");
+  auto optimizer = std::make_unique<torch::optim::Adam>(parameters, torch::optim::AdamOptions(learning_rate));
+  for (const torch::Tensor& p : parameters) {
+    const auto present = binary::get<std::uint8_t>(in);
+    if (present > 1) throw std::runtime_error("checkpoint is damaged (" + what + " optimiser state flag)");
+    if (present == 0) continue;
+    auto state = std::make_unique<torch::optim::AdamParamState>();
+    const auto step = binary::get<std::int64_t>(in);
+    if (step < 1) throw std::runtime_error("checkpoint is damaged (" + what + " optimiser step " + std::to_string(step) + ")");
+    state->step(step);
+    state->exp_avg(get_tensor(in, p, what));
+    state->exp_avg_sq(get_tensor(in, p, what));
+    optimizer->state()[state_key(p)] = std::move(state);
+  }
+  return optimizer;
 }
 
 torch::Tensor critic_value(const Network& critic, const torch::Tensor& observations, const torch::Tensor& actions) {

@@ -6,6 +6,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <iosfwd>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <torch/torch.h>
@@ -84,6 +86,16 @@ class FrozenScope {
  private:
   Network& network_;
 };
+
+// --- Adam state ---------------------------------------------------------------------------
+
+// Adam's per-parameter state (step count, first and second moments), bit for bit, in the order
+// of `parameters`; our own format, so no torch parser ever sees checkpoint bytes.
+void write_adam_state(std::ostream& out, const torch::optim::Adam& optimizer, const std::vector<torch::Tensor>& parameters);
+// A fresh Adam (learning_rate) over `parameters` holding the state read from `in`. Throws
+// std::runtime_error "checkpoint is damaged (<what> ...)" / "checkpoint is truncated".
+std::unique_ptr<torch::optim::Adam> read_adam_state(std::istream& in, const std::vector<torch::Tensor>& parameters,
+                                                    double learning_rate, const std::string& what);
 
 // Q(observation, action) of a critic: its input is the two concatenated along dimension 1.
 torch::Tensor critic_value(const Network& critic, const torch::Tensor& observations, const torch::Tensor& actions);

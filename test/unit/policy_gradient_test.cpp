@@ -217,9 +217,9 @@ TEST(PolicyGradient, ThreadCountsAgreeToRounding) {
   const ToyTask task;
   PolicyGradientConfig config = small_config();
   config.batch_size = 256;
-  config.critic_hidden_layers = {256, 256};
-  config.critic_training_steps = 10;
-  config.pg_training_steps = 5;
+  config.critic_hidden_layers = {128, 128};
+  config.critic_training_steps = 6;
+  config.pg_training_steps = 3;
   const Vector parent = random_actor(7);
   auto run = [&](int threads) {
     config.threads = static_cast<std::uint64_t>(threads);

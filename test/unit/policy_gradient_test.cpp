@@ -261,6 +261,17 @@ TEST(PolicyGradient, CheckpointRoundTripContinuesBitForBit) {
     expect_same(one_generation(*original, parent), one_generation(*restored, parent));
   }
   EXPECT_EQ(original->critic_value(parent, 2500), restored->critic_value(parent, 2500));
+
+  // A learner that never trained (no Adam moments yet, empty buffer) round-trips too.
+  auto fresh = make(config, 44);
+  std::stringstream fresh_state;
+  fresh->write_state(fresh_state);
+  auto copy = make(config, 45, random_actor(3));
+  copy->read_state(fresh_state);
+  EXPECT_EQ(copy->buffer_size(), 0u);
+  fill(*fresh, task, 3, 10);
+  fill(*copy, task, 3, 10);
+  expect_same(one_generation(*fresh, parent), one_generation(*copy, parent));
 }
 
 TEST(PolicyGradient, TruncatedOrDamagedStateThrowsAndChangesNothing) {

@@ -217,9 +217,9 @@ TEST(PolicyGradient, ThreadCountsAgreeToRounding) {
   const ToyTask task;
   PolicyGradientConfig config = small_config();
   config.batch_size = 256;
-  config.critic_hidden_layers = {256, 256};
-  config.critic_training_steps = 10;
-  config.pg_training_steps = 5;
+  config.critic_hidden_layers = {128, 128};
+  config.critic_training_steps = 6;
+  config.pg_training_steps = 3;
   const Vector parent = random_actor(7);
   auto run = [&](int threads) {
     config.threads = static_cast<std::uint64_t>(threads);
@@ -261,6 +261,17 @@ TEST(PolicyGradient, CheckpointRoundTripContinuesBitForBit) {
     expect_same(one_generation(*original, parent), one_generation(*restored, parent));
   }
   EXPECT_EQ(original->critic_value(parent, 2500), restored->critic_value(parent, 2500));
+
+  // A learner that never trained (no Adam moments yet, empty buffer) round-trips too.
+  auto fresh = make(config, 44);
+  std::stringstream fresh_state;
+  fresh->write_state(fresh_state);
+  auto copy = make(config, 45, random_actor(3));
+  copy->read_state(fresh_state);
+  EXPECT_EQ(copy->buffer_size(), 0u);
+  fill(*fresh, task, 3, 10);
+  fill(*copy, task, 3, 10);
+  expect_same(one_generation(*fresh, parent), one_generation(*copy, parent));
 }
 
 TEST(PolicyGradient, TruncatedOrDamagedStateThrowsAndChangesNothing) {

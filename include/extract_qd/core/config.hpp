@@ -68,7 +68,7 @@ struct PolicyGradientConfig {
   std::uint64_t critic_training_steps = 300;  // per generation
   std::uint64_t pg_training_steps = 100;    // per policy-gradient offspring
   double reward_scaling = 1.0;
-  std::uint64_t threads = 1;                // torch threads of the learner (results do not depend on it)
+  std::uint64_t threads = 1;                // torch/OpenBLAS threads (process-wide); bits differ per value
 };
 
 struct VariationConfig {

@@ -5,7 +5,7 @@ still equals eqd_run's.
 The test joins the run as a fake worker, "saboteur": it sends heartbeats, so the optimizer hands it
 batches, and it answers its first batches itself, before anyone else has those jobs, with one
 invalid result per job, in turn: NaN fitness, an infinite descriptor, descriptors of the wrong
-dimension, the wrong sample count. Each answer also carries well-formed results (high fitness:
+dimension, the wrong sample count, transitions the job did not ask for. Each answer also carries well-formed results (high fitness:
 they would enter the archive if accepted) for ids that were never issued (0, 2^40 + k, a
 re-evaluation id of a correction that does not exist) and for jobs of a generation that has
 already closed (stale), and each batch is answered a second time, well-formed, under a foreign
@@ -26,13 +26,14 @@ import rospy
 import rostest
 
 from rosgraph_msgs.msg import Log
-from extract_qd.msg import EvaluationRequest, EvaluationResults, GenerationStats, JobResult, WorkerStatus
+from extract_qd.msg import EvaluationRequest, EvaluationResults, GenerationStats, JobResult, Trajectory, WorkerStatus
 
 import eqd_test_support as support
 
 DIM = 2  # descriptor dimension of the arm
 TASK = 'arm_fitness_noise'
-KINDS = ('non_finite', 'non_finite', 'wrong_descriptor_dimension', 'wrong_sample_count')  # by job index % 4
+KINDS = ('non_finite', 'non_finite', 'wrong_descriptor_dimension', 'wrong_sample_count',
+         'malformed_transitions')  # by job index % len(KINDS)
 
 
 def result(job_id, fitness, descriptors):
@@ -47,14 +48,19 @@ def good(job_id, samples, fitness=0.5):
 
 def malformed(index, job):
     s = job.samples
-    kind = index % 4
+    kind = index % len(KINDS)
     if kind == 0:
         return result(job.id, [float('nan')] + [-0.1] * (s - 1), [0.5] * (s * DIM))
     if kind == 1:
         return result(job.id, [-0.1] * s, [0.5] * (s * DIM - 1) + [float('-inf')])
     if kind == 2:
         return result(job.id, [-0.1] * s, [0.5] * (s * (DIM + 1)))
-    return good(job.id, s + 1)
+    if kind == 3:
+        return good(job.id, s + 1)
+    # Well-formed samples, but transitions the job never asked for (the arm records none).
+    r = good(job.id, s)
+    r.trajectories = [Trajectory(steps=1, observations=[0.0, 0.0], actions=[0.0], rewards=[0.0], terminated=False)]
+    return r
 
 
 class Saboteur(object):
@@ -102,7 +108,7 @@ class Saboteur(object):
             self.batches += 1
             bad = [malformed(i, job) for i, job in enumerate(req.jobs)]
             for i in range(len(req.jobs)):
-                self.warn(KINDS[i % 4])
+                self.warn(KINDS[i % len(KINDS)])
             bad += [good(0, 2), good((1 << 40) + self.batches, 2), good((1 << 63) | (4000 << 40) | 1, 16)]
             self.warn('unknown_id', 2)  # the third goes the correction path, which counts it silently
             bad += [good(job_id, samples) for job_id, samples in stale]

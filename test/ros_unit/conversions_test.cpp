@@ -66,6 +66,49 @@ XmlRpc::XmlRpcValue param_tree() {
   return algorithm;
 }
 
+TEST(Conversions, TransitionsTravelAsFloat32AndComeBackExactly) {
+  Job job;
+  job.id = 3;
+  job.genotype = Vector::Zero(4);
+  job.record_transitions = true;
+  EXPECT_TRUE(conv::from_msg(conv::to_msg(job)).record_transitions);
+  job.record_transitions = false;
+  EXPECT_FALSE(conv::from_msg(conv::to_msg(job)).record_transitions);
+
+  EvaluationResult r;
+  r.job_id = 3;
+  r.fitness = {1.5, 2.5};
+  r.descriptors = {0.1, 0.2, 0.3, 0.4};
+  for (std::uint32_t s = 0; s < 2; ++s) {
+    Trajectory t;
+    t.steps = 2 + s;
+    for (std::uint32_t k = 0; k < (t.steps + 1) * 3; ++k) t.observations.push_back(0.1f * static_cast<float>(k + s));
+    for (std::uint32_t k = 0; k < t.steps * 2; ++k) t.actions.push_back(-0.5f + 0.01f * static_cast<float>(k));
+    for (std::uint32_t k = 0; k < t.steps; ++k) t.rewards.push_back(std::nextafter(1.0f, 2.0f) * static_cast<float>(k));
+    t.terminated = s == 1;
+    r.trajectories.push_back(t);
+  }
+  const extract_qd::JobResult msg = conv::to_msg(r);
+  ASSERT_EQ(msg.trajectories.size(), 2u);
+  EXPECT_EQ(msg.trajectories[1].observations.size(), 12u);
+  const EvaluationResult back = conv::from_msg(msg);
+  ASSERT_EQ(back.trajectories.size(), 2u);
+  for (std::size_t s = 0; s < 2; ++s) {
+    EXPECT_EQ(back.trajectories[s].steps, r.trajectories[s].steps);
+    EXPECT_EQ(back.trajectories[s].observations, r.trajectories[s].observations);
+    EXPECT_EQ(back.trajectories[s].actions, r.trajectories[s].actions);
+    EXPECT_EQ(back.trajectories[s].rewards, r.trajectories[s].rewards);
+    EXPECT_EQ(back.trajectories[s].terminated, r.trajectories[s].terminated);
+  }
+  // The moving overloads hand the buffers over instead of copying them.
+  EvaluationResult moved = r;
+  const float* data = moved.trajectories[0].observations.data();
+  extract_qd::JobResult moved_msg = conv::to_msg(std::move(moved));
+  EXPECT_EQ(moved_msg.trajectories[0].observations.data(), data);
+  const EvaluationResult moved_back = conv::from_msg(std::move(moved_msg));
+  EXPECT_EQ(moved_back.trajectories[0].observations.data(), data);
+}
+
 TEST(Conversions, RosparamTreesParseLikeTheYamlFiles) {
   const YAML::Node algorithm = conv::to_yaml(param_tree());
   const AlgorithmConfig c = AlgorithmConfig::from_yaml(algorithm);

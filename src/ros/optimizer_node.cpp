@@ -38,6 +38,9 @@ Experiment experiment_from_params(const ros::NodeHandle& private_nh) {
                                   "' is missing: load a preset, a task and run defaults into the node's namespace");
     root[section] = conv::to_yaml(value);
   }
+  // An overlay's variation-specific sections (`for_variation`), applied by experiment_from_tree.
+  XmlRpc::XmlRpcValue for_variation;
+  if (private_nh.getParam("for_variation", for_variation)) root["for_variation"] = conv::to_yaml(for_variation);
   return experiment_from_tree(root);
 }
 

@@ -6,6 +6,7 @@ import sys
 import unittest
 
 import rosbag
+import yaml
 import rospy
 import rostest
 
@@ -27,9 +28,11 @@ class PgaWalker(unittest.TestCase):
 
         # Every result of an optimisation job carries one trajectory per sample, 4 bytes a value.
         bag_path = os.path.join(out, 'evaluations.bag')
-        answered, trajectories, steps = set(), 0, 0
+        answered, trajectories, steps, config = set(), 0, 0, None
         with rosbag.Bag(bag_path) as bag:
             for topic, msg, _ in bag.read_messages():
+                if topic.endswith('experiment_config'):
+                    config = yaml.safe_load(msg.data)
                 if not topic.endswith('evaluation_results'):
                     continue
                 for r in msg.results:
@@ -44,6 +47,10 @@ class PgaWalker(unittest.TestCase):
                         self.assertEqual(len(t.observations), (t.steps + 1) * 17)
                         self.assertEqual(len(t.actions), t.steps * 6)
                         self.assertEqual(len(t.rewards), t.steps)
+        # The overlay's for_variation section reached the optimizer node and was resolved away.
+        self.assertIsNotNone(config)
+        self.assertNotIn('for_variation', config)
+        self.assertEqual(config['algorithm']['variation']['policy_gradient']['pg_training_steps'], 4)
         rospy.loginfo('bag: %d jobs, %d trajectories, %d transitions, %d bytes', len(answered), trajectories, steps,
                       os.path.getsize(bag_path))
         self.assertEqual(len(answered), summary['evaluations'])  # one sample a job; resends counted once

@@ -614,7 +614,66 @@ def find_row(rows, task, method, metric='corrected_qd_score'):
     return next((r for r in rows if r['task'] == task and r['method'] == method and r['metric'] == metric), None)
 
 
+QDRL_METHODS = ('pga_me', 'epga')
+
+
+def qdrl_claims(runs, rows, reference):
+    """The QD-RL study's claims (EPGA against PGA-ME and ME at 128 evaluations per generation)."""
+    out = []
+    for other, title in (('pga_me', 'EPGA outperforms PGA-ME on every QD-RL task (corrected QD-score; paper: p < 5e-3)'),
+                         ('me', 'EPGA outperforms ME on every QD-RL task (corrected QD-score; paper figure)')):
+        lines, verdicts = [], []
+        for task, records in runs.items():
+            q_ref, q_other = median_of(records, reference), median_of(records, other)
+            if q_ref is None or q_other is None:
+                continue
+            r = find_row(rows, task, other)
+            if not has_p(r):
+                lines.append('- %s: %s %.2f, %s %.2f, untested (p = %s).' % (
+                    task_label(task), label(reference), q_ref, label(other), q_other, fmt_p(None)))
+                continue
+            higher = q_ref > q_other
+            text = '%s %.2f vs %s %.2f, p = %s' % (label(reference), q_ref, label(other), q_other, fmt_p(r['p_holm']))
+            if r['significant'] and higher:
+                text += ': significantly higher'
+                verdicts.append('yes')
+            elif r['significant']:
+                text += ': significantly lower'
+                verdicts.append('no')
+            else:
+                text += ': %s median, not significant' % ('higher' if higher else 'lower')
+                verdicts.append('higher' if higher else 'lower')
+            lines.append('- %s: %s.' % (task_label(task), text))
+        if not verdicts:
+            verdict = 'not checked'
+        elif all(v == 'yes' for v in verdicts):
+            verdict = 'agrees'
+        elif any(v == 'no' for v in verdicts):
+            verdict = 'disagrees'
+        elif all(v == 'higher' for v in verdicts):
+            verdict = 'same direction, not significant'
+        else:
+            verdict = 'not shown (medians not higher, differences not significant)'
+        out.append((title, verdict, lines))
+
+    lines, verdicts = [], []
+    for task, records in runs.items():
+        e_ref, e_pga = median_of(records, reference, 'evaluations'), median_of(records, 'pga_me', 'evaluations')
+        if e_ref is None or e_pga is None:
+            continue
+        share = median_of(records, reference, 'reevaluation_share')
+        lines.append('- %s: %s spent %d evaluations (%.0f %% on re-evaluated elites), PGA-ME %d.' % (
+            task_label(task), label(reference), e_ref, 100 * share, e_pga))
+        verdicts.append(e_ref <= e_pga)
+    verdict = 'agrees' if verdicts and all(verdicts) else ('disagrees' if verdicts else 'not checked')
+    out.append(('EPGA accounts for uncertainty at no additional evaluation cost', verdict, lines))
+    return out
+
+
 def claims(runs, not_run, rows, reference='eme'):
+    if reference == 'epga' or (reference in QDRL_METHODS and any(
+            m in records for records in runs.values() for m in QDRL_METHODS)):
+        return qdrl_claims(runs, rows, reference)
     out = []
     # 1. EME best or tied on each task.
     lines = []
@@ -872,11 +931,17 @@ def write_report(output, report, tasks, plan, manifest, runs, problems, not_run,
               'method, see Statistics).' % (ALPHA, label(reference)), '']
     for title, verdict, claim_lines in claims(runs, not_run, rows, reference):
         lines += ['**%s** — %s.' % (title, verdict), ''] + claim_lines + ['']
-    lines += ['Criteria: EME "tied" = not significantly different from the method with the best median; Deep-Grid '
-              '"weak" = significantly below EME on Arm (descriptor noise) while not significantly below it on Arm '
-              '(fitness noise); Adapt-ME "spending its budget on re-evaluations" = a larger share of its evaluations on re-evaluations than '
-              'EME\'s fixed 25 % and a corrected QD-score significantly below EME\'s (the paper reads this from '
-              'average samples; here both are shown).', '']
+    if reference in QDRL_METHODS:
+        lines += ['Criteria: "outperforms" = a higher median corrected QD-score with Holm-corrected p < %g; with '
+                  'n seeds per method the smallest two-sided rank-sum p-value is 2 / C(2n, n) (0.1 for 3 seeds, '
+                  '0.008 for 5), so few seeds cannot show it. "No additional evaluation cost" = EPGA spends no more '
+                  'evaluations than PGA-ME over the run.' % ALPHA, '']
+    else:
+        lines += ['Criteria: EME "tied" = not significantly different from the method with the best median; Deep-Grid '
+                  '"weak" = significantly below EME on Arm (descriptor noise) while not significantly below it on Arm '
+                  '(fitness noise); Adapt-ME "spending its budget on re-evaluations" = a larger share of its evaluations on re-evaluations than '
+                  'EME\'s fixed 25 % and a corrected QD-score significantly below EME\'s (the paper reads this from '
+                  'average samples; here both are shown).', '']
     with open(os.path.join(report, 'README.md'), 'w') as f:
         f.write('\n'.join(lines))
 

@@ -13,7 +13,7 @@ output: output/campaigns/qdrl_reduced
 jobs: 2
 threads: 1
 presets: [me, pga_me, epga]
-seeds: 3
+seeds: 5
 tasks:
   qdrl_walker:
     config: config/experiments/qdrl_walker_reduced.yaml

@@ -222,5 +222,38 @@ class StatisticsTest(unittest.TestCase):
         self.assertAlmostEqual(p, p2)
 
 
+    def fake_runs(self, scores):
+        """{'qdrl_walker': {method: [RunRecord]}} with the given corrected QD-scores per seed."""
+        records = {}
+        for method, values in scores.items():
+            records[method] = []
+            for seed, value in enumerate(values, 1):
+                r = analyse.RunRecord('qdrl_walker', method, seed, '/nonexistent')
+                r.status = 'ok'
+                r.summary = {'corrected_qd_score': value, 'average_samples': 1.3 if method == 'epga' else 1.0,
+                             'evaluations': 5088 if method == 'epga' else 5120,
+                             'reevaluation_share': 0.25 if method == 'epga' else 0.0}
+                records[method].append(r)
+        return {'qdrl_walker': records}
+
+    def verdicts(self, scores):
+        runs = self.fake_runs(scores)
+        rows = analyse.compare(runs, 'epga')
+        return {title.split(' (')[0]: verdict for title, verdict, _ in analyse.claims(runs, {}, rows, 'epga')}
+
+    def test_qdrl_claims_follow_the_numbers(self):
+        # Five seeds each, EPGA above both: the smallest p (2/252, x2 by Holm) is significant.
+        v = self.verdicts({'me': [1, 2, 3, 4, 5], 'pga_me': [6, 7, 8, 9, 10], 'epga': [11, 12, 13, 14, 15]})
+        self.assertEqual(v['EPGA outperforms PGA-ME on every QD-RL task'], 'agrees')
+        self.assertEqual(v['EPGA outperforms ME on every QD-RL task'], 'agrees')
+        self.assertEqual(v['EPGA accounts for uncertainty at no additional evaluation cost'], 'agrees')
+        # PGA-ME above EPGA, significantly: the claim is refuted.
+        v = self.verdicts({'me': [1, 2, 3, 4, 5], 'pga_me': [16, 17, 18, 19, 20], 'epga': [11, 12, 13, 14, 15]})
+        self.assertEqual(v['EPGA outperforms PGA-ME on every QD-RL task'], 'disagrees')
+        # Three seeds cannot reach p < 0.05 (smallest two-sided p is 0.1).
+        v = self.verdicts({'me': [1, 2, 3], 'pga_me': [6, 7, 8], 'epga': [11, 12, 13]})
+        self.assertEqual(v['EPGA outperforms PGA-ME on every QD-RL task'], 'same direction, not significant')
+
+
 if __name__ == '__main__':
     unittest.main()

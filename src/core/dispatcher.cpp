@@ -14,6 +14,12 @@ Dispatcher::Dispatcher(DispatchConfig config) : config_(config) {
 
 void Dispatcher::heartbeat(const std::string& worker, double now) { last_seen_[worker] = now; }
 
+void Dispatcher::pause(double seconds) {
+  if (!(seconds > 0.0)) return;
+  for (auto& [worker, seen] : last_seen_) seen += seconds;
+  for (auto& [id, batch] : batches_) batch.deadline += seconds;
+}
+
 std::vector<std::string> Dispatcher::live_workers(double now) const {
   std::vector<std::string> out;
   for (const auto& [worker, seen] : last_seen_)

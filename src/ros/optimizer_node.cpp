@@ -190,7 +190,10 @@ void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& ms
     }
   }
   if (!for_algorithm.empty()) {
-    for (const TellOutcome& o : algorithm_->tell(std::move(for_algorithm))) {
+    const double before_tell = now();
+    const std::vector<TellOutcome> outcomes = algorithm_->tell(std::move(for_algorithm));
+    dispatcher_.pause(now() - before_tell);  // closing a generation may train a critic for seconds
+    for (const TellOutcome& o : outcomes) {
       if (!o.rejected()) {
         dispatcher_.completed(o.job_id);
         if (o.status == TellStatus::kEvaluationFailed)
@@ -295,7 +298,7 @@ void OptimizerNode::send(const std::vector<Assignment>& assignments) {
 }
 
 void OptimizerNode::step() {
-  const double t = now();
+  double t = now();
   if (!started_) {
     const auto live = dispatcher_.live_workers(t);
     if (live.size() < min_workers_) return;
@@ -316,6 +319,9 @@ void OptimizerNode::step() {
     std::vector<std::uint64_t> ids;
     for (const Job& job : algorithm_->ask()) ids.push_back(job.id);
     dispatcher_.submit(ids);
+    const double asked = now();
+    dispatcher_.pause(asked - t);  // policy-gradient children can take seconds to make
+    t = asked;
   }
   if (algorithm_->generation() >= experiment_.run.generations && !final_correction_ && !done_) {
     if (experiment_.task->has_ground_truth()) {

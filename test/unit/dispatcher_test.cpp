@@ -55,6 +55,32 @@ TEST(Dispatcher, WaitsForAWorker) {
   EXPECT_EQ(out[0].worker, "/a");
 }
 
+TEST(Dispatcher, TimeTheOptimiserSpentComputingCountsAgainstNobody) {
+  Dispatcher d(config(3.0, 10.0, 1, 5));
+  d.heartbeat("/a", 0.0);
+  d.heartbeat("/b", 0.0);
+  d.submit(ids(1, 4));
+  const auto sent = d.poll(0.0);
+  ASSERT_EQ(sent.size(), 2u);
+  // 8 s of policy-gradient work at t = 0..8: without the pause both workers would be dead and
+  // both batches late at t = 9; with it they are neither (3 s and 10 s are measured from t = 8).
+  d.pause(8.0);
+  EXPECT_EQ(d.live_workers(9.0).size(), 2u);
+  EXPECT_TRUE(d.poll(9.0).empty());
+  EXPECT_EQ(d.resent_jobs(), 0u);
+  EXPECT_TRUE(d.live_workers(11.5).empty());  // silent 3.5 s after the pause: dead
+  // The deadlines moved too: with both workers heard again, nothing is late at 17.5 (it would
+  // be from t = 10 without the pause); at 18.5, 10 s after the pause, both batches are.
+  d.heartbeat("/a", 17.5);
+  d.heartbeat("/b", 17.5);
+  EXPECT_TRUE(d.poll(17.5).empty());
+  EXPECT_EQ(d.resent_jobs(), 0u);
+  EXPECT_EQ(d.poll(18.5).size(), 2u);
+  EXPECT_EQ(d.resent_jobs(), 4u);
+  d.pause(0.0);
+  d.pause(-1.0);  // ignored
+}
+
 TEST(Dispatcher, ResendsOnlyUnansweredJobsOfALateBatchToAnotherWorker) {
   Dispatcher d(config(100.0, 10.0, 1, 5));
   d.heartbeat("/a", 0.0);

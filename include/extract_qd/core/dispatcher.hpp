@@ -30,6 +30,9 @@ class Dispatcher {
 
   void heartbeat(const std::string& worker, double now);
   std::vector<std::string> live_workers(double now) const;  // sorted by name
+  // The optimiser was busy computing for `seconds` (a policy-gradient ask, a critic training) and
+  // heard nobody meanwhile: that time counts against no worker's heartbeat and no batch's deadline.
+  void pause(double seconds);
 
   // Queues jobs for assignment at the next poll().
   void submit(const std::vector<std::uint64_t>& job_ids);

@@ -652,6 +652,9 @@ def qdrl_claims(runs, rows, reference):
             verdict = 'disagrees'
         elif all(v == 'higher' for v in verdicts):
             verdict = 'same direction, not significant'
+        elif 'yes' in verdicts:
+            verdict = 'partly (significant on %d of %d tasks, not shown on the others)' % (
+                verdicts.count('yes'), len(verdicts))
         else:
             verdict = 'not shown (medians not higher, differences not significant)'
         out.append((title, verdict, lines))

@@ -3,7 +3,8 @@
 //
 // One Google Benchmark per preset file in config/algorithms/ (ME first, then the paper's table
 // order, then any other preset by name). Each runs the preset through compose_experiment and
-// ExtractQD on arm_fitness_noise (or --task NAME), seed 1, S = 1024:
+// ExtractQD on arm_fitness_noise (or --task NAME), seed 1, S = 1024 (the `pga` presets are left to
+// pg_bench):
 //  * warm-up: 100 generations (untimed), so the archive is populated; its state is kept and
 //    every call of the benchmark function starts again from it (read_state), so each call
 //    measures the generations that follow the warm-up;
@@ -233,6 +234,14 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 1;
 
   for (const std::string& preset : presets()) {
+    // The policy-gradient presets need an MLP-controlled task; on those their optimizer cost is
+    // the TD3 learner's, which pg_bench measures.
+    const YAML::Node variation = eqd::load_yaml_file(eqd::config_directory() + "/algorithms/" + preset + ".yaml");
+    if (variation["algorithm"]["variation"]["type"].as<std::string>("") == "pga") {
+      std::fprintf(stderr, "preset_overhead_bench: %s skipped (its optimizer cost is pg_bench's TD3 learner)\n",
+                   preset.c_str());
+      continue;
+    }
     benchmark::RegisterBenchmark((std::string(kPrefix) + preset + kSuffix).c_str(),
                                  [preset](benchmark::State& s) { optimizer_per_generation(s, preset); })
         ->UseManualTime()

@@ -5,7 +5,8 @@
 # (64, 64) controllers, 1000-step episodes. Reduced: the generation count, R, and TD3's steps
 # per generation (only for the pga variation, through `for_variation`). Timings in
 # docs/report_qdrl/README.md. Not run for the committed report: MuJoCo steps the ant 6.7 times
-# slower than the cheetah (docs/mujoco_tasks.md), too slow for this machine's session.
+# slower than the cheetah (docs/mujoco_tasks.md). Measured: EPGA's first 2 generations ran at
+# 18-24 evaluations/s on 2 threads, so a run needs about 5 min of optimisation plus its correction.
 algorithm:
   sampling_size: 128         # the paper's QD-RL budget per generation (ME's preset has 1024)
 run:

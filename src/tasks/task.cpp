@@ -28,6 +28,11 @@ EvaluationResult TaskWorker::evaluate(const Job& job) {
     refused.error = "this task's worker cannot record transitions (it has no neural-network controller)";
     return refused;
   }
+  // Only for this job: a later direct evaluate() must not inherit the request.
+  struct Recording {
+    bool& flag;
+    ~Recording() { flag = false; }
+  } recording{record_transitions_};
   record_transitions_ = job.record_transitions;
   if (!(job.perturbation_sigma > 0.0)) return evaluate(job.id, job.genotype, job.samples, job.noise_seed);
   // Perturbation sampling: sample s is one evaluation of genotype + sigma * eps_s, with its own seed.

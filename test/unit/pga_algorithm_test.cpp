@@ -289,6 +289,8 @@ TEST(PgaAlgorithm, WalkerTrajectoryMatchesItsRollout) {
     EXPECT_NEAR(total, recorded.fitness[s], 1e-4 * std::max(1.0, std::abs(total)));
     for (float a : t.actions) EXPECT_LE(std::abs(a), 1.0f);  // tanh outputs
   }
+  // The request held for that job only.
+  EXPECT_TRUE(worker->evaluate(job.id, job.genotype, job.samples, job.noise_seed).trajectories.empty());
   // The two samples start from different perturbed states.
   EXPECT_NE(recorded.trajectories[0].observations[0], recorded.trajectories[1].observations[0]);
 }

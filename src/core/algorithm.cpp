@@ -125,16 +125,6 @@ GridContainer make_container(const AlgorithmConfig& config, const TaskSpec& task
                        make_depth_ordering(config));
 }
 
-std::size_t policy_parameters(const PolicySpec& p) {
-  std::vector<int> sizes{p.observation_size};
-  sizes.insert(sizes.end(), p.hidden_layers.begin(), p.hidden_layers.end());
-  sizes.push_back(p.action_size);
-  std::size_t n = 0;
-  for (std::size_t l = 0; l + 1 < sizes.size(); ++l)
-    n += static_cast<std::size_t>(sizes[l] + 1) * static_cast<std::size_t>(sizes[l + 1]);
-  return n;
-}
-
 Vector uniform_in(const Bounds& b, Rng& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   Vector x(b.lower.size());
@@ -150,14 +140,11 @@ std::unique_ptr<PolicyGradientLearner> make_learner(const AlgorithmConfig& confi
     throw std::invalid_argument("config key 'algorithm.variation.type': pga needs a task with a neural-network "
                                 "controller (walker, ant, qdrl_walker, qdrl_cheetah, qdrl_ant); task '" +
                                 task.name + "' has none");
-  if (policy_parameters(policy) != task.genotype.dimension())
-    throw std::invalid_argument("task '" + task.name + "' declares a policy of " +
-                                std::to_string(policy_parameters(policy)) + " parameters but a genotype of " +
-                                std::to_string(task.genotype.dimension()) + " genes");
   if (config.extraction.type == "adaptive")
     throw std::invalid_argument("config key 'algorithm.extraction.type': adaptive extraction varies the offspring "
                                 "count, which the pga variation does not support");
-  // The greedy actor starts like a random initial genotype, from its own stream.
+  // The greedy actor starts like a random initial genotype, from its own stream (the learner
+  // refuses it if the genotype does not match the task's policy).
   Rng init(derive_seed(purpose_seed(seed, SeedPurpose::kPolicyGradient), 0));
   const Vector actor = uniform_in(task.initial_genotype.dimension() > 0 ? task.initial_genotype : task.genotype, init);
   return make_policy_gradient_learner(config.variation.policy_gradient, policy, actor,
@@ -236,7 +223,6 @@ const std::vector<Job>& ExtractQD::ask() {
 std::vector<Vector> ExtractQD::make_offspring(std::uint64_t offspring) {
   std::vector<Vector> children;
   children.reserve(offspring);
-  offspring_parent_.clear();
   if (container_.size() == 0) {
     const Bounds& g = task_.initial_genotype.dimension() > 0 ? task_.initial_genotype : task_.genotype;
     for (std::uint64_t i = 0; i < offspring; ++i) {

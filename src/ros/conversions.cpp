@@ -80,28 +80,7 @@ EvaluationResult from_msg(extract_qd::JobResult&& msg) {
   return r;
 }
 
-EvaluationResult from_msg(const extract_qd::JobResult& msg) {
-  // Field by field: copying the whole message first would allocate everything twice.
-  EvaluationResult r;
-  r.job_id = msg.job_id;
-  r.ok = msg.status == extract_qd::JobResult::STATUS_OK;
-  r.error = msg.error;
-  if (msg.status != extract_qd::JobResult::STATUS_OK && msg.status != extract_qd::JobResult::STATUS_FAILED)
-    r.error = "unknown result status " + std::to_string(msg.status) + (r.error.empty() ? "" : ": " + r.error);
-  r.fitness = msg.fitness;
-  r.descriptors = msg.descriptors;
-  r.trajectories.resize(msg.trajectories.size());
-  for (std::size_t i = 0; i < msg.trajectories.size(); ++i) {
-    const extract_qd::Trajectory& m = msg.trajectories[i];
-    Trajectory& t = r.trajectories[i];
-    t.steps = m.steps;
-    t.observations = m.observations;
-    t.actions = m.actions;
-    t.rewards = m.rewards;
-    t.terminated = m.terminated;
-  }
-  return r;
-}
+EvaluationResult from_msg(const extract_qd::JobResult& msg) { return from_msg(extract_qd::JobResult(msg)); }
 
 extract_qd::Elite to_msg(const Individual& who, std::size_t cell, std::size_t depth_rank) {
   extract_qd::Elite msg;

@@ -71,8 +71,10 @@ std::vector<std::string> preset_files() {
   return out;
 }
 
+// Presets whose variation is `pga` (pga_me, epga and any later one) learn MLP policies.
 bool learns_policies(const std::string& preset) {
-  return preset == "pga_me" || preset == "epga";
+  const YAML::Node file = load_yaml_file(config_directory() + "/algorithms/" + preset + ".yaml");
+  return file["algorithm"]["variation"]["type"].as<std::string>("") == "pga";
 }
 
 // The policy-gradient presets need an MLP controller: they run on a small walker (4 hidden

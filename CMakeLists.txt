@@ -41,6 +41,7 @@ add_library(extract_qd_core
   src/core/grid.cpp
   src/core/operators.cpp
   src/core/orderings.cpp
+  src/core/sequential_adaptive.cpp
   src/core/config.cpp
   src/core/algorithm.cpp
   src/core/metrics.cpp

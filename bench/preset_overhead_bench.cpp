@@ -87,11 +87,13 @@ const Prepared& prepared(const std::string& preset) {
     auto worker = e.task->make_worker();
     std::vector<eqd::EvaluationResult> results;
     for (std::uint64_t g = 0; g < kWarmupGenerations; ++g) {
-      const std::vector<eqd::Job>& jobs = algorithm.ask();
-      results.clear();
-      for (const eqd::Job& job : jobs) results.push_back(worker->evaluate(job));
-      algorithm.tell(results);
-      if (algorithm.generation_open()) throw std::runtime_error(preset + ": warm-up generation did not close");
+      do {  // one round, or the sequential Adapt-ME's many
+        const std::vector<eqd::Job>& jobs = algorithm.ask();
+        results.clear();
+        for (const eqd::Job& job : jobs) results.push_back(worker->evaluate(job));
+        algorithm.tell(results);
+        if (algorithm.awaiting_results()) throw std::runtime_error(preset + ": warm-up round did not close");
+      } while (algorithm.generation_open());
     }
     std::ostringstream out;
     algorithm.write_state(out);
@@ -120,24 +122,30 @@ void optimizer_per_generation(benchmark::State& state, const std::string& preset
   double extracts_total = 0.0;
   double samples_total = 0.0;
   for (auto _ : state) {
-    const auto t0 = Clock::now();
-    const std::vector<eqd::Job>& jobs = algorithm.ask();
-    const auto t1 = Clock::now();
-    results.clear();
-    std::uint64_t samples = 0;
-    for (const eqd::Job& job : jobs) {
-      results.push_back(worker->evaluate(job));
-      samples += job.samples;
-    }
-    jobs_total += static_cast<double>(jobs.size());
-    samples_total += static_cast<double>(samples);
-    const auto t2 = Clock::now();
-    const auto outcomes = algorithm.tell(results);
-    const auto t3 = Clock::now();
-    benchmark::DoNotOptimize(outcomes.data());
-    state.SetIterationTime(seconds_between(t0, t1) + seconds_between(t2, t3));
-    if (algorithm.generation_open()) {
-      state.SkipWithError("generation did not close");
+    double optimiser_s = 0.0;
+    bool stuck = false;
+    do {  // one generation: one round, or the sequential Adapt-ME's many
+      const auto t0 = Clock::now();
+      const std::vector<eqd::Job>& jobs = algorithm.ask();
+      const auto t1 = Clock::now();
+      results.clear();
+      std::uint64_t samples = 0;
+      for (const eqd::Job& job : jobs) {
+        results.push_back(worker->evaluate(job));
+        samples += job.samples;
+      }
+      jobs_total += static_cast<double>(jobs.size());
+      samples_total += static_cast<double>(samples);
+      const auto t2 = Clock::now();
+      const auto outcomes = algorithm.tell(results);
+      const auto t3 = Clock::now();
+      benchmark::DoNotOptimize(outcomes.data());
+      optimiser_s += seconds_between(t0, t1) + seconds_between(t2, t3);
+      stuck = algorithm.awaiting_results();
+    } while (!stuck && algorithm.generation_open());
+    state.SetIterationTime(optimiser_s);
+    if (stuck) {
+      state.SkipWithError("round did not close");
       break;
     }
     extracts_total += static_cast<double>(algorithm.last_metrics().extracted);

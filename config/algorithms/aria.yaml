@@ -11,7 +11,7 @@ algorithm:
   depth: 1
   depth_ordering: fitness    # median fitness over the perturbation samples
   selection: edge
-  fitness_estimator: median
+  fitness_estimator: mean    # authors' main.py default ("Average"); docs/methods.md
   sample_buffer_size: 1024   # every perturbation sample is kept: the NES step reads them all
   variation:
     type: aria_nes

@@ -8,7 +8,7 @@ algorithm:
   depth: 2
   depth_ordering: fitness
   selection: uniform         # uniform over filled cells, top of depth (before extraction)
-  fitness_estimator: median
+  fitness_estimator: mean    # authors' main.py default ("Average"); docs/methods.md
   sample_buffer_size: 500
   variation:
     type: iso_line_dd

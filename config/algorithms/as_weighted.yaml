@@ -9,7 +9,7 @@ algorithm:
     fitness_weight: 1.0
     reproducibility_weight: 1.0
   selection: uniform
-  fitness_estimator: median
+  fitness_estimator: mean    # authors' main.py default ("Average"); docs/methods.md
   sample_buffer_size: 500
   variation:
     type: iso_line_dd

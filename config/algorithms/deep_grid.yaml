@@ -1,14 +1,17 @@
-# Deep-Grid (Flageat & Cully 2020): depth 32 of the latest arrivals per cell, a newcomer always
-# enters (a full cell overwrites a random slot), the fittest is the top; parents drawn uniformly
-# over cells then fitness-proportionally within the depth. No re-evaluation.
+# Deep-Grid (Flageat & Cully 2020): each cell keeps its latest 32 arrivals (a newcomer always enters,
+# the oldest leaves), ranked by fitness so the fittest is the top (the paper's table: "latest to
+# enter, fitness ranked"); parents drawn uniformly over cells then fitness-proportionally within
+# the depth. No re-evaluation. See docs/methods.md for the authors' code's variants.
 algorithm:
   name: deep_grid
   sampling_size: 1024        # 1024 offspring x 1 sample
   samples: 1
   depth: 32
-  depth_ordering: seniority
+  depth_ordering:
+    type: seniority
+    replacement: oldest      # oldest (Deep-Grid, the paper) | random (a random slot: the authors' earlier code)
   selection: fitness_proportional
-  fitness_estimator: median
+  fitness_estimator: mean    # authors' main.py default ("Average"); docs/methods.md
   sample_buffer_size: 500
   variation:
     type: iso_line_dd

@@ -7,7 +7,7 @@ algorithm:
   depth: 8
   depth_ordering: fitness
   selection: uniform
-  fitness_estimator: median
+  fitness_estimator: mean    # authors' main.py default ("Average"); docs/methods.md
   sample_buffer_size: 500
   variation:
     type: iso_line_dd

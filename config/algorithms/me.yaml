@@ -7,7 +7,7 @@ algorithm:
   depth: 1                   # d: individuals kept per cell, best first
   depth_ordering: fitness    # rank within a cell by fitness estimate
   selection: uniform         # uniform over filled cells, top of depth
-  fitness_estimator: median  # estimate over the sample buffer: median | mean
+  fitness_estimator: mean    # estimate over the sample buffer: mean (authors' main.py default "Average") | median
   sample_buffer_size: 500    # newest samples kept per individual (authors' code)
   variation:
     type: iso_line_dd        # Vassiliades & Mouret 2018; defaults from the authors' code

@@ -12,7 +12,7 @@ algorithm:
     delta_fitness: 0.01
     delta_reproducibility: 0.001
   selection: uniform
-  fitness_estimator: median
+  fitness_estimator: mean    # authors' main.py default ("Average"); docs/methods.md
   sample_buffer_size: 500
   variation:
     type: iso_line_dd

@@ -9,7 +9,7 @@ algorithm:
   depth: 8                   # maximum front size per cell
   depth_ordering: pareto_front
   selection: crowding
-  fitness_estimator: median
+  fitness_estimator: mean    # authors' main.py default ("Average"); docs/methods.md
   sample_buffer_size: 500
   variation:
     type: iso_line_dd

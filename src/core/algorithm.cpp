@@ -39,7 +39,10 @@ std::shared_ptr<const DepthOrdering> make_depth_ordering(const AlgorithmConfig& 
   if (t == "weighted") return std::make_shared<WeightedOrdering>(o.fitness_weight, o.reproducibility_weight);
   if (t == "low_spread") return std::make_shared<LowSpreadOrdering>();
   if (t == "delta") return std::make_shared<DeltaOrdering>(o.delta_fitness, o.delta_reproducibility);
-  if (t == "seniority") return std::make_shared<SeniorityOrdering>();
+  if (t == "seniority")
+    return std::make_shared<SeniorityOrdering>(o.seniority_replacement == "random"
+                                                   ? SeniorityOrdering::Replacement::kRandom
+                                                   : SeniorityOrdering::Replacement::kOldest);
   if (t == "pareto_rank") return std::make_shared<ParetoRankOrdering>();
   if (t == "pareto_front") return std::make_shared<ParetoFrontOrdering>();
   if (t == "adaptive") return std::make_shared<AdaptiveSamplingOrdering>();
@@ -77,6 +80,10 @@ std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config)
   if (e.type == "none") return std::make_shared<NoExtraction>();
   if (e.type == "whole_container") return std::make_shared<WholeContainerExtraction>();
   if (e.type == "adaptive") return std::make_shared<AdaptiveExtraction>(adaptive_cap(config));
+  if (e.type == "adaptive_sequential")
+    return std::make_shared<SequentialAdaptiveExtraction>(config.sampling_size > config.samples
+                                                              ? config.sampling_size - config.samples
+                                                              : 0);
   if (e.type == "random_exponential") {
     const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
     return std::make_shared<RandomExponentialExtraction>(std::min(share, e.max_extracts));
@@ -98,6 +105,20 @@ Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
   } else if (e.type == "adaptive") {
     b.max_extracts = adaptive_cap(config);
     why = "up to " + std::to_string(b.max_extracts) + " deferred offspring and challenged elites";
+  } else if (e.type == "adaptive_sequential") {
+    // Every sample but one first evaluation may go to re-sampling; a generation must be able to
+    // re-sample a whole cell, or carried work could never move on.
+    if (config.sampling_size < config.depth || config.sampling_size < config.samples) {
+      std::ostringstream msg;
+      msg << "budget cannot be met for algorithm '" << config.name << "': extraction 'adaptive_sequential' re-samples"
+          << " a whole cell (algorithm.depth " << config.depth << " samples) or a first evaluation (algorithm.samples "
+          << config.samples << ") within one generation, which exceeds sampling_size " << config.sampling_size
+          << "; raise algorithm.sampling_size";
+      throw std::invalid_argument(msg.str());
+    }
+    b.max_extracts = b.sampling_size - b.samples_per_offspring;
+    b.offspring = b.sampling_size / b.samples_per_offspring;  // emitted; the budget decides how many are considered
+    return b;
   } else if (e.type == "random_exponential") {
     const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
     b.max_extracts = std::min<std::uint64_t>(std::min(share, e.max_extracts), capacity);
@@ -163,6 +184,21 @@ ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
       container_(make_container(config_, task_)),
       budget_(plan_budget(config_, container_.capacity())),
       learner_(make_learner(config_, task_, seed)) {
+  if (config_.extraction.type == "adaptive_sequential") {
+    if (config_.depth_ordering != "fitness")
+      throw std::invalid_argument("config key 'algorithm.depth_ordering': extraction adaptive_sequential (Adapt-ME) "
+                                  "ranks cells by fitness; got '" + config_.depth_ordering + "'");
+    if (learner_)
+      throw std::invalid_argument("config key 'algorithm.variation.type': pga does not run with extraction "
+                                  "adaptive_sequential");
+    SequentialAdaptiveOptions o;
+    o.first_samples = config_.samples;
+    o.estimator = config_.fitness_estimator;
+    o.emptied_slots_count_as_full = config_.extraction.emptied_slots_count_as_full;
+    o.resample_full_elites = config_.extraction.resample_full_elites;
+    o.buffer_capacity = config_.sample_buffer_size;
+    sequential_ = std::make_unique<SequentialAdaptiveSampling>(o, container_.geometry().num_cells());
+  }
   if (task_.genotype.dimension() == 0) throw std::invalid_argument("task genotype dimension must be at least 1");
   if (task_.initial_genotype.dimension() != 0 && task_.initial_genotype.dimension() != task_.genotype.dimension())
     throw std::invalid_argument("task initial genotype bounds differ in dimension from the genotype bounds");
@@ -174,50 +210,87 @@ ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
                                   std::to_string(config_.sample_buffer_size) + ") >= algorithm.samples (" +
                                   std::to_string(config_.samples) + ")");
     if (config_.extraction.type != "none")
-      throw std::invalid_argument("variation '" + variation_->name() +
+      throw std::invalid_argument("config key 'algorithm.extraction.type': variation '" + variation_->name() +
                                   "' needs algorithm.extraction.type none: re-evaluations would mix unperturbed "
                                   "samples into the parents' perturbation samples");
   }
 }
 
 const std::vector<Job>& ExtractQD::ask() {
-  if (open_) throw std::logic_error("ask(): generation " + std::to_string(generation_) + " still has " +
-                                    std::to_string(unanswered_) + " unanswered jobs");
+  if (round_open_)
+    throw std::logic_error("ask(): generation " + std::to_string(generation_) + " still has " +
+                           std::to_string(unanswered_) + " unanswered jobs");
   jobs_.clear();
   job_index_.clear();
-  offspring_parent_.clear();
-  first_job_of_generation_ = next_job_id_;
-  const std::uint64_t noise_root = purpose_seed(seed_, SeedPurpose::kEvaluationNoise);
-
-  // Parents are chosen before extraction, from the full container (Archive-Sampling empties it).
-  std::uint64_t offspring = budget_.offspring;
-  if (extraction_->fills_budget()) {
-    offspring = (budget_.sampling_size - extraction_->planned_extracts(container_)) / budget_.samples_per_offspring;
+  first_job_of_round_ = next_job_id_;
+  if (!open_) {
+    open_ = true;
+    first_job_of_generation_ = next_job_id_;
+    open_generation();
+  } else {
+    // A sequential round decided when the previous one closed.
+    for (const SampleRequest& r : requests_) {
+      if (r.first_evaluation) r.who->id = next_job_id_;
+      add_job(r.who->genotype, r.samples, !r.first_evaluation);
+    }
   }
-  const std::vector<Vector> children = make_offspring(offspring);
-  extracted_ = extraction_->extract(container_, rng_);
-
-  auto add_job = [&](const Vector& genotype, std::uint32_t samples, bool reevaluation) {
-    Job job;
-    job.id = next_job_id_++;
-    job.generation = generation_;
-    job.genotype = genotype;
-    job.samples = samples;
-    job.noise_seed = derive_seed(noise_root, job.id);
-    job.reevaluation = reevaluation;
-    if (!reevaluation) job.perturbation_sigma = variation_->perturbation_sigma();
-    job.record_transitions = learner_ != nullptr;
-    job_index_.emplace(job.id, jobs_.size());
-    jobs_.push_back(std::move(job));
-  };
-  for (const auto& elite : extracted_) add_job(elite->genotype, 1, true);
-  for (const Vector& child : children) add_job(child, static_cast<std::uint32_t>(budget_.samples_per_offspring), false);
-
   answers_.assign(jobs_.size(), EvaluationResult{});
   answered_.assign(jobs_.size(), false);
   unanswered_ = jobs_.size();
-  open_ = true;
+  round_open_ = true;
   return jobs_;
+}
+
+void ExtractQD::add_job(const Vector& genotype, std::uint32_t samples, bool reevaluation) {
+  Job job;
+  job.id = next_job_id_++;
+  job.generation = generation_;
+  job.genotype = genotype;
+  job.samples = samples;
+  job.noise_seed = derive_seed(purpose_seed(seed_, SeedPurpose::kEvaluationNoise), job.id);
+  job.reevaluation = reevaluation;
+  if (!reevaluation) job.perturbation_sigma = variation_->perturbation_sigma();
+  // Only offspring feed the replay buffer (the authors' emitter records the emitted offspring's
+  // transitions only), so re-evaluations never ask for them.
+  job.record_transitions = learner_ != nullptr && !reevaluation;
+  job_index_.emplace(job.id, jobs_.size());
+  jobs_.push_back(std::move(job));
+}
+
+void ExtractQD::open_generation() {
+  offspring_parent_.clear();
+  // An empty container starts from random genotypes and spends the whole budget on them (the
+  // authors' init_batch_size = sampling_size / samples, set_up_container.py get_batch_size).
+  const bool from_scratch = container_.size() == 0 && container_.pending().empty();
+  const std::uint64_t n = budget_.samples_per_offspring;
+  if (sequential_) {
+    const std::vector<Vector> children = make_offspring(budget_.sampling_size / n);
+    std::vector<std::unique_ptr<Individual>> candidates;
+    candidates.reserve(children.size());
+    const std::size_t dim = task_.descriptor.dimension();
+    for (std::size_t i = 0; i < children.size(); ++i)
+      candidates.push_back(std::make_unique<Individual>(0, children[i], dim, config_.sample_buffer_size,
+                                                        offspring_parent_[i], generation_));
+    sequential_->begin_generation(std::move(candidates), budget_.sampling_size);
+    requests_ = sequential_->next_round(container_, rng_);
+    if (requests_.empty()) throw std::logic_error("sequential Adapt-ME opened a generation without work");
+    for (const SampleRequest& r : requests_) {
+      if (r.first_evaluation) r.who->id = next_job_id_;
+      add_job(r.who->genotype, r.samples, !r.first_evaluation);
+    }
+    return;
+  }
+  // Parents are chosen before extraction, from the full container (Archive-Sampling empties it).
+  std::uint64_t offspring = budget_.offspring;
+  if (from_scratch) {
+    offspring = budget_.sampling_size / n;
+  } else if (extraction_->fills_budget()) {
+    offspring = (budget_.sampling_size - extraction_->planned_extracts(container_)) / n;
+  }
+  const std::vector<Vector> children = make_offspring(offspring);
+  extracted_ = extraction_->extract(container_, rng_);
+  for (const auto& elite : extracted_) add_job(elite->genotype, 1, true);
+  for (const Vector& child : children) add_job(child, static_cast<std::uint32_t>(n), false);
 }
 
 std::vector<Vector> ExtractQD::make_offspring(std::uint64_t offspring) {
@@ -265,14 +338,14 @@ std::vector<Vector> ExtractQD::make_offspring(std::uint64_t offspring) {
 
 std::vector<const Job*> ExtractQD::pending_jobs() const {
   std::vector<const Job*> out;
-  if (!open_) return out;
+  if (!round_open_) return out;
   for (std::size_t i = 0; i < jobs_.size(); ++i)
     if (!answered_[i]) out.push_back(&jobs_[i]);
   return out;
 }
 
 const Job* ExtractQD::find_job(std::uint64_t id) const {
-  if (!open_) return nullptr;
+  if (!round_open_) return nullptr;
   const auto it = job_index_.find(id);
   return it == job_index_.end() ? nullptr : &jobs_[it->second];
 }
@@ -281,8 +354,8 @@ TellOutcome ExtractQD::validate(const EvaluationResult& r) const {
   auto reject = [&](TellStatus s, std::string reason) { return TellOutcome{r.job_id, s, std::move(reason)}; };
   const std::string id = "job " + std::to_string(r.job_id);
   if (r.job_id == 0 || r.job_id >= next_job_id_) return reject(TellStatus::kUnknownId, id + " was never issued");
-  if (!open_ || r.job_id < first_job_of_generation_)
-    return reject(TellStatus::kStale, id + " belongs to a generation that is already closed");
+  if (!round_open_ || r.job_id < first_job_of_round_)
+    return reject(TellStatus::kStale, id + " belongs to a round or generation that is already closed");
   const std::size_t pos = job_index_.at(r.job_id);
   if (answered_[pos]) return reject(TellStatus::kDuplicate, id + " was already answered");
   if (!r.ok) return TellOutcome{r.job_id, TellStatus::kEvaluationFailed, r.error.empty() ? "evaluation failed" : r.error};
@@ -336,8 +409,44 @@ std::vector<TellOutcome> ExtractQD::tell(std::vector<EvaluationResult>&& results
     }
     outcomes.push_back(std::move(o));
   }
-  if (open_ && unanswered_ == 0) close_generation();
+  if (round_open_ && unanswered_ == 0) close_round();
   return outcomes;
+}
+
+void ExtractQD::close_round() {
+  round_open_ = false;
+  if (!sequential_) {
+    close_generation();
+    return;
+  }
+  const std::size_t dim = task_.descriptor.dimension();
+  // Samples join their individuals in job-id order; the engine then takes its next decisions.
+  for (std::size_t pos = 0; pos < jobs_.size(); ++pos) {
+    const EvaluationResult& r = answers_[pos];
+    Individual& who = *requests_[pos].who;
+    evaluations_ += jobs_[pos].samples;
+    if (!r.ok) continue;
+    for (std::size_t s = 0; s < jobs_[pos].samples; ++s) who.samples.add(r.fitness[s], &r.descriptors[s * dim]);
+    who.recompute_estimates(config_.fitness_estimator);
+  }
+  sequential_->round_done(container_, rng_);
+  requests_ = sequential_->next_round(container_, rng_);
+  if (requests_.empty()) close_sequential_generation();
+}
+
+void ExtractQD::close_sequential_generation() {
+  last_metrics_ = illusory_metrics(container_, task_.fitness_offset);
+  last_metrics_.generation = generation_;
+  last_metrics_.evaluations = evaluations_;
+  last_metrics_.extracted = sequential_->resamples();
+  last_metrics_.offspring = sequential_->first_evaluations();
+  last_metrics_.new_cells = sequential_->new_cells();
+  last_metrics_.new_tops = sequential_->new_tops();
+  jobs_.clear();
+  job_index_.clear();
+  answers_.clear();
+  ++generation_;
+  open_ = false;
 }
 
 void ExtractQD::close_generation() {
@@ -372,7 +481,8 @@ void ExtractQD::close_generation() {
   extracted_.clear();
   const InsertSummary summary = container_.insert(std::move(batch), rng_);
   if (learner_) {
-    // Every evaluation's transitions, in job-id order, then this generation's critic training.
+    // The offspring's transitions (re-evaluations never record any), in job-id order, then this
+    // generation's critic training.
     for (EvaluationResult& r : answers_) {
       for (const Trajectory& t : r.trajectories) learner_->add(t);
       r.trajectories.clear();

@@ -14,7 +14,7 @@ using binary::get;
 using binary::put;
 
 namespace {
-constexpr char kMagic[8] = {'E', 'Q', 'D', 'C', 'K', 'P', 'T', '4'};
+constexpr char kMagic[8] = {'E', 'Q', 'D', 'C', 'K', 'P', 'T', '5'};  // last byte: format version
 constexpr std::uint64_t kEndMarker = 0x454E44454E44454EULL;
 
 void put_metrics(std::ostream& out, const GenerationMetrics& m) {
@@ -24,6 +24,7 @@ void put_metrics(std::ostream& out, const GenerationMetrics& m) {
   put(out, m.coverage);
   put(out, m.max_fitness);
   put(out, m.average_samples);
+  put(out, m.average_samples_received);
   put(out, m.extracted);
   put(out, m.offspring);
   put(out, m.new_cells);
@@ -51,6 +52,7 @@ GenerationMetrics get_metrics(std::istream& in) {
   m.coverage = get<double>(in);
   m.max_fitness = get<double>(in);
   m.average_samples = get<double>(in);
+  m.average_samples_received = get<double>(in);
   m.extracted = get<std::uint64_t>(in);
   m.offspring = get<std::uint64_t>(in);
   m.new_cells = get<std::uint64_t>(in);
@@ -109,8 +111,53 @@ void ExtractQD::write_state(std::ostream& out) const {
   }
   put<std::uint64_t>(out, container_.pending().size());
   for (const auto& who : container_.pending()) write_individual(out, *who);
+  write_sequential_state(out);
   put<std::uint8_t>(out, learner_ ? 1 : 0);
   if (learner_) learner_->write_state(out);
+}
+
+void ExtractQD::write_sequential_state(std::ostream& out) const {
+  put<std::uint8_t>(out, sequential_ ? 1 : 0);
+  if (!sequential_) return;
+  const auto work = sequential_->carried_work();
+  put<std::uint64_t>(out, work.size());
+  for (const auto& [phase, who] : work) {
+    put<std::uint8_t>(out, phase);
+    write_individual(out, *who);
+  }
+  const auto& phantoms = sequential_->phantoms();
+  std::uint64_t nonzero = 0;
+  for (std::size_t n : phantoms) nonzero += n > 0 ? 1 : 0;
+  put(out, nonzero);
+  for (std::size_t c = 0; c < phantoms.size(); ++c) {
+    if (phantoms[c] == 0) continue;
+    put<std::uint64_t>(out, c);
+    put<std::uint64_t>(out, phantoms[c]);
+  }
+}
+
+void ExtractQD::read_sequential_state(std::istream& in, std::size_t dim) {
+  const bool has = get<std::uint8_t>(in) != 0;
+  if (has != (sequential_ != nullptr)) throw std::runtime_error("checkpoint is damaged (sequential Adapt-ME state)");
+  if (!sequential_) return;
+  const auto count = get<std::uint64_t>(in);
+  if (count > (1ULL << 32)) throw std::runtime_error("checkpoint is damaged (carried Adapt-ME work)");
+  std::vector<std::pair<std::uint8_t, std::unique_ptr<Individual>>> work;
+  for (std::uint64_t k = 0; k < count; ++k) {
+    const auto phase = get<std::uint8_t>(in);
+    work.emplace_back(phase, read_individual(in, dim));
+  }
+  std::vector<std::size_t> phantoms(container_.cells().size(), 0);
+  const auto nonzero = get<std::uint64_t>(in);
+  if (nonzero > phantoms.size()) throw std::runtime_error("checkpoint is damaged (phantom slots)");
+  for (std::uint64_t k = 0; k < nonzero; ++k) {
+    const auto cell = get<std::uint64_t>(in);
+    const auto n = get<std::uint64_t>(in);
+    if (cell >= phantoms.size() || n == 0 || n + container_.cells()[cell].size() > container_.depth())
+      throw std::runtime_error("checkpoint is damaged (phantom slots of cell " + std::to_string(cell) + ")");
+    phantoms[cell] = n;
+  }
+  sequential_->restore(std::move(work), std::move(phantoms));
 }
 
 void ExtractQD::read_state(std::istream& in) {
@@ -147,6 +194,7 @@ void ExtractQD::read_state(std::istream& in) {
   std::vector<std::unique_ptr<Individual>> buffer;
   for (std::uint64_t k = 0; k < pending; ++k) buffer.push_back(read_individual(in, dim));
   container_.restore_pending(std::move(buffer));
+  read_sequential_state(in, dim);
   const bool has_learner = get<std::uint8_t>(in) != 0;
   if (has_learner != (learner_ != nullptr))
     throw std::runtime_error(std::string("checkpoint is damaged (") + (has_learner ? "has" : "lacks") +
@@ -205,8 +253,12 @@ void load_checkpoint(const std::string& path, ExtractQD& algorithm, CheckpointHi
   if (!in) throw std::runtime_error("cannot open checkpoint '" + path + "'");
   try {
     char magic[sizeof(kMagic)];
-    if (!in.read(magic, sizeof(magic)) || !std::equal(magic, magic + sizeof(magic), kMagic))
+    if (!in.read(magic, sizeof(magic)) || !std::equal(magic, magic + sizeof(magic) - 1, kMagic))
       throw std::runtime_error("not an extract_qd checkpoint");
+    if (magic[sizeof(magic) - 1] != kMagic[sizeof(magic) - 1])
+      throw std::invalid_argument("checkpoint '" + path + "' has format version " +
+                                  std::string(1, magic[sizeof(magic) - 1]) + ", this build reads version " +
+                                  std::string(1, kMagic[sizeof(magic) - 1]) + " (written by another version of extract_qd)");
     const std::string stored = binary::get_string(in);
     if (stored != fingerprint)
       throw std::invalid_argument("checkpoint '" + path + "' was written by a different configuration:\n" + stored +

@@ -291,6 +291,8 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
       o.reject_unknown({"type", "fitness_weight", "reproducibility_weight"});
     } else if (c.depth_ordering == "delta") {
       o.reject_unknown({"type", "delta_fitness", "delta_reproducibility"});
+    } else if (c.depth_ordering == "seniority") {
+      o.reject_unknown({"type", "replacement"});
     } else {
       o.reject_unknown({"type"});
     }
@@ -298,13 +300,15 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
     c.ordering.reproducibility_weight = o.real("reproducibility_weight", c.ordering.reproducibility_weight);
     c.ordering.delta_fitness = o.real_in("delta_fitness", c.ordering.delta_fitness, 0.0, 1e12);
     c.ordering.delta_reproducibility = o.real_in("delta_reproducibility", c.ordering.delta_reproducibility, 0.0, 1e12);
+    c.ordering.seniority_replacement =
+        o.choice("replacement", c.ordering.seniority_replacement, {"oldest", "random"});
   } else {
     c.depth_ordering = r.choice("depth_ordering", c.depth_ordering, orderings);
   }
   c.selection = r.choice("selection", c.selection, {"uniform", "fitness_proportional", "edge", "crowding"});
   c.fitness_estimator =
-      r.choice("fitness_estimator", "median", {"median", "mean"}) == "mean" ? FitnessEstimator::kMean
-                                                                           : FitnessEstimator::kMedian;
+      r.choice("fitness_estimator", "mean", {"median", "mean"}) == "mean" ? FitnessEstimator::kMean
+                                                                         : FitnessEstimator::kMedian;
   c.sample_buffer_size = r.count("sample_buffer_size", c.sample_buffer_size, 1);
 
   const ConfigReader v = r.child("variation");
@@ -330,11 +334,17 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
   c.variation.learning_rate = v.real_in("learning_rate", c.variation.learning_rate, 1e-12, 1e9);
 
   const ConfigReader e = r.child("extraction");
-  c.extraction.type = e.choice("type", c.extraction.type, {"none", "random_exponential", "whole_container", "adaptive"});
+  c.extraction.type = e.choice("type", c.extraction.type,
+                               {"none", "random_exponential", "whole_container", "adaptive", "adaptive_sequential"});
   if (c.extraction.type == "random_exponential") {
     e.reject_unknown({"type", "proportion", "max_extracts"});
   } else if (c.extraction.type == "adaptive") {
     e.reject_unknown({"type", "max_extracts"});
+  } else if (c.extraction.type == "adaptive_sequential") {
+    e.reject_unknown({"type", "emptied_slots_count_as_full", "resample_full_elites"});
+    c.extraction.emptied_slots_count_as_full =
+        e.boolean("emptied_slots_count_as_full", c.extraction.emptied_slots_count_as_full);
+    c.extraction.resample_full_elites = e.boolean("resample_full_elites", c.extraction.resample_full_elites);
   } else {
     e.reject_unknown({"type"});
   }

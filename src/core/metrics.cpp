@@ -8,7 +8,8 @@ namespace eqd {
 
 GenerationMetrics illusory_metrics(const GridContainer& container, double fitness_offset) {
   GenerationMetrics m;
-  double samples = 0.0;
+  double held = 0.0;
+  double received = 0.0;
   double best = -std::numeric_limits<double>::infinity();
   std::size_t filled = 0;
   for (std::size_t c = 0; c < container.cells().size(); ++c) {
@@ -17,11 +18,13 @@ GenerationMetrics illusory_metrics(const GridContainer& container, double fitnes
     ++filled;
     m.illusory_qd_score += top->estimates.fitness + fitness_offset;
     best = std::max(best, top->estimates.fitness);
-    samples += static_cast<double>(top->samples.total_received());
+    held += static_cast<double>(top->samples.size());
+    received += static_cast<double>(top->samples.total_received());
   }
   m.coverage = static_cast<double>(filled) / static_cast<double>(container.geometry().num_cells());
   m.max_fitness = filled ? best : std::nan("");
-  m.average_samples = filled ? samples / static_cast<double>(filled) : 0.0;
+  m.average_samples = filled ? held / static_cast<double>(filled) : 0.0;
+  m.average_samples_received = filled ? received / static_cast<double>(filled) : 0.0;
   return m;
 }
 

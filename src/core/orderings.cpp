@@ -102,19 +102,28 @@ bool DeltaOrdering::replaces(const Individual& n, const Individual& m) const {
 }
 
 void SeniorityOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const {
-  Members cell;
-  cell.reserve(depth);
-  for (std::size_t i = 0; i < std::min(incumbents, members.size()); ++i) cell.push_back(std::move(members[i]));
-  for (std::size_t i = incumbents; i < members.size(); ++i) {
-    if (cell.size() < depth) {
-      cell.push_back(std::move(members[i]));
-    } else {
-      std::uniform_int_distribution<std::size_t> slot(0, cell.size() - 1);
-      cell[slot(rng)] = std::move(members[i]);
+  if (replacement_ == Replacement::kOldest) {
+    // Newest first, then keep `depth`: the oldest arrivals leave.
+    std::stable_sort(members.begin(), members.end(), [](const auto& a, const auto& b) {
+      if (a->birth_generation != b->birth_generation) return a->birth_generation > b->birth_generation;
+      return a->id > b->id;
+    });
+    truncate(members, depth);
+  } else {
+    Members cell;
+    cell.reserve(depth);
+    for (std::size_t i = 0; i < std::min(incumbents, members.size()); ++i) cell.push_back(std::move(members[i]));
+    for (std::size_t i = incumbents; i < members.size(); ++i) {
+      if (cell.size() < depth) {
+        cell.push_back(std::move(members[i]));
+      } else {
+        std::uniform_int_distribution<std::size_t> slot(0, cell.size() - 1);
+        cell[slot(rng)] = std::move(members[i]);
+      }
     }
+    members = std::move(cell);
   }
-  std::stable_sort(cell.begin(), cell.end(), [](const auto& a, const auto& b) { return fitter(*a, *b); });
-  members = std::move(cell);
+  std::stable_sort(members.begin(), members.end(), [](const auto& a, const auto& b) { return fitter(*a, *b); });
 }
 
 std::vector<std::size_t> pareto_ranks(const std::vector<const Individual*>& who) {
@@ -210,41 +219,44 @@ void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t in
   kept.reserve(members.size());
   const std::size_t ordered = std::min(incumbents, members.size());
   for (std::size_t i = 0; i < ordered; ++i) kept.push_back(std::move(members[i]));
-  // Elites back from their re-evaluation are residents, never challengers, and the newcomers of
-  // the same batch are judged against them too.
+  // Elites back from their re-sampling are residents, never challengers; the newcomers of the
+  // same batch are judged against them too.
   for (std::size_t i = ordered; i < members.size(); ++i) {
     if (!members[i]->returning_elite) continue;
     members[i]->returning_elite = false;
     kept.push_back(std::move(members[i]));
   }
-  const std::size_t resident = kept.size();
+  insert_newcomers(kept, ordered, fitter);
+  truncate(kept, depth);
+  // Newcomers in arrival order, each against the cell as the earlier ones left it.
   for (std::size_t i = ordered; i < members.size(); ++i) {
     if (!members[i]) continue;  // a resident moved above
     Individual& newcomer = *members[i];
-    const std::uint64_t have = newcomer.samples.total_received();
-    std::uint64_t needed = newcomer.required_samples;
-    bool beats_someone = false;
-    for (std::size_t k = 0; k < resident; ++k) {
-      Individual& m = *kept[k];
-      if (!(newcomer.estimates.fitness > m.estimates.fitness)) continue;
-      beats_someone = true;
-      // A fresh challenger gets each elite it beats re-evaluated once, and must then match the
-      // elite's sample count; a returning one challenges nobody again.
-      if (newcomer.required_samples == 0 && have < m.samples.total_received() + 1) {
-        m.challenged = true;
-        needed = std::max(needed, m.samples.total_received() + 1);
-      }
-    }
-    if (!beats_someone || have >= needed) {
+    if (kept.size() < depth) {
       newcomer.required_samples = 0;
       kept.push_back(std::move(members[i]));
+      insert_newcomers(kept, kept.size() - 1, fitter);
       continue;
     }
-    newcomer.required_samples = needed;
+    const Individual& last = *kept.back();
+    if (!(newcomer.estimates.fitness > last.estimates.fitness)) {
+      // Less performing than every elite of the cell: it is dropped, and they are re-sampled.
+      for (auto& m : kept) m->challenged = true;
+      continue;
+    }
+    if (newcomer.samples.total_received() >= last.samples.total_received()) {
+      newcomer.required_samples = 0;
+      kept.push_back(std::move(members[i]));
+      insert_newcomers(kept, kept.size() - 1, fitter);
+      truncate(kept, depth);
+      continue;
+    }
+    // Better on fewer samples: it waits in the buffer for more.
+    newcomer.required_samples = last.samples.total_received();
     deferred.push_back(std::move(members[i]));
   }
+  (void)rng;
   members = std::move(kept);
-  arrange(members, ordered, depth, rng);  // residents and accepted newcomers by fitness rank
 }
 
 }  // namespace eqd

@@ -314,8 +314,10 @@ void OptimizerNode::step() {
     ROS_INFO("optimizer: %zu workers live, starting", live.size());
   }
   if (algorithm_->generation() != seen_generation_) after_generation_closed();
-  if (!algorithm_->generation_open() && algorithm_->generation() < experiment_.run.generations) {
-    generation_start_ = t;
+  // The next round: a new generation's first, or the sequential Adapt-ME's next one.
+  if (!algorithm_->awaiting_results() &&
+      (algorithm_->generation_open() || algorithm_->generation() < experiment_.run.generations)) {
+    if (!algorithm_->generation_open()) generation_start_ = t;
     std::vector<std::uint64_t> ids;
     for (const Job& job : algorithm_->ask()) ids.push_back(job.id);
     dispatcher_.submit(ids);

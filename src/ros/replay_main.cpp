@@ -131,19 +131,23 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
     const std::uint64_t horizon = algorithm.next_job_id();
     while (!backlog_has_issuable(horizon) && pull()) {
     }
-    if (!backlog_has_issuable(horizon)) break;  // the bag ends at a generation boundary
-    const std::vector<eqd::Job>& jobs = algorithm.ask();
-    while (algorithm.generation_open()) {
+    if (!backlog_has_issuable(horizon)) {
+      if (!algorithm.generation_open()) break;  // the bag ends at a generation boundary
+      throw std::runtime_error("bag ends inside generation " + std::to_string(algorithm.generation()) +
+                               " between two rounds (the bag is truncated or damaged)");
+    }
+    const std::vector<eqd::Job>& jobs = algorithm.ask();  // one round
+    while (algorithm.awaiting_results()) {
       std::vector<eqd::EvaluationResult> feed;
       std::deque<eqd::EvaluationResult> later;
       for (auto& r : backlog) {
-        if (r.job_id < horizon) continue;  // late duplicate of a closed generation
+        if (r.job_id < horizon) continue;  // late duplicate of a closed round
         if (r.job_id < algorithm.next_job_id()) feed.push_back(std::move(r));
         else later.push_back(std::move(r));
       }
       backlog.swap(later);
       for (const auto& o : algorithm.tell(feed)) out.rejected_results += o.rejected() ? 1 : 0;
-      if (algorithm.generation_open() && !pull())
+      if (algorithm.awaiting_results() && !pull())
         throw std::runtime_error("bag ends inside generation " + std::to_string(algorithm.generation()) + ": " +
                                  std::to_string(algorithm.pending_jobs().size()) +
                                  " jobs have no valid result (the bag is truncated or damaged)");
@@ -153,6 +157,7 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
       const RequestedJob mine{hash_genotype(g), job.samples, job.noise_seed};
       if (!check(job.id, mine)) asked.emplace(job.id, mine);
     }
+    if (algorithm.generation_open()) continue;  // the sequential Adapt-ME's next round
     out.history.push_back(algorithm.last_metrics());
     out.elapsed_s.push_back(0.0);
   }

@@ -201,8 +201,8 @@ RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Eva
     const std::vector<Job>& jobs = algorithm.ask();
     std::vector<EvaluationResult> results = evaluator.evaluate(jobs);
     for (const TellOutcome& o : algorithm.tell(std::move(results))) out.rejected_results += o.rejected() ? 1 : 0;
-    if (algorithm.generation_open())
-      throw std::logic_error("generation did not close: some results were rejected");
+    if (algorithm.awaiting_results()) throw std::logic_error("round did not close: some results were rejected");
+    if (algorithm.generation_open()) continue;  // the sequential Adapt-ME's next round
     out.history.push_back(algorithm.last_metrics());
     out.elapsed_s.push_back(already + seconds_since(start));
     if (every > 0 && algorithm.generation() % every == 0) save_run_checkpoint(experiment, algorithm, out);

@@ -88,13 +88,13 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
   std::filesystem::create_directories(directory);
   {
     std::ofstream csv = open_for_write(directory + "/metrics.csv");
-    csv << "generation,evaluations,illusory_qd_score,coverage,max_fitness,average_samples,extracted,offspring,"
-           "elapsed_s\n";
+    csv << "generation,evaluations,illusory_qd_score,coverage,max_fitness,average_samples,average_samples_received,"
+           "extracted,offspring,elapsed_s\n";
     for (std::size_t i = 0; i < output.history.size(); ++i) {
       const GenerationMetrics& m = output.history[i];
       csv << m.generation << ',' << m.evaluations << ',' << number(m.illusory_qd_score) << ',' << number(m.coverage)
-          << ',' << number(m.max_fitness) << ',' << number(m.average_samples) << ',' << m.extracted << ','
-          << m.offspring << ',' << number(output.elapsed_s[i]) << '\n';
+          << ',' << number(m.max_fitness) << ',' << number(m.average_samples) << ','
+          << number(m.average_samples_received) << ',' << m.extracted << ',' << m.offspring << ',' << number(output.elapsed_s[i]) << '\n';
     }
   }
   {
@@ -150,6 +150,7 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
          << "  \"illusory_coverage\": " << number(last.coverage) << ",\n"
          << "  \"illusory_max_fitness\": " << number(last.max_fitness) << ",\n"
          << "  \"average_samples\": " << number(last.average_samples) << ",\n"
+         << "  \"average_samples_received\": " << number(last.average_samples_received) << ",\n"
          << "  \"fitness_offset\": " << number(experiment.task->spec().fitness_offset) << ",\n"
          << "  \"rejected_results\": " << output.rejected_results << ",\n"
          << "  \"optimisation_s\": " << number(output.optimisation_s) << ",\n";

@@ -1,4 +1,4 @@
-// Adapt-ME in parallel form: the adaptive extraction (buffer then challenged elites, capped),
+// Adapt-ME in parallel form (preset adapt_me_parallel): the adaptive extraction (buffer then challenged elites, capped),
 // the variable offspring count of ExtractQD within the budget, and checkpoints holding the
 // buffer and the challenged flags.
 #include <gtest/gtest.h>
@@ -61,26 +61,71 @@ std::set<std::uint64_t> challenged_ids(const GridContainer& g) {
   return out;
 }
 
-// A 4-cell grid of depth 2 holding elites 1 (cell 0, 3 samples), 2 and 3 (cell 1), 4 (cell 2),
-// then three deferred challengers, oldest first: 11 (cell 2, challenges 4), 12 (cell 0,
-// challenges 1), 13 (cell 1, beats only 3, so challenges only 3).
+// A 4-cell grid of depth 2, every used cell full: cell 0 holds 1 (1.0, 3 samples) over 5 (0.8, 3),
+// cell 1 holds 2 (1.0, 2) over 3 (0.5, 1), cell 2 holds 4 (1.0, 1) over 6 (0.9, 2). Newcomers meet
+// their cell's last elite: 11 (cell 2, 2.0 on 1 sample) beats 6 on fewer samples and waits for 2;
+// 12 (cell 0, 2.0 on 1) beats 5 on fewer and waits for 3; 13 (cell 1, 0.3) is no better than 3,
+// so it is dropped and 2 and 3 are challenged.
 GridContainer buffered_grid() {
   GridContainer g(GridGeometry({Vector::Zero(1), Vector::Ones(1)}, {4}), 2,
                   std::make_shared<AdaptiveSamplingOrdering>());
   Rng rng(0);
   std::vector<std::unique_ptr<Individual>> elites;
   elites.push_back(who(1, 1.0, 3, in_cell(0)));
+  elites.push_back(who(5, 0.8, 3, in_cell(0)));
   elites.push_back(who(2, 1.0, 2, in_cell(1)));
   elites.push_back(who(3, 0.5, 1, in_cell(1)));
   elites.push_back(who(4, 1.0, 1, in_cell(2)));
+  elites.push_back(who(6, 0.9, 2, in_cell(2)));
   g.insert(std::move(elites), rng);
   EXPECT_EQ(insert_one(g, who(11, 2.0, 1, in_cell(2)), rng), InsertStatus::kDeferred);
   EXPECT_EQ(insert_one(g, who(12, 2.0, 1, in_cell(0)), rng), InsertStatus::kDeferred);
-  EXPECT_EQ(insert_one(g, who(13, 0.7, 1, in_cell(1)), rng), InsertStatus::kDeferred);
-  EXPECT_EQ(ids(g.pending()), Ids({11, 12, 13}));
-  EXPECT_EQ(challenged_ids(g), (std::set<std::uint64_t>{1, 3, 4}));
-  EXPECT_EQ(g.size(), 4u);
+  EXPECT_EQ(insert_one(g, who(13, 0.3, 1, in_cell(1)), rng), InsertStatus::kRejected);
+  EXPECT_EQ(ids(g.pending()), Ids({11, 12}));
+  EXPECT_EQ(challenged_ids(g), (std::set<std::uint64_t>{2, 3}));
+  EXPECT_EQ(g.size(), 6u);
   return g;
+}
+
+// The paper's rules on one cell of depth 2 holding 1 (1.0, 3 samples) over 5 (0.8, 3).
+TEST(AdaptiveSamplingOrdering, NewcomersMeetTheLastEliteOfTheirCell) {
+  auto cell = [] {
+    GridContainer g(GridGeometry({Vector::Zero(1), Vector::Ones(1)}, {1}), 2,
+                    std::make_shared<AdaptiveSamplingOrdering>());
+    Rng rng(0);
+    insert_one(g, who(1, 1.0, 3, 0.5), rng);
+    insert_one(g, who(5, 0.8, 3, 0.5), rng);
+    return g;
+  };
+  Rng rng(1);
+  {  // Better than the last elite on as many samples: enters, the last elite leaves.
+    GridContainer g = cell();
+    EXPECT_EQ(insert_one(g, who(7, 0.9, 3, 0.5), rng), InsertStatus::kKeptInDepth);
+    EXPECT_EQ(ids(g.cells()[0]), Ids({1, 7}));
+    EXPECT_TRUE(challenged_ids(g).empty());
+  }
+  {  // Better than the top on fewer samples: waits; nobody is challenged.
+    GridContainer g = cell();
+    EXPECT_EQ(insert_one(g, who(7, 5.0, 2, 0.5), rng), InsertStatus::kDeferred);
+    EXPECT_EQ(g.pending().at(0)->required_samples, 3u);
+    EXPECT_EQ(ids(g.cells()[0]), Ids({1, 5}));
+    EXPECT_TRUE(challenged_ids(g).empty());
+  }
+  {  // No better than the last elite (a tie counts as no better), even on more samples: dropped,
+     // and every elite of the cell is challenged.
+    GridContainer g = cell();
+    EXPECT_EQ(insert_one(g, who(7, 0.8, 9, 0.5), rng), InsertStatus::kRejected);
+    EXPECT_EQ(ids(g.cells()[0]), Ids({1, 5}));
+    EXPECT_EQ(challenged_ids(g), (std::set<std::uint64_t>{1, 5}));
+    EXPECT_TRUE(g.pending().empty());
+  }
+  {  // A cell with room takes any newcomer, whatever its samples.
+    GridContainer g(GridGeometry({Vector::Zero(1), Vector::Ones(1)}, {1}), 2,
+                    std::make_shared<AdaptiveSamplingOrdering>());
+    insert_one(g, who(1, 1.0, 30, 0.5), rng);
+    EXPECT_EQ(insert_one(g, who(7, -4.0, 1, 0.5), rng), InsertStatus::kKeptInDepth);
+    EXPECT_EQ(ids(g.cells()[0]), Ids({1, 7}));
+  }
 }
 
 // ---------- AdaptiveExtraction ----------
@@ -91,19 +136,18 @@ TEST(AdaptiveExtraction, TakesTheBufferOldestFirstThenChallengedElitesInCellOrde
   EXPECT_EQ(ex.name(), "adaptive");
   EXPECT_TRUE(ex.fills_budget());
   EXPECT_EQ(ex.max_extracts(g), 10u);
-  EXPECT_EQ(ex.planned_extracts(g), 6u);
+  EXPECT_EQ(ex.planned_extracts(g), 4u);
   Rng rng(0);
   const auto out = ex.extract(g, rng);
-  ASSERT_EQ(ids(out), Ids({11, 12, 13, 1, 3, 4}));
+  ASSERT_EQ(ids(out), Ids({11, 12, 2, 3}));
   for (const auto& p : out) EXPECT_FALSE(p->challenged) << p->id;
-  // Buffered challengers keep the count they wait for; elites never wait.
+  // Buffered newcomers keep the count they wait for; elites never wait.
   EXPECT_EQ(out[0]->required_samples, 2u);
-  EXPECT_EQ(out[1]->required_samples, 4u);
-  EXPECT_EQ(out[2]->required_samples, 2u);
-  EXPECT_EQ(out[3]->required_samples, 0u);
+  EXPECT_EQ(out[1]->required_samples, 3u);
+  EXPECT_EQ(out[2]->required_samples, 0u);
   EXPECT_TRUE(g.pending().empty());
-  EXPECT_EQ(g.size(), 1u);
-  EXPECT_EQ(g.top(1)->id, 2u);
+  EXPECT_EQ(g.size(), 4u);
+  EXPECT_TRUE(g.cells()[1].empty());
   EXPECT_EQ(ex.planned_extracts(g), 0u);
   EXPECT_TRUE(ex.extract(g, rng).empty());
 }
@@ -113,27 +157,27 @@ TEST(AdaptiveExtraction, RespectsTheCapAndPlannedExtractsMatches) {
   const AdaptiveExtraction two(2);
   Rng rng(0);
   std::vector<Ids> rounds;
-  for (int round = 0; round < 4; ++round) {
+  for (int round = 0; round < 3; ++round) {
     const std::size_t planned = two.planned_extracts(g);
     const auto out = two.extract(g, rng);
     EXPECT_EQ(out.size(), planned) << "round " << round;
     rounds.push_back(ids(out));
   }
-  EXPECT_EQ(rounds, (std::vector<Ids>{{11, 12}, {13, 1}, {3, 4}, {}}));
+  EXPECT_EQ(rounds, (std::vector<Ids>{{11, 12}, {2, 3}, {}}));
 
   GridContainer h = buffered_grid();
-  const AdaptiveExtraction four(4);
-  EXPECT_EQ(four.planned_extracts(h), 4u);
-  EXPECT_EQ(ids(four.extract(h, rng)), Ids({11, 12, 13, 1}));
+  const AdaptiveExtraction three(3);
+  EXPECT_EQ(three.planned_extracts(h), 3u);
+  EXPECT_EQ(ids(three.extract(h, rng)), Ids({11, 12, 2}));
   // Those over the cap stay challenged for the next generation.
-  EXPECT_EQ(challenged_ids(h), (std::set<std::uint64_t>{3, 4}));
-  EXPECT_EQ(four.planned_extracts(h), 2u);
+  EXPECT_EQ(challenged_ids(h), (std::set<std::uint64_t>{3}));
+  EXPECT_EQ(three.planned_extracts(h), 1u);
 
   GridContainer z = buffered_grid();
   const AdaptiveExtraction zero(0);
   EXPECT_EQ(zero.planned_extracts(z), 0u);
   EXPECT_TRUE(zero.extract(z, rng).empty());
-  EXPECT_EQ(z.pending().size(), 3u);
+  EXPECT_EQ(z.pending().size(), 2u);
 }
 
 TEST(AdaptiveExtraction, FactoryAndBudgetCapAtSamplingSizeMinusN) {
@@ -160,80 +204,73 @@ TEST(AdaptiveExtraction, FactoryAndBudgetCapAtSamplingSizeMinusN) {
   EXPECT_EQ(make_extraction(c)->max_extracts(g), 1020u);
 }
 
-// A challenger must not enter its cell before it has as many samples as the elite it
-// challenged (the issue: "offspring wait in a buffer until they have as many samples as the
-// elite they challenge"), whether or not that elite is being re-evaluated in the same generation.
-// Depth 1: elite 1 has 5 samples of 1.0; challenger 2 one sample of 2.0, so it waits for 6.
-TEST(AdaptMe, ChallengerWaitsInTheBufferUntilItHasTheSampleCountOfTheEliteItChallenged) {
+// A newcomer better than the elite must not enter its cell before it has as many samples as that
+// elite. Depth 1: elite 1 has 5 samples of 1.0; newcomer 2 one sample of 2.0, so it waits for 5.
+TEST(AdaptMeParallel, ABetterNewcomerWaitsInTheBufferUntilItHasTheEliteSampleCount) {
   GridContainer g(GridGeometry({Vector::Zero(1), Vector::Ones(1)}, {1}), 1,
                   std::make_shared<AdaptiveSamplingOrdering>());
   const AdaptiveExtraction extraction(100);
   Rng rng(0);
   insert_one(g, who(1, 1.0, 5, 0.5), rng);
   ASSERT_EQ(insert_one(g, who(2, 2.0, 1, 0.5), rng), InsertStatus::kDeferred);
-  ASSERT_EQ(g.pending().at(0)->required_samples, 6u);
+  ASSERT_EQ(g.pending().at(0)->required_samples, 5u);
   const double descriptor = 0.5;
+  int entered_at = -1;
   for (int generation = 0; generation < 8; ++generation) {
     // One generation: extract, one more sample each (the same values: noise-free), insert back.
     auto out = extraction.extract(g, rng);
     for (auto& p : out) {
-      p->samples.add(p->id == 1 ? 1.0 : 2.0, &descriptor);
+      EXPECT_EQ(p->id, 2u) << "the elite lost to nobody, so it is never re-sampled";
+      p->samples.add(2.0, &descriptor);
       p->recompute_estimates(FitnessEstimator::kMedian);
     }
     g.insert(std::move(out), rng);
     ASSERT_EQ(g.cells()[0].size(), 1u) << "generation " << generation;
     const Individual& top = *g.cells()[0][0];
     if (top.id == 2) {
-      ASSERT_GE(top.samples.total_received(), 6u)
-          << "generation " << generation << ": the challenger replaced the elite (6 samples) with only "
-          << top.samples.total_received() << " samples";
+      ASSERT_GE(top.samples.total_received(), 5u) << "generation " << generation;
+      if (entered_at < 0) entered_at = generation;
     } else {
-      ASSERT_EQ(top.id, 1u);
-      ASSERT_EQ(g.pending().size(), 1u) << "generation " << generation << ": the challenger was lost";
+      ASSERT_EQ(g.pending().size(), 1u) << "generation " << generation << ": the newcomer was lost";
     }
   }
-  // With 2.0 against 1.0 on equal sample counts, the challenger ends on top.
-  EXPECT_EQ(g.top(0)->id, 2u);
+  EXPECT_EQ(entered_at, 3) << "four more samples (generations 0-3) give it the elite's 5";
   EXPECT_TRUE(g.pending().empty());
 }
 
-// The same gap from the other side: while the elite is out for its re-evaluation, a fresh
-// 1-sample offspring landing in its cell finds no resident to beat and is inserted directly,
-// so it displaces the elite (now 6 samples) without waiting at all. It should be deferred and
-// the elite challenged, as it would be one generation earlier or later.
-TEST(AdaptMe, FreshOffspringArrivingWhileTheEliteIsReevaluatedIsStillComparedWithIt) {
+// A newcomer no better than the elite gets the elite re-sampled; back from its re-sampling the
+// elite is a resident again, so the next generation's fresh offspring still meet it.
+TEST(AdaptMeParallel, AReturningEliteIsMetByTheOffspringOfItsGeneration) {
   GridContainer g(GridGeometry({Vector::Zero(1), Vector::Ones(1)}, {1}), 1,
                   std::make_shared<AdaptiveSamplingOrdering>());
   const AdaptiveExtraction extraction(100);
   Rng rng(0);
   insert_one(g, who(1, 1.0, 5, 0.5), rng);
-  ASSERT_EQ(insert_one(g, who(2, 2.0, 1, 0.5), rng), InsertStatus::kDeferred);
-  auto batch = extraction.extract(g, rng);  // the challenger 2, then the elite 1
-  ASSERT_EQ(ids(batch), Ids({2, 1}));
+  ASSERT_EQ(insert_one(g, who(2, 0.5, 1, 0.5), rng), InsertStatus::kRejected);
+  auto batch = extraction.extract(g, rng);
+  ASSERT_EQ(ids(batch), Ids({1}));
   const double descriptor = 0.5;
-  for (auto& p : batch) {
-    p->samples.add(p->id == 1 ? 1.0 : 2.0, &descriptor);
-    p->recompute_estimates(FitnessEstimator::kMedian);
-  }
+  batch[0]->samples.add(1.0, &descriptor);
+  batch[0]->recompute_estimates(FitnessEstimator::kMedian);
   batch.push_back(who(3, 3.0, 1, 0.5));  // this generation's offspring
   const InsertSummary s = g.insert(std::move(batch), rng);
   ASSERT_EQ(g.cells()[0].size(), 1u);
-  EXPECT_STREQ(to_string(s.status[2]), "deferred");
-  EXPECT_GE(g.top(0)->samples.total_received(), 6u)
-      << "the top is " << g.top(0)->id << " with " << g.top(0)->samples.total_received()
-      << " samples; the elite it displaced had 6";
+  EXPECT_STREQ(to_string(s.status[1]), "deferred");
+  EXPECT_EQ(g.top(0)->id, 1u);
+  EXPECT_EQ(g.top(0)->samples.total_received(), 6u);
+  EXPECT_EQ(g.pending().at(0)->required_samples, 6u);
 }
 
-// ---------- ExtractQD with adapt_me on the arm ----------
+// ---------- ExtractQD with adapt_me_parallel on the arm ----------
 
 Experiment arm_preset(const std::string& task, const std::string& preset, std::vector<std::string> overrides) {
   overrides.push_back("run.seed=3");
   return compose_experiment({task, preset, "", overrides});
 }
 
-TEST(AdaptMe, OffspringFillWhatTheExtractsLeaveAndNeverExceedTheBudget) {
+TEST(AdaptMeParallel, OffspringFillWhatTheExtractsLeaveAndNeverExceedTheBudget) {
   for (const std::uint64_t n : {1u, 3u}) {
-    const Experiment e = arm_preset("arm_fitness_noise", "adapt_me", {"algorithm.samples=" + std::to_string(n)});
+    const Experiment e = arm_preset("arm_fitness_noise", "adapt_me_parallel", {"algorithm.samples=" + std::to_string(n)});
     ASSERT_EQ(e.algorithm.samples, n);
     const std::uint64_t s = e.algorithm.sampling_size;
     ASSERT_EQ(s, 1024u);
@@ -303,7 +340,7 @@ class AdaptMeCheckpoint : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   Experiment experiment(std::uint64_t generations, const std::string& name) const {
-    return compose_experiment({"arm_descriptor_noise", "adapt_me", "",
+    return compose_experiment({"arm_descriptor_noise", "adapt_me_parallel", "",
                                {"run.seed=5", "run.generations=" + std::to_string(generations),
                                 "run.output=" + (dir_ / name).string()}});
   }

@@ -188,7 +188,9 @@ TEST(Ask, EmeSplitsTheBudgetBetweenExtractsAndOffspring) {
     const std::size_t held = a.container().size();
     const auto jobs = a.ask();
     const std::size_t expected_extracts = std::min<std::size_t>(held, 256);
-    ASSERT_EQ(jobs.size(), expected_extracts + 384) << "generation " << g;
+    // An empty container spends the whole budget on random genotypes (the authors' init batch).
+    const std::size_t expected_offspring = held == 0 ? 512 : 384;
+    ASSERT_EQ(jobs.size(), expected_extracts + expected_offspring) << "generation " << g;
     std::uint64_t samples = 0;
     for (std::size_t i = 0; i < jobs.size(); ++i) {
       const bool extract = i < expected_extracts;  // extracted elites come first
@@ -198,7 +200,7 @@ TEST(Ask, EmeSplitsTheBudgetBetweenExtractsAndOffspring) {
     }
     EXPECT_EQ(a.container().size(), held - expected_extracts);  // extracted elites left the grid
     if (g == 0) {
-      EXPECT_EQ(samples, 768u);
+      EXPECT_EQ(samples, 1024u);
     }
     if (held >= 256) {
       EXPECT_EQ(samples, 1024u);
@@ -208,7 +210,7 @@ TEST(Ask, EmeSplitsTheBudgetBetweenExtractsAndOffspring) {
     for (const Job& j : jobs) results.push_back(worker->evaluate(j));
     a.tell(results);
     EXPECT_EQ(a.last_metrics().extracted, expected_extracts);
-    EXPECT_EQ(a.last_metrics().offspring, 384u);
+    EXPECT_EQ(a.last_metrics().offspring, expected_offspring);
   }
   EXPECT_TRUE(saw_full_share);
 }
@@ -224,7 +226,7 @@ TEST(Ask, ArchiveSamplingExtractsTheWholeContainer) {
     }
     const auto jobs = a.ask();
     EXPECT_EQ(a.container().size(), 0u);
-    ASSERT_EQ(jobs.size(), held + 256);
+    ASSERT_EQ(jobs.size(), held + (g == 0 ? 512 : 256)) << "generation " << g;
     std::size_t extracts = 0;
     for (const Job& j : jobs) extracts += j.reevaluation;
     EXPECT_EQ(extracts, held);
@@ -351,7 +353,7 @@ TEST(Tell, MalformedResultsAreRejectedCountedAndChangeNothing) {
 TEST(Tell, FailedOffspringIsDropped) {
   ExtractQD a(tiny_eme(), tiny_task(), 3);
   const auto jobs = a.ask();
-  ASSERT_EQ(jobs.size(), 6u);  // empty container: 6 offspring, no extracts
+  ASSERT_EQ(jobs.size(), 8u);  // empty container: the whole budget on 16 / 2 offspring, no extracts
   std::vector<EvaluationResult> results = evaluate_all(jobs);
   for (std::size_t i = 1; i < results.size(); ++i) {
     results[i].ok = false;

@@ -68,8 +68,11 @@ TEST(AlgorithmConfig, EmptyMapGivesDefaults) {
   EXPECT_DOUBLE_EQ(c.variation.sigma_iso, 0.005);
   EXPECT_DOUBLE_EQ(c.variation.sigma_line, 0.05);
   EXPECT_EQ(c.extraction.type, "none");
-  EXPECT_EQ(c.fitness_estimator, FitnessEstimator::kMedian);
+  EXPECT_EQ(c.fitness_estimator, FitnessEstimator::kMean);
   EXPECT_EQ(c.sample_buffer_size, 500u);
+  EXPECT_EQ(c.ordering.seniority_replacement, "oldest");
+  EXPECT_FALSE(c.extraction.emptied_slots_count_as_full);
+  EXPECT_TRUE(c.extraction.resample_full_elites);
 }
 
 TEST(AlgorithmConfig, ReadsEveryKey) {

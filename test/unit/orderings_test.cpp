@@ -354,8 +354,59 @@ TEST(SeniorityOrdering, ANewcomerAlwaysEntersAndTheCellIsSortedByFitness) {
   EXPECT_EQ(ids(m), Ids({1, 3, 2, 4}));
 }
 
-TEST(SeniorityOrdering, InAFullCellEverySlotIsOverwrittenRoughlyUniformly) {
-  const SeniorityOrdering o;
+TEST(SeniorityOrdering, AFullCellKeepsItsLatestArrivalsAndDropsTheOldest) {
+  const SeniorityOrdering o;  // the default: Deep-Grid's latest arrivals
+  Rng rng(0);
+  // Incumbents born in generations 3, 1, 2 (fitness order), newcomers of generation 4.
+  Members m;
+  m.push_back(who(7, 9.0, 0.0));
+  m.back()->birth_generation = 3;
+  m.push_back(who(2, 8.0, 0.0));  // the oldest, and the second fittest
+  m.back()->birth_generation = 1;
+  m.push_back(who(5, 1.0, 0.0));
+  m.back()->birth_generation = 2;
+  m.push_back(who(11, -5.0, 0.0));
+  m.back()->birth_generation = 4;
+  o.arrange(m, 3, 3, rng);
+  EXPECT_EQ(ids(m), Ids({7, 5, 11})) << "the oldest (2) leaves, however fit; the rest by fitness";
+  // Two newcomers of one batch into a full cell of depth 2: within a generation, the later job id
+  // counts as the later arrival, so both newcomers stay.
+  Members n;
+  n.push_back(who(3, 4.0, 0.0));
+  n.back()->birth_generation = 1;
+  n.push_back(who(4, 3.0, 0.0));
+  n.back()->birth_generation = 1;
+  n.push_back(who(9, 0.5, 0.0));
+  n.back()->birth_generation = 2;
+  n.push_back(who(8, 2.0, 0.0));
+  n.back()->birth_generation = 2;
+  o.arrange(n, 2, 2, rng);
+  EXPECT_EQ(ids(n), Ids({8, 9}));
+  // The same rule through the factory and the container, over many batches: after each
+  // insert the cell holds exactly the `depth` newest ids.
+  AlgorithmConfig c;
+  c.depth_ordering = "seniority";
+  c.depth = 4;
+  GridContainer g = one_cell(4, make_depth_ordering(c));
+  std::uint64_t id = 1;
+  for (std::uint64_t gen = 0; gen < 6; ++gen) {
+    std::vector<std::unique_ptr<Individual>> batch;
+    for (int k = 0; k < 3; ++k) {
+      batch.push_back(who(id, std::sin(static_cast<double>(id)), 0.0));
+      batch.back()->birth_generation = gen;
+      ++id;
+    }
+    g.insert(std::move(batch), rng);
+    Ids held = cell_ids(g);
+    std::sort(held.begin(), held.end());
+    Ids newest;
+    for (std::uint64_t k = (id - 1 >= 4 ? id - 4 : 1); k < id; ++k) newest.push_back(k);
+    EXPECT_EQ(held, newest) << "generation " << gen;
+  }
+}
+
+TEST(SeniorityOrdering, RandomReplacementOverwritesEverySlotRoughlyUniformly) {
+  const SeniorityOrdering o(SeniorityOrdering::Replacement::kRandom);
   const int trials = 8000;
   std::map<std::uint64_t, int> overwritten;
   for (int seed = 0; seed < trials; ++seed) {
@@ -517,52 +568,50 @@ TEST(ParetoFrontOrdering, ThroughTheGrid) {
 
 // ---------- adaptive (Adapt-ME) ----------
 
-TEST(AdaptiveOrdering, FreshNewcomerBeatingAnEliteWithMoreSamplesIsDeferredAndChallengesIt) {
+// The parallel Adapt-ME (preset adapt_me_parallel) judges each newcomer against the last elite
+// of its cell (the paper's rules; the old form challenged elites a newcomer *beat*, reversed).
+TEST(AdaptiveOrdering, ABetterNewcomerOnFewerSamplesWaitsAndChallengesNobody) {
   Rng rng(0);
   GridContainer g = one_cell(1, std::make_shared<AdaptiveSamplingOrdering>());
   EXPECT_EQ(insert_one(g, who(1, 1.0, 0.0, 3), rng), InsertStatus::kNewCell);
   EXPECT_EQ(insert_one(g, who(2, 2.0, 0.0, 1), rng), InsertStatus::kDeferred);
   ASSERT_EQ(g.pending().size(), 1u);
   EXPECT_EQ(g.pending()[0]->id, 2u);
-  EXPECT_EQ(g.pending()[0]->required_samples, 4u);  // the elite's 3 samples + its re-evaluation
+  EXPECT_EQ(g.pending()[0]->required_samples, 3u);  // the elite's count
   EXPECT_EQ(cell_ids(g), Ids({1}));
-  EXPECT_TRUE(g.cells()[0][0]->challenged);
-  EXPECT_EQ(g.size(), 1u);
-  // A second fresh challenger: deferred behind the first, the elite stays challenged.
+  EXPECT_FALSE(g.cells()[0][0]->challenged);
+  // A second one waits behind the first.
   EXPECT_EQ(insert_one(g, who(3, 1.5, 0.0, 2), rng), InsertStatus::kDeferred);
   ASSERT_EQ(g.pending().size(), 2u);
   EXPECT_EQ(g.pending()[1]->id, 3u);
-  EXPECT_EQ(g.pending()[1]->required_samples, 4u);
 }
 
-TEST(AdaptiveOrdering, FreshNewcomerThatBeatsNobodyOrHasEnoughSamplesIsInsertedByFitness) {
+TEST(AdaptiveOrdering, ANewcomerNoBetterThanTheLastEliteIsDroppedAndTheCellChallenged) {
   Rng rng(0);
   GridContainer g = one_cell(2, std::make_shared<AdaptiveSamplingOrdering>());
   insert_one(g, who(1, 1.0, 0.0, 3), rng);
-  // Worse: kept in depth, nobody challenged, nothing deferred.
+  // Room: kept in depth whatever its samples, nobody challenged.
   EXPECT_EQ(insert_one(g, who(2, 0.5, 0.0, 1), rng), InsertStatus::kKeptInDepth);
-  // Full cell, worse than both: rejected.
+  for (const auto& m : g.cells()[0]) EXPECT_FALSE(m->challenged) << m->id;
+  // Full, and worse than the last elite (2): rejected, both elites challenged.
   EXPECT_EQ(insert_one(g, who(3, 0.1, 0.0, 1), rng), InsertStatus::kRejected);
   EXPECT_EQ(cell_ids(g), Ids({1, 2}));
   EXPECT_TRUE(g.pending().empty());
-  for (const auto& m : g.cells()[0]) EXPECT_FALSE(m->challenged) << m->id;
-  // Better, with at least as many samples as each member it beats has (+1): no challenge
-  // needed, it enters at the top.
-  EXPECT_EQ(insert_one(g, who(5, 2.0, 0.0, 4), rng), InsertStatus::kNewTop);
+  for (const auto& m : g.cells()[0]) EXPECT_TRUE(m->challenged) << m->id;
+  // Better than the last elite (1 sample) with as many samples: enters, the last elite leaves.
+  EXPECT_EQ(insert_one(g, who(5, 2.0, 0.0, 1), rng), InsertStatus::kNewTop);
   EXPECT_EQ(cell_ids(g), Ids({5, 1}));
   EXPECT_TRUE(g.pending().empty());
-  EXPECT_FALSE(g.cells()[0][1]->challenged);
   EXPECT_EQ(g.cells()[0][0]->required_samples, 0u);
-
-  // Equal fitness does not count as beating: rejected at depth 1, nobody challenged.
+  // Equal fitness is no better: rejected at depth 1, and the elite challenged.
   GridContainer one = one_cell(1, std::make_shared<AdaptiveSamplingOrdering>());
   insert_one(one, who(1, 1.0, 0.0, 3), rng);
-  EXPECT_EQ(insert_one(one, who(4, 1.0, 0.0, 1), rng), InsertStatus::kRejected);
+  EXPECT_EQ(insert_one(one, who(4, 1.0, 0.0, 9), rng), InsertStatus::kRejected);
   EXPECT_TRUE(one.pending().empty());
-  EXPECT_FALSE(one.cells()[0][0]->challenged);
+  EXPECT_TRUE(one.cells()[0][0]->challenged);
 }
 
-TEST(AdaptiveOrdering, ChallengesEveryMemberItBeatsAndWaitsForTheLargestCount) {
+TEST(AdaptiveOrdering, OnlyTheLastEliteDecides) {
   Rng rng(0);
   GridContainer g = one_cell(3, std::make_shared<AdaptiveSamplingOrdering>());
   std::vector<std::unique_ptr<Individual>> cell;
@@ -571,71 +620,51 @@ TEST(AdaptiveOrdering, ChallengesEveryMemberItBeatsAndWaitsForTheLargestCount) {
   cell.push_back(who(3, 1.0, 0.0, 1));
   g.insert(std::move(cell), rng);
   ASSERT_EQ(cell_ids(g), Ids({1, 2, 3}));
-  // Beats 2 (2 samples) and 3 (1 sample), not 1.
-  EXPECT_EQ(insert_one(g, who(4, 2.5, 0.0, 1), rng), InsertStatus::kDeferred);
-  EXPECT_FALSE(g.cells()[0][0]->challenged);
-  EXPECT_TRUE(g.cells()[0][1]->challenged);
-  EXPECT_TRUE(g.cells()[0][2]->challenged);
-  EXPECT_EQ(g.pending().at(0)->required_samples, 3u);  // max(2 + 1, 1 + 1)
+  // Beats 3 (1 sample) on as many samples: enters between 1 and 2, whatever 1 and 2 hold.
+  EXPECT_EQ(insert_one(g, who(4, 2.5, 0.0, 1), rng), InsertStatus::kKeptInDepth);
+  EXPECT_EQ(cell_ids(g), Ids({1, 4, 2}));
+  for (const auto& m : g.cells()[0]) EXPECT_FALSE(m->challenged) << m->id;
+  // Now the last elite is 2 (2 samples): a 1-sample newcomer above it must wait for 2.
+  EXPECT_EQ(insert_one(g, who(5, 9.0, 0.0, 1), rng), InsertStatus::kDeferred);
+  EXPECT_EQ(g.pending().at(0)->required_samples, 2u);
 }
 
-TEST(AdaptiveOrdering, ReturningChallengerIsInsertedWhenItHasEnoughSamplesAndDoesNotChallengeAgain) {
+TEST(AdaptiveOrdering, ABufferedNewcomerIsJudgedAgainOnItsReturn) {
   const AdaptiveSamplingOrdering o;
   Rng rng(0);
-  // Enough samples (4 of 4): inserted by fitness at the top, waiting cleared.
+  // Enough samples (4 of 3) and better: enters, waiting cleared.
   Members m;
   m.push_back(who(1, 1.0, 0.0, 3));
   auto back = who(2, 2.0, 0.0, 4);
-  back->required_samples = 4;
+  back->required_samples = 3;
   m.push_back(std::move(back));
   Members deferred;
   o.arrange_or_defer(m, 1, 1, rng, deferred);
   EXPECT_TRUE(deferred.empty());
   ASSERT_EQ(ids(m), Ids({2}));
   EXPECT_EQ(m[0]->required_samples, 0u);
-
-  // Not enough yet (2 of 6) and still better: deferred again, the elite is not challenged again,
-  // the count it waits for is unchanged.
+  // Not enough yet (2 of 5) and still better: waits again for the elite's count.
   m.clear();
   m.push_back(who(1, 1.0, 0.0, 5));
   back = who(3, 2.0, 0.0, 2);
-  back->required_samples = 6;
+  back->required_samples = 5;
   m.push_back(std::move(back));
   o.arrange_or_defer(m, 1, 1, rng, deferred);
   ASSERT_EQ(ids(deferred), Ids({3}));
-  EXPECT_EQ(deferred[0]->required_samples, 6u);
+  EXPECT_EQ(deferred[0]->required_samples, 5u);
   ASSERT_EQ(ids(m), Ids({1}));
   EXPECT_FALSE(m[0]->challenged);
-  // A returning challenger beating a member with many more samples does not raise its count.
+  // No longer better: dropped, and the elite challenged.
   deferred.clear();
   m.clear();
-  m.push_back(who(1, 1.0, 0.0, 50));
-  back = who(4, 2.0, 0.0, 2);
-  back->required_samples = 3;
+  m.push_back(who(1, 1.0, 0.0, 5));
+  back = who(4, 0.5, 0.0, 2);
+  back->required_samples = 5;
   m.push_back(std::move(back));
   o.arrange_or_defer(m, 1, 1, rng, deferred);
-  ASSERT_EQ(ids(deferred), Ids({4}));
-  EXPECT_EQ(deferred[0]->required_samples, 3u);
-  EXPECT_FALSE(m[0]->challenged);
-}
-
-TEST(AdaptiveOrdering, ReturningChallengerThatNoLongerBeatsAnyoneIsInsertedNormally) {
-  Rng rng(0);
-  // Depth 1: rejected. Depth 2: kept in depth. Never deferred again.
-  for (const std::size_t depth : {1u, 2u}) {
-    GridContainer g = one_cell(depth, std::make_shared<AdaptiveSamplingOrdering>());
-    insert_one(g, who(1, 1.0, 0.0, 5), rng);
-    auto back = who(2, 0.5, 0.0, 2);
-    back->required_samples = 6;
-    const InsertStatus s = insert_one(g, std::move(back), rng);
-    EXPECT_EQ(s, depth == 1 ? InsertStatus::kRejected : InsertStatus::kKeptInDepth) << "depth " << depth;
-    EXPECT_TRUE(g.pending().empty());
-    EXPECT_FALSE(g.cells()[0][0]->challenged);
-    if (depth == 2) {
-      ASSERT_EQ(cell_ids(g), Ids({1, 2}));
-      EXPECT_EQ(g.cells()[0][1]->required_samples, 0u);
-    }
-  }
+  EXPECT_TRUE(deferred.empty());
+  ASSERT_EQ(ids(m), Ids({1}));
+  EXPECT_TRUE(m[0]->challenged);
 }
 
 TEST(AdaptiveOrdering, PlainArrangeIsFitnessRank) {

@@ -45,7 +45,8 @@ const std::map<std::string, Expected>& table() {
       {"as", {2, 2, "fitness", "uniform", "whole_container"}},
       {"eme", {2, 8, "fitness", "uniform", "random_exponential"}},
       {"deep_grid", {1, 32, "seniority", "fitness_proportional", "none"}},
-      {"adapt_me", {1, 8, "adaptive", "uniform", "adaptive"}},
+      {"adapt_me", {1, 8, "fitness", "uniform", "adaptive_sequential"}},
+      {"adapt_me_parallel", {1, 8, "adaptive", "uniform", "adaptive"}},
       {"me_reprod", {32, 1, "reproducibility", "uniform", "none"}},
       {"me_weighted", {32, 1, "weighted", "uniform", "none"}},
       {"as_weighted", {2, 2, "weighted", "uniform", "whole_container"}},
@@ -117,7 +118,7 @@ TEST(Presets, EveryPresetOfTheTableExistsAndBuildsTheModulesItNames) {
     EXPECT_EQ(c.sampling_size, want.sampling_size);
     EXPECT_EQ(c.samples, want.samples);
     EXPECT_EQ(c.depth, want.depth);
-    EXPECT_EQ(c.fitness_estimator, FitnessEstimator::kMedian);
+    EXPECT_EQ(c.fitness_estimator, FitnessEstimator::kMean);  // the authors' main.py default
     EXPECT_EQ(make_depth_ordering(c)->name(), want.ordering);
     EXPECT_EQ(make_selection(c)->name(), want.selection);
     EXPECT_EQ(make_variation(c)->name(), want.variation);

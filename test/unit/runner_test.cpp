@@ -178,7 +178,7 @@ TEST(Determinism, SameSeedSameArchiveDifferentSeedDifferentArchive) {
     EXPECT_EQ(a.output.history[g].illusory_qd_score, b.output.history[g].illusory_qd_score);
   }
   // 768 samples in generation 0, then 1024 per generation once 256 elites can be extracted.
-  EXPECT_EQ(a.output.history[0].evaluations, 768u);
+  EXPECT_EQ(a.output.history[0].evaluations, 1024u);  // generation 0: 512 random genotypes x 2 samples
   EXPECT_EQ(a.output.history[14].evaluations - a.output.history[13].evaluations, 1024u);
 }
 
@@ -218,6 +218,18 @@ TEST(Metrics, IllusoryMetricsOfAHandMadeGrid) {
   EXPECT_DOUBLE_EQ(m.coverage, 0.5);
   EXPECT_DOUBLE_EQ(m.max_fitness, -0.1);
   EXPECT_DOUBLE_EQ(m.average_samples, 4.0);
+  EXPECT_DOUBLE_EQ(m.average_samples_received, 4.0);
+  // Buffers of 50 keep the newest 50: the paper's Average Samples counts what they hold (the
+  // authors' metric), the received figure counts everything.
+  GridContainer capped(GridGeometry({Vector::Zero(2), Vector::Ones(2)}, {2, 2}), 1,
+                       std::make_shared<FitnessRankOrdering>());
+  std::vector<std::unique_ptr<Individual>> w;
+  w.push_back(elite(4, 0.0, 0.1, 0.1, 80));
+  w.push_back(elite(5, 0.0, 0.9, 0.9, 10));
+  capped.insert(std::move(w), rng);
+  const GenerationMetrics c = illusory_metrics(capped, 0.0);
+  EXPECT_DOUBLE_EQ(c.average_samples, (50.0 + 10.0) / 2.0);
+  EXPECT_DOUBLE_EQ(c.average_samples_received, (80.0 + 10.0) / 2.0);
   const GridContainer empty(GridGeometry({Vector::Zero(2), Vector::Ones(2)}, {2, 2}), 1,
                             std::make_shared<FitnessRankOrdering>());
   EXPECT_TRUE(std::isnan(illusory_metrics(empty, 1.0).max_fitness));

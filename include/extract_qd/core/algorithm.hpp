@@ -13,6 +13,7 @@
 #include "extract_qd/core/metrics.hpp"
 #include "extract_qd/core/policy_gradient.hpp"
 #include "extract_qd/core/selection.hpp"
+#include "extract_qd/core/sequential_adaptive.hpp"
 #include "extract_qd/core/variation.hpp"
 
 namespace eqd {
@@ -82,17 +83,26 @@ std::shared_ptr<const Variation> make_variation(const AlgorithmConfig& config);
 std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config);
 
 // The Extract-QD ask/tell loop. Not thread-safe: one owner drives it.
+//
+// A generation is one or more rounds. ask() opens the next round and returns its jobs; tell()
+// takes results in any order and grouping and closes the round once every job is answered. Most
+// methods have one round per generation: extracted elites (one sample each) then offspring (N
+// samples). The sequential Adapt-ME (extraction `adaptive_sequential`) needs each decision's
+// results before the next, so its generation is a series of rounds decided by the algorithm
+// alone. Drive it as: while (!done) { ask(); evaluate; tell(); if (!generation_open()) ... }.
 class ExtractQD {
  public:
   ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed);
 
-  // Opens the next generation: extracted elites (one sample each) then offspring (N samples).
+  // Opens the next round (the first one opens a generation); throws while a round awaits results.
   const std::vector<Job>& ask();
-  // Results in any order and grouping. Closes the generation when every job is answered.
+  // Results in any order and grouping. Closes the round when every job is answered, and the
+  // generation when no round follows.
   std::vector<TellOutcome> tell(const std::vector<EvaluationResult>& results);
   std::vector<TellOutcome> tell(std::vector<EvaluationResult>&& results);  // moves accepted samples in
 
-  bool generation_open() const { return open_; }
+  bool generation_open() const { return open_; }         // a generation is under way
+  bool awaiting_results() const { return round_open_; }  // the open round has unanswered jobs
   std::vector<const Job*> pending_jobs() const;
   // The open generation's job with this id, or nullptr.
   const Job* find_job(std::uint64_t id) const;
@@ -108,6 +118,8 @@ class ExtractQD {
   // The TD3 learner of the `pga` variation, else nullptr; and what its last training did.
   const PolicyGradientLearner* learner() const { return learner_.get(); }
   const TrainingStats& last_training() const { return last_training_; }
+  // The sequential Adapt-ME's engine (extraction adaptive_sequential), else nullptr.
+  const SequentialAdaptiveSampling* sequential() const { return sequential_.get(); }
 
   // Whole optimiser state between generations (see checkpoint.hpp); throws if a generation is open.
   void write_state(std::ostream& out) const;
@@ -116,7 +128,13 @@ class ExtractQD {
  private:
   TellOutcome validate(const EvaluationResult& result) const;
   std::unique_ptr<Individual> read_individual(std::istream& in, std::size_t descriptor_dimension) const;
+  void open_generation();
+  void add_job(const Vector& genotype, std::uint32_t samples, bool reevaluation);
+  void close_round();
   void close_generation();
+  void close_sequential_generation();
+  void write_sequential_state(std::ostream& out) const;
+  void read_sequential_state(std::istream& in, std::size_t descriptor_dimension);
   std::vector<Vector> make_offspring(std::uint64_t offspring);
 
   AlgorithmConfig config_;
@@ -131,10 +149,15 @@ class ExtractQD {
   std::unique_ptr<PolicyGradientLearner> learner_;
   TrainingStats last_training_;
 
+  std::unique_ptr<SequentialAdaptiveSampling> sequential_;  // extraction adaptive_sequential only
+  std::vector<SampleRequest> requests_;  // sequential: the next (or open) round, aligned with jobs_
+
   bool open_ = false;
+  bool round_open_ = false;
   std::uint64_t generation_ = 0;
   std::uint64_t next_job_id_ = 1;
   std::uint64_t first_job_of_generation_ = 1;
+  std::uint64_t first_job_of_round_ = 1;
   std::uint64_t evaluations_ = 0;
   std::vector<Job> jobs_;
   std::unordered_map<std::uint64_t, std::size_t> job_index_;  // id -> position in jobs_

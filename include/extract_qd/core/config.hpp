@@ -88,12 +88,18 @@ struct OrderingConfig {
   double reproducibility_weight = 1.0;  // weighted
   double delta_fitness = 0.0;           // delta
   double delta_reproducibility = 0.0;   // delta
+  std::string seniority_replacement = "oldest";  // seniority: oldest (Deep-Grid) | random
 };
 
 struct ExtractionConfig {
-  std::string type = "none";        // none | random_exponential | whole_container | adaptive
+  // none | random_exponential | whole_container | adaptive (Adapt-ME, parallel form) |
+  // adaptive_sequential (Adapt-ME as Justesen et al. ran it, one decision after another)
+  std::string type = "none";
   double proportion = 0.25;         // random_exponential: share of sampling_size
   std::uint64_t max_extracts = 2048;  // random_exponential: cap on the share; adaptive: cap per generation
+  // adaptive_sequential, departures of the authors' code from the paper (both off by default):
+  bool emptied_slots_count_as_full = false;  // re-evaluated cells keep their emptied slots as full 500-sample slots
+  bool resample_full_elites = true;          // false: an elite whose buffer is full is never re-sampled
 };
 
 struct AlgorithmConfig {
@@ -106,7 +112,7 @@ struct AlgorithmConfig {
   std::string selection = "uniform";
   VariationConfig variation;
   ExtractionConfig extraction;
-  FitnessEstimator fitness_estimator = FitnessEstimator::kMedian;
+  FitnessEstimator fitness_estimator = FitnessEstimator::kMean;  // authors' main.py default "Average"
   std::uint64_t sample_buffer_size = 500;
 
   static AlgorithmConfig from_yaml(const YAML::Node& node, const std::string& prefix = "algorithm");

@@ -85,12 +85,19 @@ class DeltaOrdering final : public ReplacementOrdering {
   double delta_r_;
 };
 
-// Deep-Grid: a newcomer always enters; in a full cell it overwrites a uniformly random slot.
-// The cell is then ordered by fitness, so the top is the fittest of the latest arrivals.
+// Deep-Grid (Flageat & Cully 2020): a newcomer always enters its cell, and the cell keeps its
+// latest `depth` arrivals, ordered by fitness, so the top is the fittest of the latest arrivals.
+// Arrival order is (birth generation, id): job ids grow with time. `random` instead overwrites a
+// uniformly random slot of a full cell (the authors' earlier code, see docs/methods.md).
 class SeniorityOrdering final : public DepthOrdering {
  public:
+  enum class Replacement { kOldest, kRandom };
+  explicit SeniorityOrdering(Replacement replacement = Replacement::kOldest) : replacement_(replacement) {}
   std::string name() const override { return "seniority"; }
   void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+
+ private:
+  Replacement replacement_;
 };
 
 // Non-dominated sorting on (fitness, reproducibility): lower Pareto rank first, fitness within a rank.
@@ -108,11 +115,13 @@ class ParetoFrontOrdering final : public DepthOrdering {
   void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
 };
 
-// Adapt-ME: a fresh newcomer that beats members of its cell on fewer samples than they have (+1)
-// marks them challenged (the adaptive extraction re-evaluates each once) and is deferred to the
-// container's buffer until it has that many samples; then, or when it no longer beats anyone,
-// fitness rank applies. Elites back from their re-evaluation (`returning_elite`) re-enter as
-// residents first, so the batch's challengers and offspring are judged against them.
+// Adapt-ME in the parallel form of the Extract-QD appendix, with the paper's rules (section on
+// adaptive-sampling approaches): each newcomer is judged against the last elite of its cell (the
+// d-th member). A cell with room takes it; a newcomer no better than that elite is dropped and
+// every elite of the cell is marked challenged (the adaptive extraction re-samples each once); a
+// better newcomer enters only with at least as many samples as that elite, else it waits in the
+// container's buffer and gets one more sample per generation. Elites back from their re-sampling
+// (`returning_elite`) re-enter as residents first, so the batch's newcomers meet them too.
 class AdaptiveSamplingOrdering final : public DepthOrdering {
  public:
   std::string name() const override { return "adaptive"; }

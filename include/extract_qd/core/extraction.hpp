@@ -66,4 +66,18 @@ class AdaptiveExtraction final : public Extraction {
   std::size_t max_;
 };
 
+// The sequential Adapt-ME's elites are re-sampled inside its rounds as its rules decide
+// (sequential_adaptive.hpp), never at the start of a generation, so this extracts nothing itself;
+// it names the module and bounds its re-samples at S - N for the budget.
+class SequentialAdaptiveExtraction final : public Extraction {
+ public:
+  explicit SequentialAdaptiveExtraction(std::size_t max_resamples) : max_(max_resamples) {}
+  std::string name() const override { return "adaptive_sequential"; }
+  std::size_t max_extracts(const GridContainer&) const override { return max_; }
+  std::vector<std::unique_ptr<Individual>> extract(GridContainer&, Rng&) const override { return {}; }
+
+ private:
+  std::size_t max_;
+};
+
 }  // namespace eqd

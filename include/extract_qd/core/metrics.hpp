@@ -13,7 +13,11 @@ struct GenerationMetrics {
   double illusory_qd_score = 0.0;     // sum over top layer of (fitness estimate + offset)
   double coverage = 0.0;              // filled cells / cells
   double max_fitness = 0.0;           // of the top layer (NaN when empty)
-  double average_samples = 0.0;       // samples received by top-layer elites, mean
+  // The paper's Average Samples as the authors' code counts it: samples held in the buffers of
+  // top-layer elites (capped at the buffer size), mean (archive_sampling_metrics_manager.py).
+  double average_samples = 0.0;
+  double average_samples_received = 0.0;  // every sample the top-layer elites received, mean
+
   std::uint64_t extracted = 0;        // elites re-evaluated this generation
   std::uint64_t offspring = 0;
   std::uint64_t new_cells = 0;

@@ -17,7 +17,11 @@ ArmConfig ArmConfig::defaults_for(const std::string& task_name) {
     c.fitness_offset = 1.2;
   } else if (task_name == "arm_descriptor_noise") {
     c.fitness_noise = 0.0;
-    c.descriptor_noise = 0.01;
+    c.descriptor_noise = 0.01;  // the paper's detailed task table
+    c.fitness_offset = 1.0;
+  } else if (task_name == "arm_descriptor_noise_005") {
+    c.fitness_noise = 0.0;
+    c.descriptor_noise = 0.05;  // the level an authors' plotting script labels "Arm Desc Noise"
     c.fitness_offset = 1.0;
   } else {
     throw std::invalid_argument("config key 'task.name': '" + task_name + "' is not an arm task");
@@ -116,7 +120,8 @@ namespace {
 std::unique_ptr<Task> make_arm(const YAML::Node& section, const std::string& prefix) {
   return std::make_unique<ArmTask>(ArmConfig::from_yaml(section, prefix));
 }
-const TaskRegistration arm_registration({"arm_fitness_noise", "arm_descriptor_noise"}, &make_arm);
+const TaskRegistration arm_registration({"arm_fitness_noise", "arm_descriptor_noise", "arm_descriptor_noise_005"},
+                                        &make_arm);
 }  // namespace
 
 std::unique_ptr<TaskWorker> ArmTask::make_worker() const { return std::make_unique<ArmWorker>(*this); }

@@ -306,7 +306,7 @@ TEST(ComposeExperiment, ConfigFileOverlayAndBadFiles) {
 }
 
 TEST(TaskFiles, EqualTheBuiltInDefaults) {
-  for (const std::string name : {"arm_fitness_noise", "arm_descriptor_noise"}) {
+  for (const std::string name : {"arm_fitness_noise", "arm_descriptor_noise", "arm_descriptor_noise_005"}) {
     SCOPED_TRACE(name);
     const YAML::Node node = load_yaml_file(config_directory() + "/tasks/" + name + ".yaml")["task"];
     const ArmConfig d = ArmConfig::defaults_for(name);
@@ -321,6 +321,7 @@ TEST(TaskFiles, EqualTheBuiltInDefaults) {
   }
   EXPECT_DOUBLE_EQ(ArmConfig::defaults_for("arm_fitness_noise").fitness_noise, 0.1);
   EXPECT_DOUBLE_EQ(ArmConfig::defaults_for("arm_descriptor_noise").descriptor_noise, 0.01);
+  EXPECT_DOUBLE_EQ(ArmConfig::defaults_for("arm_descriptor_noise_005").descriptor_noise, 0.05);
   EXPECT_THROW(ArmConfig::defaults_for("arm"), std::invalid_argument);
 }
 

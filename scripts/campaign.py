@@ -34,8 +34,9 @@ command again submits only the runs that are neither finished nor queued or runn
 submits and returns, --collect reports (and records in campaign.json) without submitting.
 
 Exit codes: 0 every selected run finished or is undefined, 1 some run failed, 2 bad campaign or
-arguments (or sbatch refused the job), 3 (slurm) some runs are still queued or running, or not
-submitted (--collect): check again later, 130 interrupted.
+arguments (or sbatch refused the job), 3 (slurm) some runs are still queued or running (whatever
+the others did): check again later, 130 interrupted. With --collect, a run never submitted counts
+as failed (1).
 """
 import argparse
 import concurrent.futures

@@ -24,6 +24,7 @@ slurm-wlm and munge.
 import csv
 import json
 import os
+import re
 import shutil
 import signal
 import socket
@@ -37,7 +38,7 @@ REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 SCRIPTS = os.path.join(REPO, 'scripts')
 PYTHON = '/usr/bin/python3' if os.path.exists('/usr/bin/python3') else sys.executable
 DAEMONS = ('munged', 'slurmctld', 'slurmd')
-TOOLS = ('munge', 'unmunge', 'sbatch', 'squeue', 'sinfo', 'scontrol')
+TOOLS = ('munge', 'unmunge', 'sbatch', 'squeue', 'sinfo', 'scancel')
 PARTITION = 'eqdtest'
 
 sys.path.insert(0, SCRIPTS)
@@ -129,10 +130,16 @@ class SingleNodeSlurm:
         if proc.returncode != 0 or 'Success' not in proc.stdout:
             self.fail('munge -n | unmunge does not report Success: %s' % proc.stdout.strip())
 
+    def node_size(self):
+        """(CPUs, RealMemory in MB) as slurmd -C measures them (what slurmd checks the node against)."""
+        found = dict(re.findall(r'(CPUs|RealMemory)=(\d+)', self.call([which('slurmd'), '-C'], 'slurmd -C')))
+        if 'CPUs' not in found or 'RealMemory' not in found:
+            self.fail('slurmd -C names no CPUs and RealMemory')
+        return int(found['CPUs']), int(found['RealMemory'])
+
     def write_conf(self):
         host = socket.gethostname().split('.')[0]
-        with open('/proc/meminfo') as f:
-            mem_mb = int(next(l.split()[1] for l in f if l.startswith('MemTotal:'))) // 1024
+        cpus, mem_mb = self.node_size()
         for sub in ('state', 'spool', 'log'):
             os.makedirs(os.path.join(self.root, sub))
         ctld_port, slurmd_port = free_ports(2)
@@ -147,7 +154,7 @@ class SingleNodeSlurm:
                  'SlurmctldPidFile=' + self.pid_files['slurmctld'], 'SlurmdPidFile=' + self.pid_files['slurmd'],
                  'SlurmctldLogFile=' + self.logs['slurmctld'], 'SlurmdLogFile=' + self.logs['slurmd'],
                  'NodeName=%s NodeAddr=127.0.0.1 CPUs=%d RealMemory=%d State=UNKNOWN' % (
-                     host, os.cpu_count(), max(256, int(mem_mb * 0.9))),
+                     host, cpus, max(1, int(mem_mb * 0.9))),
                  'PartitionName=%s Nodes=%s Default=YES MaxTime=INFINITE State=UP' % (PARTITION, host)]
         with open(self.conf, 'w') as f:
             f.write('\n'.join(lines) + '\n')
@@ -163,8 +170,41 @@ class SingleNodeSlurm:
             time.sleep(0.3)
         self.fail('the node is not idle after %d s (sinfo: %s)' % (seconds, state or 'nothing'))
 
+    def drain(self, seconds=30):
+        """Waits until squeue lists no job, scancelling what is left after seconds: a job step still
+        ending when slurmd stops would outlive it. Only while slurmctld runs (its pid file)."""
+        if not os.path.exists(self.pid_files['slurmctld']) or not which('squeue'):
+            return
+        env = dict(os.environ, SLURM_CONF=self.conf)
+        deadline = time.time() + seconds
+        while time.time() < deadline:
+            proc = subprocess.run([which('squeue'), '--noheader', '--format=%i'], stdout=subprocess.PIPE,
+                                  stderr=subprocess.DEVNULL, universal_newlines=True, env=env, timeout=30)
+            if proc.returncode != 0 or not proc.stdout.strip():
+                return
+            time.sleep(0.2)
+        subprocess.run([which('scancel'), '--user=root'], env=env, timeout=30)
+        time.sleep(2)
+
+    def own_steps(self):
+        """slurmstepd processes of this cluster: their working folder (slurmd's log folder) is ours."""
+        pids = []
+        for name in os.listdir('/proc'):
+            try:
+                with open('/proc/%s/cmdline' % name, 'rb') as f:
+                    if not f.read().startswith(b'slurmstepd'):
+                        continue
+                cwd = os.readlink('/proc/%s/cwd' % name)
+            except OSError:
+                continue
+            if cwd.startswith(self.root + os.sep) and alive(int(name)):
+                pids.append(int(name))
+        return pids
+
     def stop(self):
-        """SIGTERM to each daemon named by its pid file (SIGKILL after 10 s); returns those that ran."""
+        """Drains the queue, then SIGTERM to each daemon named by its pid file (SIGKILL after 10 s), and
+        SIGKILL to a job step of ours left behind (slurmstepd ignores SIGTERM); returns what ran."""
+        self.drain()
         stopped = []
         for name in ('slurmd', 'slurmctld', 'munged'):
             try:
@@ -181,6 +221,9 @@ class SingleNodeSlurm:
             if alive(pid):
                 os.kill(pid, signal.SIGKILL)
             stopped.append((name, pid))
+        for pid in self.own_steps():
+            os.kill(pid, signal.SIGKILL)
+            stopped.append(('slurmstepd', pid))
         return stopped
 
 
@@ -192,6 +235,14 @@ def load(path):
 def text(path):
     with open(path) as f:
         return f.read()
+
+
+def load_when_written(path, seconds=20):
+    """A task's exit file: campaign.py may end on the finished run folder just before the task writes it."""
+    deadline = time.time() + seconds
+    while not os.path.exists(path) and time.time() < deadline:
+        time.sleep(0.2)
+    return load(path)
 
 
 def run_script(name, *args):
@@ -225,6 +276,9 @@ class SlurmCampaignTest(unittest.TestCase):
         else:
             os.environ['SLURM_CONF'] = cls.old_conf
         left = [name for name, pid in stopped if alive(pid)]
+        steps = [pid for name, pid in stopped if name == 'slurmstepd']
+        if steps:
+            print('test_campaign_slurm: killed job steps left behind: %s' % steps, file=sys.stderr)
         shutil.rmtree(cls.tmp, ignore_errors=True)
         assert not left, 'daemons still running after SIGKILL: %s' % left
 
@@ -280,7 +334,7 @@ class SlurmCampaignTest(unittest.TestCase):
             summary = load(os.path.join(folder, 'summary.json'))
             self.assertEqual((summary['seed'], summary['generations'], summary['sampling_size']), (seed, 5, 256))
             self.assertTrue(text(os.path.join(folder, 'run.log')).startswith('$ ' + self.eqd_run))
-            ended = load(os.path.join(sub, 'task_%d.json' % index))
+            ended = load_when_written(os.path.join(sub, 'task_%d.json' % index))
             self.assertEqual((ended['status'], ended['returncode'], ended['job']), ('ok', 0, '%s_%d' % (job['job_id'], index)))
             self.assertIn('--run-one %d: arm_fitness_noise/me/seed_%d' % (index, seed),
                           text(os.path.join(sub, 'task_%d.out' % index)))

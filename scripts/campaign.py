@@ -983,10 +983,14 @@ class SlurmError(Exception):
     """A Slurm command that is missing or failed."""
 
 
-def slurm_call(cmd, timeout=60):
-    if not shutil.which(cmd[0]):
+def require_tool(name):
+    if not shutil.which(name):
         raise SlurmError('backend slurm: %s is not on PATH (install the Slurm client, e.g. Debian\'s slurm-client, '
-                         'or load the cluster\'s Slurm module)' % cmd[0])
+                         'or load the cluster\'s Slurm module)' % name)
+
+
+def slurm_call(cmd, timeout=60):
+    require_tool(cmd[0])
     try:
         return subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True,
                               timeout=timeout)
@@ -1161,7 +1165,11 @@ def submit(ctx, todo):
         f.write(job_script(ctx, spec_path))
     os.chmod(os.path.join(directory, 'job.sh'), 0o755)
     cmd = sbatch_command(ctx, directory, len(todo))
-    proc = slurm_call(cmd)
+    try:
+        proc = slurm_call(cmd)
+    except SlurmError:
+        shutil.rmtree(directory, ignore_errors=True)
+        raise
     job_id = proc.stdout.strip().split(';')[0]
     if proc.returncode != 0 or not job_id.isdigit():
         shutil.rmtree(directory, ignore_errors=True)
@@ -1246,6 +1254,7 @@ def slurm_main(ctx):
     tracked, rest = classify(ctx, unfinished)
     todo = [] if args.collect else rest
     if todo and not args.dry_run:
+        require_tool('sbatch')
         ctx.eqd_run = find_eqd_run(args.eqd_run)
     print('campaign %s: %d runs (%d finished before, %d queued or running, %d to submit%s) -> %s; backend slurm, '
           '%d CPU(s) per run%s' % (ctx.name, len(ctx.runs), len(ctx.runs) - len(unfinished), len(tracked), len(rest),

@@ -360,7 +360,10 @@ class SlurmCampaignTest(unittest.TestCase):
         self.assertEqual(len(self.submissions(out)), 1)
         self.assertEqual(os.stat(summary).st_mtime_ns, stamp)
 
-        # One run lost: --no-wait submits only it (exit 3: queued), --collect follows it to the end.
+        self.check_lost_run_resubmitted(path, out, summary, stamp)
+
+    def check_lost_run_resubmitted(self, path, out, summary, stamp):
+        """One run lost: --no-wait submits only it (exit 3: queued), --collect follows it to the end."""
         os.remove(os.path.join(out, 'arm_fitness_noise', 'me', 'seed_2', 'summary.json'))
         rc, stdout, stderr = self.slurm_campaign(path, out, '--no-wait')
         self.assertEqual(rc, 3, stdout + stderr)

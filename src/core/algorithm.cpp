@@ -46,6 +46,7 @@ std::shared_ptr<const DepthOrdering> make_depth_ordering(const AlgorithmConfig& 
   if (t == "pareto_rank") return std::make_shared<ParetoRankOrdering>();
   if (t == "pareto_front") return std::make_shared<ParetoFrontOrdering>();
   if (t == "adaptive") return std::make_shared<AdaptiveSamplingOrdering>();
+  if (t == "sample_gated") return std::make_shared<SampleGatedOrdering>(o.gate);
   throw std::invalid_argument("config key 'algorithm.depth_ordering': unknown value '" + config.depth_ordering + "'");
 }
 

@@ -283,7 +283,8 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
   // depth_ordering: a name, or a map with `type` and that ordering's parameters.
   const std::initializer_list<const char*> orderings = {"fitness",   "reproducibility", "weighted",
                                                         "low_spread", "delta",          "seniority",
-                                                        "pareto_rank", "pareto_front",   "adaptive"};
+                                                        "pareto_rank", "pareto_front",   "adaptive",
+                                                        "sample_gated"};
   if (r.has("depth_ordering") && node["depth_ordering"].IsMap()) {
     const ConfigReader o = r.child("depth_ordering");
     c.depth_ordering = o.choice("type", c.depth_ordering, orderings);
@@ -293,6 +294,8 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
       o.reject_unknown({"type", "delta_fitness", "delta_reproducibility"});
     } else if (c.depth_ordering == "seniority") {
       o.reject_unknown({"type", "replacement"});
+    } else if (c.depth_ordering == "sample_gated") {
+      o.reject_unknown({"type", "gate"});
     } else {
       o.reject_unknown({"type"});
     }
@@ -302,6 +305,7 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
     c.ordering.delta_reproducibility = o.real_in("delta_reproducibility", c.ordering.delta_reproducibility, 0.0, 1e12);
     c.ordering.seniority_replacement =
         o.choice("replacement", c.ordering.seniority_replacement, {"oldest", "random"});
+    c.ordering.gate = o.count("gate", c.ordering.gate, 1);
   } else {
     c.depth_ordering = r.choice("depth_ordering", c.depth_ordering, orderings);
   }

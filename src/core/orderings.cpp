@@ -126,6 +126,33 @@ void SeniorityOrdering::arrange(Members& members, std::size_t incumbents, std::s
   std::stable_sort(members.begin(), members.end(), [](const auto& a, const auto& b) { return fitter(*a, *b); });
 }
 
+SampleGatedOrdering::SampleGatedOrdering(std::uint64_t gate) : gate_(gate) {
+  if (gate_ < 1) throw std::invalid_argument("config key 'algorithm.depth_ordering.gate' must be at least 1");
+}
+
+void SampleGatedOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng&) const {
+  const auto counted = [this](const Individual& who) {
+    return std::min<std::uint64_t>(who.samples.total_received(), gate_);
+  };
+  for (std::size_t i = std::min(incumbents, members.size()); i < members.size(); ++i) {
+    const Individual& newcomer = *members[i];
+    // Nobody below it may hold more (gated) samples; among the places left, fitness decides.
+    std::size_t lowest = 0;
+    for (std::size_t k = 0; k < i; ++k)
+      if (counted(*members[k]) > counted(newcomer)) lowest = k + 1;
+    std::size_t place = i;
+    for (std::size_t k = lowest; k < i; ++k) {
+      if (fitter(newcomer, *members[k])) {
+        place = k;
+        break;
+      }
+    }
+    const auto begin = members.begin();
+    std::rotate(begin + static_cast<long>(place), begin + static_cast<long>(i), begin + static_cast<long>(i) + 1);
+  }
+  truncate(members, depth);
+}
+
 std::vector<std::size_t> pareto_ranks(const std::vector<const Individual*>& who) {
   const std::size_t n = who.size();
   std::vector<std::size_t> rank(n, 0);

@@ -667,6 +667,46 @@ TEST(AdaptiveOrdering, ABufferedNewcomerIsJudgedAgainOnItsReturn) {
   EXPECT_TRUE(m[0]->challenged);
 }
 
+// ---------- sample_gated (beyond EME) ----------
+
+TEST(SampleGatedOrdering, ANewcomerNeverRanksAboveAMemberWithMoreGatedSamples) {
+  const SampleGatedOrdering o(4);
+  EXPECT_EQ(o.name(), "sample_gated");
+  Rng rng(0);
+  // Incumbents: 1 (fitness 1.0, 6 samples) over 2 (0.5, 1 sample).
+  Members m;
+  m.push_back(who(1, 1.0, 0.0, 6));
+  m.push_back(who(2, 0.5, 0.0, 1));
+  m.push_back(who(3, 3.0, 0.0, 2));  // fitter than both, 2 samples: below 1 (4 counted), above 2
+  o.arrange(m, 2, 3, rng);
+  EXPECT_EQ(ids(m), Ids({1, 3, 2}));
+  // With as many gated samples (the gate caps the elite's 6 at 4) it takes the top.
+  m.push_back(who(4, 2.0, 0.0, 4));
+  o.arrange(m, 3, 3, rng);
+  EXPECT_EQ(ids(m), Ids({4, 1, 3})) << "4 counts 4 samples, as many as 1: fitness puts it on top";
+  // A less fit newcomer goes below by fitness whatever its samples; the last falls off.
+  m.push_back(who(5, -1.0, 0.0, 50));
+  o.arrange(m, 3, 3, rng);
+  EXPECT_EQ(ids(m), Ids({4, 1, 3}));
+  EXPECT_THROW(SampleGatedOrdering(0), std::invalid_argument);
+}
+
+TEST(SampleGatedOrdering, FromTheFactoryWithItsGate) {
+  AlgorithmConfig c;
+  c.depth_ordering = "sample_gated";
+  c.ordering.gate = 2;
+  const auto o = make_depth_ordering(c);
+  ASSERT_EQ(o->name(), "sample_gated");
+  Rng rng(0);
+  GridContainer g = one_cell(3, o);
+  insert_one(g, who(1, 1.0, 0.0, 5), rng);
+  // 2 samples reach the gate of 2: the fitter newcomer takes the top.
+  EXPECT_EQ(insert_one(g, who(2, 2.0, 0.0, 2), rng), InsertStatus::kNewTop);
+  // 1 sample does not: below both, though fitter than both.
+  EXPECT_EQ(insert_one(g, who(3, 9.0, 0.0, 1), rng), InsertStatus::kKeptInDepth);
+  EXPECT_EQ(cell_ids(g), Ids({2, 1, 3}));
+}
+
 TEST(AdaptiveOrdering, PlainArrangeIsFitnessRank) {
   const AdaptiveSamplingOrdering o;
   EXPECT_EQ(o.name(), "adaptive");

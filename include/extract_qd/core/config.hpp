@@ -89,6 +89,7 @@ struct OrderingConfig {
   double delta_fitness = 0.0;           // delta
   double delta_reproducibility = 0.0;   // delta
   std::string seniority_replacement = "oldest";  // seniority: oldest (Deep-Grid) | random
+  std::uint64_t gate = 4;                        // sample_gated: samples counted at most
 };
 
 struct ExtractionConfig {

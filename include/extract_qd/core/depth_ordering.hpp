@@ -1,6 +1,7 @@
 #pragma once
 // Depth orderings: how a cell ranks its members and whom it drops. "Reproducibility" is minus
 // the descriptor spread (higher is more reproducible).
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -128,6 +129,21 @@ class AdaptiveSamplingOrdering final : public DepthOrdering {
   void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
   void arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
                         Members& deferred) const override;
+};
+
+// Fitness rank with a sample gate (beyond the paper; docs/methods.md "Beyond EME"): a newcomer
+// is placed by fitness, but never above a member that holds more samples than it does, counting at
+// most `gate` samples each; so a lucky newcomer on one or two samples waits below a well-sampled
+// elite until re-sampling (the extraction) gives it as many. Ties keep the incumbent.
+class SampleGatedOrdering final : public DepthOrdering {
+ public:
+  explicit SampleGatedOrdering(std::uint64_t gate);
+  std::string name() const override { return "sample_gated"; }
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+  std::uint64_t gate() const { return gate_; }
+
+ private:
+  std::uint64_t gate_;
 };
 
 // Pareto ranks (0 = non-dominated) of (fitness, reproducibility), maximising both.

@@ -11,7 +11,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libgtest-dev googletest libbenchmark-dev
   libmujoco-dev libqhull-dev libmujoco-samples libbullet-dev liburdfdom-dev liburdfdom-tools
   ros-sensor-msgs libsensor-msgs-dev python3-sensor-msgs
-  python3-yaml python3-numpy python3-scipy python3-matplotlib
+  python3-yaml python3-numpy python3-scipy python3-matplotlib python3-pandas python3-tabulate  # scripts/analyse.py
   libtorch-dev libopenblas0-openmp  # TD3 networks of the pga variation; OpenBLAS is 10x the reference BLAS
 )
 # Optional: the live view (rviz with config/rviz/extract_qd.rviz, scripts/live_view.py in a Tk

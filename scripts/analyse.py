@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
 """Figures, statistics and a Markdown report from a campaign's output folder.
 
-    /usr/bin/python3 scripts/analyse.py CAMPAIGN_OUTPUT [--report DIR]
+    /usr/bin/python3 scripts/analyse.py CAMPAIGN_OUTPUT [--report DIR] [--reference METHOD]
     /usr/bin/python3 scripts/analyse.py --heatmap RUN_FOLDER [--out archive.png]
 
-Use Debian's /usr/bin/python3 with python3-numpy, python3-scipy, python3-matplotlib and
-python3-yaml (scripts/install_deps.sh installs them). Plots use matplotlib's Agg backend (no
-display needed).
+Use Debian's /usr/bin/python3 with python3-numpy, python3-scipy, python3-matplotlib, python3-pandas,
+python3-tabulate and python3-yaml (scripts/install_deps.sh installs them). Plots use matplotlib's
+Agg backend (no display needed).
 
 From CAMPAIGN_OUTPUT (the folder campaign.py wrote: <task>/<preset>/seed_<n>/ and campaign.json)
 it writes into DIR (default CAMPAIGN_OUTPUT/report):
@@ -16,12 +16,25 @@ it writes into DIR (default CAMPAIGN_OUTPUT/report):
   boxplots.png             final corrected QD-score and average samples per task and method
   archives_<task>.png      the corrected archive of one run per method (the seed with the median
                            corrected QD-score), cells coloured by corrected fitness
-  pvalues.csv, pvalues.md  EME against every other method per task: two-sided Wilcoxon rank-sum
-                           (Mann-Whitney U) on final corrected QD-score and on average samples,
-                           Holm-Bonferroni corrected within each task and metric
+  pvalues.csv, pvalues.md  the reference method (EME) against every other method per task:
+                           two-sided Wilcoxon rank-sum (Mann-Whitney U) test on the final corrected
+                           QD-score and average samples, Holm-Bonferroni corrected within each task
+                           and metric, with the smallest p-value the seeds could give
   results.csv              one row per run found
   README.md                the report: run status, medians, p-values, figures, and the paper's
                            claims checked against these results
+
+Two average-samples metrics are read from summary.json: `average_samples` (the paper's metric:
+mean over the top-layer elites of the samples stored in each elite's buffer, which is capped) and
+`average_samples_received` (every sample the elites ever received, uncapped). Run folders written
+before the second existed load with it missing.
+
+Verdicts on the paper's claims: a comparison supports or contradicts a claim only when it is
+significant (Holm-corrected p below 0.05, or below the paper's own threshold where the paper gives
+one) in the claimed or the opposite direction. Anything else is inconclusive: either the seeds
+cannot reach significance at all (the smallest two-sided rank-sum p with n1 and n2 seeds is
+2 / C(n1 + n2, n1), multiplied by Holm's correction), or no significant difference was found, which
+is not evidence that there is none.
 
 Every planned run (from campaign.json, or --campaign YAML, else the folders found) is checked: a
 missing folder, a missing or corrupt summary.json, a missing or empty metrics.csv, a missing
@@ -34,38 +47,73 @@ Exit codes: 0 every planned run of every run task is usable; 1 some run folder i
 (the report is still written); 2 bad arguments or no campaign folder.
 """
 import argparse
-import csv
 import json
 import math
 import os
 import sys
+from dataclasses import dataclass, field
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 
 try:
     import numpy as np
+    import pandas as pd
+    import tabulate  # noqa: F401  (DataFrame.to_markdown)
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     from scipy import stats
 except ImportError as e:  # pragma: no cover - depends on the interpreter
-    sys.exit('analyse.py: %s; install python3-numpy python3-scipy python3-matplotlib (scripts/install_deps.sh) '
-             'and run it with /usr/bin/python3' % e)
+    sys.exit('analyse.py: %s; install python3-numpy python3-scipy python3-matplotlib python3-pandas '
+             'python3-tabulate (scripts/install_deps.sh) and run it with /usr/bin/python3' % e)
 
 METHOD_LABELS = {
     'me': 'ME', 'me_sampling': 'ME-Sampling', 'as': 'AS', 'deep_grid': 'Deep-Grid', 'adapt_me': 'Adapt-ME',
-    'eme': 'EME', 'me_reprod': 'ME-Reprod', 'me_weighted': 'ME-Weighted', 'as_weighted': 'AS-Weighted',
-    'me_low_spread': 'ME-Low-Spread', 'me_delta': 'ME-Delta', 'as_delta': 'AS-Delta', 'mome_x': 'MOME-X',
-    'aria': 'ARIA', 'pga_me': 'PGA-ME', 'epga': 'EPGA',
+    'adapt_me_parallel': 'Adapt-ME (parallel)', 'eme': 'EME', 'me_reprod': 'ME-Reprod',
+    'me_weighted': 'ME-Weighted', 'as_weighted': 'AS-Weighted', 'me_low_spread': 'ME-Low-Spread',
+    'me_delta': 'ME-Delta', 'as_delta': 'AS-Delta', 'mome_x': 'MOME-X', 'aria': 'ARIA', 'pga_me': 'PGA-ME',
+    'epga': 'EPGA',
 }
 TASK_LABELS = {
     'arm_fitness_noise': 'Arm (fitness noise)', 'arm_descriptor_noise': 'Arm (descriptor noise)',
-    'hexapod': 'Hexapod', 'walker': 'Walker', 'ant': 'Ant', 'qdrl_walker': 'QD-RL Walker',
-    'qdrl_cheetah': 'QD-RL Cheetah', 'qdrl_ant': 'QD-RL Ant',
+    'arm_descriptor_noise_005': 'Arm (descriptor noise 0.05)', 'hexapod': 'Hexapod', 'walker': 'Walker',
+    'ant': 'Ant', 'qdrl_walker': 'QD-RL Walker', 'qdrl_cheetah': 'QD-RL Cheetah', 'qdrl_ant': 'QD-RL Ant',
 }
-METRICS = (('corrected_qd_score', 'corrected QD-score'), ('average_samples', 'average samples'))
+METRICS = (('corrected_qd_score', 'corrected QD-score'),
+           ('average_samples', 'average samples'),
+           ('average_samples_received', 'average samples received'))
+METRIC_NOTES = {
+    'average_samples': 'the paper\'s metric: mean over the final top-layer elites of the samples stored in '
+                       'each elite\'s buffer (capped at the buffer size, as in the authors\' code)',
+    'average_samples_received': 'mean over the final top-layer elites of every sample each elite received '
+                                '(uncapped; "not recorded" for runs written before summary.json had it)',
+}
 ALPHA = 0.05
+EXACT_LIMIT = 200000   # ties: exact permutation test while C(n1 + n2, n1) <= this (10 vs 10 seeds: 184756)
+EXACT_MAX_SEEDS = 50   # no ties: scipy's exact Mann-Whitney distribution up to this many seeds per method
+SUMMARY_KEYS = ('corrected_qd_score', 'average_samples', 'task', 'seed')
+METRICS_COLUMNS = ('generation', 'illusory_qd_score', 'average_samples', 'coverage', 'evaluations', 'extracted',
+                   'offspring')
+OPTIONAL_METRICS_COLUMNS = ('average_samples_received',)
+RESULTS_FIELDS = ['task', 'method', 'seed', 'status', 'corrected_qd_score', 'corrected_coverage',
+                  'corrected_max_fitness', 'illusory_qd_score', 'average_samples', 'average_samples_received',
+                  'reevaluation_share', 'generations', 'evaluations', 'optimisation_s', 'problem']
+PVALUE_FIELDS = ['task', 'metric', 'reference', 'method', 'state', 'n_ref', 'n_other', 'median_ref',
+                 'median_other', 'U', 'test', 'p', 'p_holm', 'family', 'min_p', 'min_p_holm', 'significant',
+                 'direction', 'sign']
+
+# The paper's main study: its methods, its tasks, and the task groups its results section names.
+PAPER_METHODS = ('me', 'me_sampling', 'as', 'deep_grid', 'adapt_me', 'eme')
+PAPER_TASKS = ('arm_fitness_noise', 'arm_descriptor_noise', 'hexapod', 'walker', 'ant')
+ARM_TASKS = ('arm_fitness_noise', 'arm_descriptor_noise')
+HIGH_DIMENSIONAL_TASKS = ('hexapod', 'walker', 'ant')
+LIMITED_DESCRIPTOR_NOISE = ('arm_fitness_noise', 'hexapod', 'walker')
+LARGE_DESCRIPTOR_NOISE = ('arm_descriptor_noise', 'arm_descriptor_noise_005', 'ant')
+QDRL_METHODS = ('me', 'pga_me', 'epga')
+THRESHOLD_EME_ANT = 1e-3    # "outperforming all other approaches on Ant (p < 10^-3)"
+THRESHOLD_EME_AS = 1e-3     # "significantly more samples than AS ... (p < 10^-3)"
+THRESHOLD_EPGA_PGA = 5e-3   # "outperforms the PGA algorithm across all tasks (p < 5.10^-3)"
 
 
 def label(method):
@@ -74,6 +122,15 @@ def label(method):
 
 def task_label(task):
     return TASK_LABELS.get(task, task)
+
+
+def metric_label(metric):
+    return dict(METRICS).get(metric, metric)
+
+
+def ordered(items):
+    """Unique items in first-seen order."""
+    return list(dict.fromkeys(items))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -86,96 +143,114 @@ def read_json(path):
 
 
 def read_metrics(path):
-    """metrics.csv as a dict of numpy arrays; raises ValueError when unusable."""
-    with open(path, newline='') as f:
-        rows = list(csv.DictReader(f))
-    if not rows:
+    """metrics.csv as a DataFrame; raises ValueError when unusable. Optional columns an older run
+    lacks (average_samples_received) are added as NaN."""
+    frame = pd.read_csv(path, na_values=['null'])
+    if frame.empty:
         raise ValueError('no rows')
-    columns = {}
-    for key in ('generation', 'illusory_qd_score', 'average_samples', 'coverage', 'evaluations', 'extracted',
-                'offspring'):
-        if key not in rows[0]:
+    for key in METRICS_COLUMNS:
+        if key not in frame.columns:
             raise ValueError('no column %s' % key)
-        columns[key] = np.array([float(r[key]) if r[key] not in ('', 'null') else np.nan for r in rows])
-    return columns
+    for key in OPTIONAL_METRICS_COLUMNS:
+        if key not in frame.columns:
+            frame[key] = np.nan
+    columns = list(METRICS_COLUMNS + OPTIONAL_METRICS_COLUMNS)
+    frame[columns] = frame[columns].apply(pd.to_numeric)
+    return frame
 
 
 def read_corrected_archive(path):
-    with open(path, newline='') as f:
-        reader = csv.reader(f)
-        header = next(reader)
-        rows = [r for r in reader if r]
-    index = {name: i for i, name in enumerate(header)}
-    ddim = sum(1 for name in header if name.startswith('descriptor_'))
-    cells = np.array([int(r[index['cell']]) for r in rows], dtype=int)
-    fitness = np.array([float(r[index['fitness']]) for r in rows])
-    descriptors = np.array([[float(r[index['descriptor_%d' % d]]) for d in range(ddim)] for r in rows]).reshape(len(rows), ddim)
-    return cells, fitness, descriptors, ddim
+    """(cells, corrected fitness, descriptors (elites x dimensions), descriptor dimensions)."""
+    frame = pd.read_csv(path)
+    names = sorted((c for c in frame.columns if c.startswith('descriptor_')), key=lambda c: int(c.split('_')[1]))
+    return (frame['cell'].to_numpy(dtype=int), frame['fitness'].to_numpy(dtype=float),
+            frame[names].to_numpy(dtype=float).reshape(len(frame), len(names)), len(names))
 
 
-class RunRecord:
-    def __init__(self, task, preset, seed, folder):
-        self.task, self.preset, self.seed, self.folder = task, preset, seed, folder
-        self.status = 'missing'   # ok | undefined | bad | missing
-        self.problem = ''
-        self.summary = None
-        self.metrics = None
-        self.reevaluation_share = None  # evaluations spent on extracted elites / all, generations >= 1
-
-    @property
-    def label(self):
-        return '%s/%s/seed_%d' % (self.task, self.preset, self.seed)
+def read_summary(path):
+    summary = read_json(path)
+    if not isinstance(summary, dict):
+        raise ValueError('not an object')
+    for key in SUMMARY_KEYS:
+        if key not in summary:
+            raise ValueError('no key %s' % key)
+    float(summary['corrected_qd_score'])
+    return summary
 
 
-def inspect_run(record):
-    folder = record.folder
+def read_run(folder, seed):
+    """(status, problem, summary, metrics) of one run folder; status ok | undefined | bad | missing."""
     if not os.path.isdir(folder):
-        record.status, record.problem = 'missing', 'run folder missing'
-        return record
+        return 'missing', 'run folder missing', None, None
     undefined = os.path.join(folder, 'undefined.json')
     if os.path.exists(undefined):
         try:
-            record.problem = read_json(undefined).get('reason', 'budget cannot be met')
-            record.status = 'undefined'
-        except (OSError, ValueError):
-            record.status, record.problem = 'bad', 'corrupt undefined.json'
-        return record
+            return 'undefined', read_json(undefined).get('reason', 'budget cannot be met'), None, None
+        except (OSError, ValueError, AttributeError):
+            return 'bad', 'corrupt undefined.json', None, None
     log = os.path.join(folder, 'run.log')
     log_note = ' (log: %s)' % log if os.path.exists(log) else ''
     summary_path = os.path.join(folder, 'summary.json')
     if not os.path.exists(summary_path):
-        record.status, record.problem = 'bad', 'no summary.json: unfinished or failed run' + log_note
-        return record
+        return 'bad', 'no summary.json: unfinished or failed run' + log_note, None, None
     try:
-        summary = read_json(summary_path)
-        if not isinstance(summary, dict):
-            raise ValueError('not an object')
-        for key in ('corrected_qd_score', 'average_samples', 'task', 'seed'):
-            if key not in summary:
-                raise ValueError('no key %s' % key)
-        float(summary['corrected_qd_score'])
+        summary = read_summary(summary_path)
     except (OSError, ValueError, TypeError) as e:
-        record.status, record.problem = 'bad', 'corrupt summary.json (%s)' % e
-        return record
-    if summary.get('seed') != record.seed:
-        record.status, record.problem = 'bad', 'summary.json is of seed %s' % summary.get('seed')
-        return record
+        return 'bad', 'corrupt summary.json (%s)' % e, None, None
+    if summary.get('seed') != seed:
+        return 'bad', 'summary.json is of seed %s' % summary.get('seed'), None, None
     try:
-        record.metrics = read_metrics(os.path.join(folder, 'metrics.csv'))
-    except (OSError, ValueError, KeyError, StopIteration) as e:
-        record.status, record.problem = 'bad', 'metrics.csv missing or unusable (%s)' % e
-        return record
+        metrics = read_metrics(os.path.join(folder, 'metrics.csv'))
+    except (OSError, ValueError, KeyError) as e:
+        return 'bad', 'metrics.csv missing or unusable (%s)' % e, None, None
     if not os.path.exists(os.path.join(folder, 'corrected_archive.csv')):
-        record.status, record.problem = 'bad', 'corrected_archive.csv missing'
-        return record
-    record.summary = summary
-    record.status = 'ok'
+        return 'bad', 'corrected_archive.csv missing', None, None
+    return 'ok', '', summary, metrics
+
+
+def reevaluation_share(summary, metrics):
+    """Evaluations spent on extracted elites (one sample each) over all evaluations, generations >= 1."""
+    later = metrics.iloc[1:]
     n = float(summary.get('samples_per_offspring') or 1)
-    extracted = record.metrics['extracted'][1:].sum()
-    spent = extracted + n * record.metrics['offspring'][1:].sum()
-    record.reevaluation_share = float(extracted / spent) if spent > 0 else 0.0
-    summary['reevaluation_share'] = record.reevaluation_share
-    return record
+    extracted = later['extracted'].sum()
+    spent = extracted + n * later['offspring'].sum()
+    return float(extracted / spent) if spent > 0 else 0.0
+
+
+def run_row(task, method, seed, folder):
+    """(one row of the runs table, the run's metrics with task/method/seed columns or None)."""
+    status, problem, summary, metrics = read_run(folder, seed)
+    row = {'task': task, 'method': method, 'seed': seed, 'folder': folder, 'status': status, 'problem': problem}
+    if summary is None:
+        return row, None
+    row.update({k: v for k, v in summary.items() if k not in row and not isinstance(v, (list, dict))})
+    row['reevaluation_share'] = reevaluation_share(summary, metrics)
+    return row, metrics.assign(task=task, method=method, seed=seed)
+
+
+# ---------------------------------------------------------------------------------------------
+# The plan and the runs
+
+
+def plan_from_folders(output):
+    """No plan: what the folders hold; every method of a task should have the union of its seeds."""
+    plan = {}
+    for task in sorted(os.listdir(output)):
+        tdir = os.path.join(output, task)
+        if not os.path.isdir(tdir) or task == 'report':
+            continue
+        presets, seeds = [], set()
+        for preset in sorted(os.listdir(tdir)):
+            pdir = os.path.join(tdir, preset)
+            if not os.path.isdir(pdir):
+                continue
+            found = [int(n[5:]) for n in os.listdir(pdir) if n.startswith('seed_') and n[5:].isdigit()]
+            if found:
+                presets.append(preset)
+                seeds.update(found)
+        if presets:
+            plan[task] = {'presets': presets, 'seeds': sorted(seeds), 'selected': True, 'available': True, 'reason': ''}
+    return plan
 
 
 def load_plan(output, campaign_yaml=None):
@@ -204,73 +279,109 @@ def load_plan(output, campaign_yaml=None):
         Args.output = output
         _, plan, _, _, _ = campaign_tool.load_campaign(campaign_yaml, Args)
         return list(plan), plan, manifest
-    # No plan: what the folders hold; every method of a task should have the union of its seeds.
-    plan = {}
-    for task in sorted(os.listdir(output)):
-        tdir = os.path.join(output, task)
-        if not os.path.isdir(tdir) or task == 'report':
-            continue
-        presets, seeds = [], set()
-        for preset in sorted(os.listdir(tdir)):
-            pdir = os.path.join(tdir, preset)
-            if not os.path.isdir(pdir):
-                continue
-            found = [int(n[5:]) for n in os.listdir(pdir) if n.startswith('seed_') and n[5:].isdigit()]
-            if found:
-                presets.append(preset)
-                seeds.update(found)
-        if presets:
-            plan[task] = {'presets': presets, 'seeds': sorted(seeds), 'selected': True, 'available': True, 'reason': ''}
+    plan = plan_from_folders(output)
     return list(plan), plan, manifest
 
 
-def collect(output, tasks, plan):
-    """{task: {preset: [RunRecord]}}, problems [(label, text)], not_run {task: reason}."""
-    runs, problems, not_run = {}, [], {}
+def task_problems(output, task, spec, runs):
+    """[(label, text)] of one task's runs (a DataFrame) and of its folders nobody planned."""
+    problems = [('%s/%s/seed_%d' % (task, r.method, r.seed), r.problem)
+                for r in runs.itertuples() if r.status in ('bad', 'missing')]
+    usable = runs['status'].isin(['ok', 'undefined']).groupby(runs['method'], sort=False).sum()
+    problems += [('%s/%s' % (task, method), '%d of %d planned seeds usable' % (n, len(spec['seeds'])))
+                 for method, n in usable.items() if n < len(spec['seeds'])]
+    tdir = os.path.join(output, task)
+    if os.path.isdir(tdir):
+        problems += [('%s/%s' % (task, preset), 'folder not in the campaign plan; ignored')
+                     for preset in sorted(os.listdir(tdir))
+                     if os.path.isdir(os.path.join(tdir, preset)) and preset not in spec['presets']]
+    return problems
+
+
+def collect(output, tasks, plan, manifest=None):
+    """The Campaign of every planned run of every task that ran."""
+    rows, metrics, problems, not_run = [], [], [], {}
     for task in tasks:
         spec = plan[task]
-        records = {}
-        any_folder = False
-        for preset in spec['presets']:
-            records[preset] = []
-            for seed in spec['seeds']:
-                r = inspect_run(RunRecord(task, preset, seed, os.path.join(output, task, preset, 'seed_%d' % seed)))
-                records[preset].append(r)
-                any_folder = any_folder or r.status != 'missing'
-        if not any_folder and (not spec.get('selected', True) or not spec.get('available', True)):
-            reason = spec.get('reason') or 'not selected when the campaign ran'
-            not_run[task] = reason
+        found = [run_row(task, preset, seed, os.path.join(output, task, preset, 'seed_%d' % seed))
+                 for preset in spec['presets'] for seed in spec['seeds']]
+        task_runs = pd.DataFrame([row for row, _ in found],
+                                 columns=['task', 'method', 'seed', 'folder', 'status', 'problem'] if not found else None)
+        if (task_runs['status'] == 'missing').all() and (not spec.get('selected', True) or not spec.get('available', True)):
+            not_run[task] = spec.get('reason') or 'not selected when the campaign ran'
             continue
-        runs[task] = records
-        for preset, rs in records.items():
-            for r in rs:
-                if r.status in ('bad', 'missing'):
-                    problems.append((r.label, r.problem))
-            usable = sum(r.status in ('ok', 'undefined') for r in rs)
-            if usable < len(spec['seeds']):
-                problems.append(('%s/%s' % (task, preset), '%d of %d planned seeds usable' % (usable, len(spec['seeds']))))
-        # Folders nobody planned: said, not analysed.
-        tdir = os.path.join(output, task)
-        if os.path.isdir(tdir):
-            for preset in sorted(os.listdir(tdir)):
-                if os.path.isdir(os.path.join(tdir, preset)) and preset not in spec['presets']:
-                    problems.append(('%s/%s' % (task, preset), 'folder not in the campaign plan; ignored'))
-    return runs, problems, not_run
+        rows += [row for row, _ in found]
+        metrics += [m for _, m in found if m is not None]
+        problems += task_problems(output, task, spec, task_runs)
+    runs = pd.DataFrame(rows, columns=None if rows else ['task', 'method', 'seed', 'status'])
+    return Campaign(runs, pd.concat(metrics, ignore_index=True) if metrics else None, plan=plan, tasks=tasks,
+                    manifest=manifest, problems=problems, not_run=not_run, output=output)
 
 
-def values(records, metric):
-    return np.array([float(r.summary[metric]) for r in records if r.status == 'ok' and r.summary.get(metric) is not None])
+class Campaign:
+    """A campaign's runs (one row per planned run: task, method, seed, status, problem and the fields
+    of summary.json), their per-generation metrics, and the rank-sum families computed on them."""
 
+    def __init__(self, runs, metrics=None, plan=None, tasks=None, manifest=None, problems=None, not_run=None,
+                 output=''):
+        runs = runs.reset_index(drop=True)
+        for column in ['folder', 'problem', 'reevaluation_share', 'corrected_coverage'] + [m for m, _ in METRICS]:
+            if column not in runs.columns:
+                runs[column] = np.nan
+        self.runs = runs
+        self.metrics = metrics if metrics is not None else pd.DataFrame(
+            columns=['task', 'method', 'seed'] + list(METRICS_COLUMNS + OPTIONAL_METRICS_COLUMNS))
+        self.tasks = ordered(runs['task'])
+        self.methods = ordered(runs['method'])
+        self.plan = plan if plan is not None else {
+            t: {'presets': ordered(runs.loc[runs.task == t, 'method']),
+                'seeds': sorted(set(runs.loc[runs.task == t, 'seed']))} for t in self.tasks}
+        self.plan_tasks = list(tasks) if tasks is not None else list(self.plan)
+        self.manifest, self.output = manifest, output
+        self.problems = problems if problems is not None else []
+        self.not_run = not_run if not_run is not None else {}
+        self._families = {}
 
-def method_state(records):
-    ok = [r for r in records if r.status == 'ok']
-    if ok:
-        return 'ok'
-    if records and all(r.status == 'undefined' for r in records):
-        return 'undefined'
-    if any(r.status == 'undefined' for r in records):
-        return 'undefined'
-    return 'missing'
+    def task_methods(self, task):
+        return ordered(self.runs.loc[self.runs['task'] == task, 'method'])
+
+    def state(self, task, method):
+        """ok (some run usable) | undefined | missing | absent (not in the campaign)."""
+        status = self.runs.loc[(self.runs['task'] == task) & (self.runs['method'] == method), 'status']
+        if status.empty:
+            return 'absent'
+        for state in ('ok', 'undefined'):
+            if (status == state).any():
+                return state
+        return 'missing'
+
+    def ok_runs(self, task=None, method=None):
+        sel = self.runs['status'] == 'ok'
+        if task is not None:
+            sel &= self.runs['task'] == task
+        if method is not None:
+            sel &= self.runs['method'] == method
+        return self.runs[sel]
+
+    def values(self, task, method, metric):
+        return pd.to_numeric(self.ok_runs(task, method)[metric], errors='coerce').dropna().to_numpy(dtype=float)
+
+    def median(self, task, method, metric='corrected_qd_score'):
+        v = self.values(task, method, metric)
+        return float(np.median(v)) if len(v) else None
+
+    def recorded_metrics(self):
+        """The METRICS some usable run recorded (average_samples_received is absent from old runs)."""
+        ok = self.ok_runs()
+        return [(m, name) for m, name in METRICS if pd.to_numeric(ok[m], errors='coerce').notna().any()] or \
+            list(METRICS[:2])
+
+    def family(self, task, metric, focus):
+        """focus against every other method of the task on metric (cached; see rank_sum_family)."""
+        key = (task, metric, focus)
+        if key not in self._families:
+            self._families[key] = rank_sum_family(self, task, metric, focus)
+        return self._families[key]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -279,127 +390,613 @@ def method_state(records):
 
 def holm(pvalues):
     """Holm-Bonferroni adjusted p-values (same order), monotone and capped at 1."""
-    order = sorted(range(len(pvalues)), key=lambda i: pvalues[i])
-    m = len(pvalues)
-    adjusted = [0.0] * m
-    running = 0.0
-    for rank, i in enumerate(order):
-        running = max(running, min(1.0, (m - rank) * pvalues[i]))
-        adjusted[i] = running
-    return adjusted
+    p = np.asarray(pvalues, dtype=float)
+    if p.size == 0:
+        return []
+    order = np.argsort(p, kind='stable')
+    adjusted = np.minimum(1.0, np.maximum.accumulate((p.size - np.arange(p.size)) * p[order]))
+    out = np.empty_like(p)
+    out[order] = adjusted
+    return out.tolist()
+
+
+def min_p(n1, n2):
+    """Smallest two-sided p-value the exact rank-sum test can give with n1 and n2 seeds: the two
+    complete separations out of the C(n1 + n2, n1) equally likely orderings, 2 / C(n1 + n2, n1)."""
+    if n1 < 1 or n2 < 1:
+        return 1.0
+    return min(1.0, 2.0 / math.comb(n1 + n2, n1))
+
+
+def min_p_holm(n1, n2, family):
+    """Smallest Holm-corrected p of one of `family` comparisons that all have n1 and n2 seeds."""
+    return min(1.0, family * min_p(n1, n2))
+
+
+def _rank_total(a, b, axis):
+    return np.sum(a, axis=axis)
 
 
 def rank_sum(x, y):
-    """Two-sided Wilcoxon rank-sum test (Mann-Whitney U); (U, p). scipy picks the exact
-    distribution for small samples without ties, else the normal approximation."""
-    result = stats.mannwhitneyu(x, y, alternative='two-sided')
-    return float(result.statistic), float(result.pvalue)
+    """Two-sided Wilcoxon rank-sum (Mann-Whitney U) test of x against y: (U of x, p, test used).
+
+    Exact whenever it is affordable, so that no p-value is below the smallest one the seeds allow:
+    scipy's exact distribution of U without ties; with ties, an exact permutation test of the
+    rank sum (midranks) over all C(n1 + n2, n1) splits; beyond that the normal approximation."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    u = float(stats.mannwhitneyu(x, y, method='asymptotic').statistic)
+    pooled = np.concatenate([x, y])
+    distinct = np.unique(pooled).size
+    if distinct == 1:
+        return u, 1.0, 'identical values'
+    if distinct == pooled.size and max(x.size, y.size) <= EXACT_MAX_SEEDS:
+        return u, float(stats.mannwhitneyu(x, y, method='exact').pvalue), 'exact'
+    if distinct < pooled.size and math.comb(pooled.size, x.size) <= EXACT_LIMIT:
+        ranks = stats.rankdata(pooled)
+        if min(x.size, y.size) == 1:  # permutation_test wants two per sample; one value's rank is uniform
+            single = ranks[0] if x.size == 1 else ranks[-1]
+            p = 2 * min(np.mean(ranks <= single), np.mean(ranks >= single))
+            return u, min(1.0, float(p)), 'exact permutation (ties)'
+        result = stats.permutation_test((ranks[:x.size], ranks[x.size:]), _rank_total, vectorized=True,
+                                        permutation_type='independent', alternative='two-sided', n_resamples=np.inf)
+        return u, min(1.0, float(result.pvalue)), 'exact permutation (ties)'
+    return u, float(stats.mannwhitneyu(x, y, method='asymptotic').pvalue), 'normal approximation'
 
 
-def compare(runs, reference='eme'):
-    """Rows of the p-value table: EME against every other method, per task and metric."""
-    rows = []
-    for task, records in runs.items():
-        if reference not in records or method_state(records[reference]) != 'ok':
-            for metric, _ in METRICS:
-                for method in records:
-                    if method != reference:
-                        rows.append({'task': task, 'metric': metric, 'method': method, 'state': 'no %s runs' % reference})
-            continue
-        for metric, _ in METRICS:
-            ref = values(records[reference], metric)
-            family = []
-            for method, rs in records.items():
-                if method == reference:
-                    continue
-                state = method_state(rs)
-                row = {'task': task, 'metric': metric, 'method': method, 'n_ref': len(ref),
-                       'median_ref': float(np.median(ref)), 'state': state}
-                if state == 'ok':
-                    other = values(rs, metric)
-                    row.update({'n_other': len(other), 'median_other': float(np.median(other))})
-                    if len(ref) >= 2 and len(other) >= 2:
-                        if np.all(ref == ref[0]) and np.all(other == other[0]) and ref[0] == other[0]:
-                            u, p = len(ref) * len(other) / 2.0, 1.0  # identical constants: no difference
-                        else:
-                            u, p = rank_sum(ref, other)
-                        row.update({'U': u, 'p': p})
-                        family.append(row)
-                    else:
-                        row['state'] = 'too few runs'
-                rows.append(row)
-            for row, adjusted in zip(family, holm([r['p'] for r in family])):
-                row['p_holm'] = adjusted
-                diff = row['median_ref'] - row['median_other']
-                row['direction'] = ('%s higher' % label(reference)) if diff > 0 else (
-                    ('%s lower' % label(reference)) if diff < 0 else 'equal medians')
-                row['significant'] = adjusted < ALPHA
-    return rows
+def compare_pair(c, task, metric, focus, other):
+    """One row of a family: focus against other on task and metric (state ok when tested)."""
+    ref = c.values(task, focus, metric)
+    row = {'task': task, 'metric': metric, 'reference': focus, 'method': other, 'n_ref': len(ref),
+           'median_ref': float(np.median(ref)) if len(ref) else np.nan}
+    ref_state, state = c.state(task, focus), c.state(task, other)
+    if ref_state != 'ok':
+        return dict(row, state='no %s runs' % focus)
+    if state != 'ok':
+        return dict(row, state=state)
+    values = c.values(task, other, metric)
+    row.update({'n_other': len(values), 'median_other': float(np.median(values)) if len(values) else np.nan})
+    if not len(ref) or not len(values):
+        return dict(row, state='not recorded')
+    u, p, test = rank_sum(ref, values)
+    sign = int(np.sign(u - len(ref) * len(values) / 2.0))
+    direction = {1: '%s higher', -1: '%s lower', 0: '%s equal'}[sign] % label(focus)
+    return dict(row, state='ok', U=u, p=p, test=test, min_p=min_p(len(ref), len(values)), sign=sign,
+                direction=direction)
 
 
-def has_p(row):
-    p = row.get('p_holm') if row else None
-    return p is not None and not (isinstance(p, float) and math.isnan(p))
+def rank_sum_family(c, task, metric, focus):
+    """focus against every other method of the task on metric: one row per other method, the
+    tested ones Holm-corrected together (p_holm), with the smallest p each could reach (min_p) and
+    the smallest corrected p the family could reach (min_p_holm: Holm's correction is monotone, so
+    it is the correction of the min_p values). Direction from U: above n1 n2 / 2, focus higher."""
+    frame = pd.DataFrame([compare_pair(c, task, metric, focus, other)
+                          for other in c.task_methods(task) if other != focus], columns=PVALUE_FIELDS)
+    tested = frame['state'] == 'ok'
+    frame.loc[tested, 'family'] = int(tested.sum())
+    frame.loc[tested, 'p_holm'] = holm(frame.loc[tested, 'p'])
+    frame.loc[tested, 'min_p_holm'] = holm(frame.loc[tested, 'min_p'])
+    frame['significant'] = tested & (frame['p_holm'] < ALPHA)
+    return frame
+
+
+def compare(c, reference='eme'):
+    """The p-value table: reference against every other method, per task and recorded metric."""
+    frames = [c.family(task, metric, reference) for task in c.tasks for metric, _ in c.recorded_metrics()]
+    frames = [f for f in frames if not f.empty]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=PVALUE_FIELDS)
+
+
+def outcome(row, expect, threshold=ALPHA):
+    """The verdict rule for one comparison of a claim that the family's focus method is `expect`
+    ('higher' or 'lower') than row['method']: (verdict, reason).
+
+    agrees: Holm-corrected p < threshold and the rank-sum statistic on the claimed side (the
+    two-sided test read one-sided); disagrees: p < ALPHA on the other side; otherwise inconclusive,
+    because the seeds cannot reach the threshold (smallest attainable corrected p >= threshold) or
+    because no significant difference was found (which does not show there is none)."""
+    if row is None or row.get('state') != 'ok':
+        return 'inconclusive', 'not tested (%s)' % ('no runs' if row is None else row.get('state'))
+    want = 1 if expect == 'higher' else -1
+    if row['p_holm'] < threshold and row['sign'] == want:
+        return 'agrees', 'significant'
+    if row['p_holm'] < ALPHA and row['sign'] == -want:
+        return 'disagrees', 'significant the other way'
+    if row['min_p_holm'] >= threshold:
+        return 'inconclusive', 'these seeds cannot reach p < %s' % fmt_threshold(threshold)
+    if row['p_holm'] < ALPHA and row['sign'] == want:
+        return 'inconclusive', 'significant at %s but not at the paper\'s %s' % (fmt_threshold(ALPHA),
+                                                                               fmt_threshold(threshold))
+    return 'inconclusive', 'no significant difference'
+
+
+def combine(verdicts):
+    """A claim's verdict from its tasks' verdicts ('not checked' ones do not count)."""
+    verdicts = [v for v in verdicts if v != 'not checked']
+    if not verdicts:
+        return 'not checked'
+    if 'disagrees' in verdicts:
+        return 'disagrees'
+    return 'agrees' if all(v == 'agrees' for v in verdicts) else 'inconclusive'
 
 
 def fmt_p(p):
     if p is None or (isinstance(p, float) and math.isnan(p)):
-        return 'n/a: too few seeds for a test'
+        return 'n/a'
     if p < 1e-3:
         return '%.1e' % p
     return '%.3f' % p
 
 
+def fmt_threshold(t):
+    return '%g' % t
+
+
+def fmt_range(values, fmt=fmt_p):
+    lo, hi = min(values), max(values)
+    return fmt(lo) if fmt(lo) == fmt(hi) else '%s to %s' % (fmt(lo), fmt(hi))
+
+
+def seeds_text(rows):
+    """'10 seeds per method' or 'seeds: EME 10, ME 9' for the tested rows of a family."""
+    seeds = {}
+    for r in rows.itertuples():
+        seeds[r.reference] = int(r.n_ref)
+        seeds[r.method] = int(r.n_other)
+    if len(set(seeds.values())) == 1:
+        return '%d seed%s per method' % (next(iter(seeds.values())), '' if next(iter(seeds.values())) == 1 else 's')
+    return 'seeds: ' + ', '.join('%s %d' % (label(m), n) for m, n in seeds.items())
+
+
+def power_text(rows):
+    """Seeds and smallest attainable p of the comparisons a finding rests on ('' when none)."""
+    rows = rows[rows['state'] == 'ok'] if rows is not None else None
+    if rows is None or rows.empty:
+        return ''
+    return '%s, smallest attainable p %s (Holm-corrected over %s comparisons: %s)' % (
+        seeds_text(rows), fmt_range(rows['min_p']), fmt_range(rows['family'], lambda v: '%d' % v),
+        fmt_range(rows['min_p_holm']))
+
+
+# ---------------------------------------------------------------------------------------------
+# Claims of the paper, checked
+
+
+@dataclass
+class Finding:
+    """One task's evidence for a claim: a verdict, the text, the comparisons it rests on."""
+    task: str
+    verdict: str
+    text: str
+    rows: object = None        # DataFrame of family rows, or None for a check that is not a test
+    extra: str = ''            # why this finding is shown but not part of the verdict
+    reason: str = ''           # why it is inconclusive
+
+    def line(self):
+        power = power_text(self.rows)
+        return '- %s%s: %s — %s%s.' % (task_label(self.task), ' (%s)' % self.extra if self.extra else '',
+                                       self.verdict, self.text, ' [%s]' % power if power else '')
+
+
+@dataclass
+class Claim:
+    who: str                   # the method the claim is about
+    quote: str                 # the paper's words
+    criterion: str             # how it is checked here
+    tasks: tuple = ()          # the tasks the verdict is taken on
+    findings: list = field(default_factory=list)
+    not_test: str = ''         # set when the claim is a budget or status check, not a statistical test
+
+    @property
+    def verdict(self):
+        return combine([f.verdict for f in self.findings if not f.extra])
+
+    def scope(self, c):
+        """'' or which of the claim's tasks gave no verdict, and why."""
+        found = {f.task: f for f in self.findings if not f.extra}
+        missing = [t for t in self.tasks if t not in found or found[t].verdict == 'not checked']
+        if not missing:
+            return ''
+        why = ['%s (%s)' % (task_label(t), found[t].text if t in found else 'not in this campaign') for t in missing]
+        return 'Checked on %d of %d tasks; unchecked: %s' % (len(self.tasks) - len(missing), len(self.tasks),
+                                                            ', '.join(why))
+
+    def power(self):
+        """Seeds and smallest attainable p per group of tasks, for the verdict line."""
+        groups = {}
+        for f in self.findings:
+            text = power_text(f.rows) if not f.extra and f.verdict != 'not checked' else ''
+            if text:
+                groups.setdefault(text, []).append(task_label(f.task))
+        return '; '.join('%s: %s' % (', '.join(tasks), text) for text, tasks in groups.items())
+
+    def heading(self, c):
+        """The claim in the paper's words, the verdict, why, the seeds and smallest attainable p."""
+        reasons = ordered(f.reason for f in self.findings if not f.extra and f.verdict == 'inconclusive' and f.reason)
+        power = self.power()
+        notes = ['; '.join(reasons) if self.verdict == 'inconclusive' and reasons else '',
+                 ('Seeds and smallest attainable p: %s' % power) if power else '', self.not_test, self.scope(c)]
+        return '**%s: "%s"** — **%s**%s' % (label(self.who), self.quote, self.verdict,
+                                             ''.join('. %s%s' % (n[0].upper(), n[1:]) for n in notes if n) + '.')
+
+
+def not_checked(c, task, who):
+    """A 'not checked' finding when task did not run or who has no usable run on it, else None."""
+    if task not in c.tasks:
+        return Finding(task, 'not checked', 'not run: %s' % c.not_run[task] if task in c.not_run else
+                       'not in this campaign')
+    state = c.state(task, who)
+    if state != 'ok':
+        return Finding(task, 'not checked', '%s %s' % (label(who), 'not in this campaign' if state == 'absent'
+                                                        else 'is %s' % state))
+    return None
+
+
+def names(rows):
+    return ', '.join('%s p=%s' % (label(r.method), fmt_p(r.p_holm)) for r in rows.itertuples()) or 'none'
+
+
+def standing(c, task, who, side, field_methods, metric='corrected_qd_score', extra=''):
+    """Finding for "who does well on task" (side 'top') or "does badly" ('bottom'), by its net
+    standing among the other methods of the paper: the methods it is significantly above minus those
+    significantly above it. Positive agrees with 'top' and disagrees with 'bottom', negative the
+    reverse, zero (no significant difference at all, or as many either way) is inconclusive."""
+    skip = not_checked(c, task, who)
+    if skip:
+        return Finding(task, skip.verdict, skip.text, extra=extra)
+    fam = c.family(task, metric, who)
+    fam = fam[fam['method'].isin(field_methods) & (fam['method'] != who) & (fam['state'] == 'ok')]
+    if fam.empty:
+        return Finding(task, 'not checked', 'no other method of the paper ran', extra=extra)
+    above = fam[fam['significant'] & (fam['sign'] > 0)]
+    below = fam[fam['significant'] & (fam['sign'] < 0)]
+    level = fam[~fam['significant']]
+    net = (len(above) - len(below)) * (1 if side == 'top' else -1)
+    verdict = 'agrees' if net > 0 else ('disagrees' if net < 0 else 'inconclusive')
+    medians = {m: c.median(task, m, metric) for m in [who] + list(fam['method'])}
+    rank = sorted(medians.values(), reverse=True).index(medians[who]) + 1
+    text = '%s median %.4g (%d of %d by median); significantly above %d (%s), below %d (%s), not significantly ' \
+           'different from %d (%s)' % (label(who), medians[who], rank, len(medians), len(above), names(above),
+                                        len(below), names(below), len(level), names(level))
+    reason = ''
+    if verdict == 'inconclusive':
+        reason = ('these seeds cannot reach p < %s' % fmt_threshold(ALPHA) if (fam['min_p_holm'] >= ALPHA).all()
+                  else 'no significant difference' if above.empty else 'as many significant differences either way')
+        text += ': %s' % reason
+    return Finding(task, verdict, text, fam, extra, reason)
+
+
+def pairwise(c, task, who, other, metric, expect, threshold=ALPHA, extra=''):
+    """Finding for "who is higher (expect 'higher') or lower than other on metric and task"."""
+    skip = not_checked(c, task, who) or not_checked(c, task, other)
+    if skip:
+        return Finding(task, skip.verdict, skip.text, extra=extra)
+    fam = c.family(task, metric, who)
+    rows = fam[fam['method'] == other]
+    verdict, reason = outcome(rows.iloc[0].to_dict(), expect, threshold)
+    r = rows.iloc[0]
+    text = '%s %s median %.4g vs %s %.4g, Holm-corrected p %s (%s)' % (
+        metric_label(metric), label(who), r['median_ref'], label(other), r['median_other'], fmt_p(r['p_holm']),
+        r['direction'])
+    return Finding(task, verdict, '%s: %s' % (text, reason), rows, extra, reason if verdict == 'inconclusive' else '')
+
+
+def against_all(c, task, who, field_methods, threshold, mode, extra=''):
+    """Finding for "who matches the best" (mode 'match': disagrees when another method is
+    significantly above it, agrees only when it is significantly above every other one, i.e. it is
+    the best; no equivalence test, so a tie cannot agree) or "who outperforms all" (mode 'all')."""
+    skip = not_checked(c, task, who)
+    if skip:
+        return Finding(task, skip.verdict, skip.text, extra=extra)
+    fam = c.family(task, 'corrected_qd_score', who)
+    fam = fam[fam['method'].isin(field_methods) & (fam['state'] == 'ok')]
+    if fam.empty:
+        return Finding(task, 'not checked', 'no other method of the paper ran', extra=extra)
+    results = [outcome(r._asdict(), 'higher', threshold) for r in fam.itertuples(index=False)]
+    verdict = combine([v for v, _ in results])
+    best = fam.loc[fam['median_other'].idxmax()]
+    text = '%s median %.4g, best other %s %.4g; significantly above: %s; significantly below: %s' % (
+        label(who), fam['median_ref'].iloc[0], label(best['method']), best['median_other'],
+        names(fam[[v == 'agrees' for v, _ in results]]), names(fam[[v == 'disagrees' for v, _ in results]]))
+    reason = ''
+    if verdict == 'inconclusive':
+        reason = '; '.join(ordered(r for v, r in results if v == 'inconclusive'))
+        if mode == 'match':
+            reason += ' ("matching" the best cannot be shown without an equivalence test)'
+        text += ': %s' % reason
+    return Finding(task, verdict, text, fam, extra, reason)
+
+
+def extra_tasks(c, verdict_tasks, candidates=None):
+    """Tasks of the campaign shown beside a claim but outside its verdict (not in the paper's set)."""
+    return [t for t in (candidates if candidates is not None else c.tasks) if t in c.tasks and t not in verdict_tasks]
+
+
+def with_extras(c, claim, make, extra_candidates=None):
+    """Fills claim.findings with make(task, extra) over its tasks, then over the extra tasks."""
+    claim.findings = [make(t, '') for t in claim.tasks]
+    claim.findings += [make(t, 'not in the paper\'s results; not part of the verdict')
+                       for t in extra_tasks(c, claim.tasks, extra_candidates)]
+    return claim
+
+
+def status_check(c, task, who, undefined_expected, extra=''):
+    """Finding for "who is (not) defined on task", from the runs' status (not a statistical test)."""
+    if task not in c.tasks:
+        return Finding(task, 'not checked', 'not run: %s' % c.not_run[task] if task in c.not_run else
+                       'not in this campaign', extra=extra)
+    runs = c.runs[(c.runs['task'] == task) & (c.runs['method'] == who)]
+    state = c.state(task, who)
+    if state in ('absent', 'missing'):
+        return Finding(task, 'not checked', '%s %s' % (label(who), 'not in this campaign' if state == 'absent'
+                                                        else 'has no usable run'), extra=extra)
+    verdict = 'agrees' if (state == 'undefined') == undefined_expected else 'disagrees'
+    return Finding(task, verdict, '%s undefined on %d of %d planned runs, usable on %d' % (
+        label(who), (runs['status'] == 'undefined').sum(), len(runs), (runs['status'] == 'ok').sum()), extra=extra)
+
+
+def when_defined(c, task, who, side, extra=''):
+    """standing() on the tasks where who ran; 'not checked' where it is undefined."""
+    if task in c.tasks and c.state(task, who) == 'undefined':
+        return Finding(task, 'not checked', '%s undefined (the claim is about the tasks where it is defined)' %
+                       label(who), extra=extra)
+    return standing(c, task, who, side, PAPER_METHODS, extra=extra)
+
+
+def budget_check(c, task, who, other):
+    """Finding for "who spends no more evaluations than other": every run's total (not a test)."""
+    skip = not_checked(c, task, who) or not_checked(c, task, other)
+    if skip:
+        return skip
+    mine, theirs = c.values(task, who, 'evaluations'), c.values(task, other, 'evaluations')
+    if not len(mine) or not len(theirs):
+        return Finding(task, 'not checked', 'evaluations not recorded')
+    share = c.median(task, who, 'reevaluation_share') or 0.0
+    verdict = 'agrees' if mine.max() <= theirs.min() else 'disagrees'
+    return Finding(task, verdict, '%s spent at most %d evaluations per run (%.0f %% on re-evaluated elites, median '
+                   'over seeds), %s at least %d (%d and %d runs)' % (
+                       label(who), mine.max(), 100 * share, label(other), theirs.min(), len(mine), len(theirs)))
+
+
+def reevaluation_note(c, task, finding, who):
+    """Adds the median share of the budget spent on re-evaluations (context, not part of the test)."""
+    shares = {m: c.median(task, m, 'reevaluation_share') for m in (who, 'eme')}
+    if shares[who] is not None:
+        finding.text += '; re-evaluations take %.0f %% of %s\'s evaluations%s (median over seeds)' % (
+            100 * shares[who], label(who), '' if shares['eme'] is None or who == 'eme' else
+            ', EME\'s %.0f %%' % (100 * shares['eme']))
+    return finding
+
+
+STANDING = ('corrected QD-score on each task named; %s = %s is significantly %s more of the other methods of the '
+            'paper that ran on the task than it is significantly %s (Holm-corrected p < %s, the two-sided test read '
+            'one-sided; the family is %s against every other method of the task); the reverse disagrees; as many '
+            'either way, or no significant difference at all, is inconclusive.')
+
+
+def me_claims(c):
+    me = Claim('me', 'performs among the worst across the board', STANDING % (
+        '"among the worst"', 'ME', 'below', 'above', fmt_threshold(ALPHA), 'ME') + ' Every task of the paper.',
+        PAPER_TASKS)
+    well = Claim('me_sampling', 'performs well on tasks with descriptor noise', STANDING % (
+        '"performs well"', 'ME-Sampling', 'above', 'below', fmt_threshold(ALPHA), 'ME-Sampling') +
+        ' Tasks with descriptor noise: the paper\'s Arm Desc Noise (Ant, its counter-example, is the next claim).',
+        ('arm_descriptor_noise',))
+    ant = Claim('me_sampling', 'its tendency to hinder exploration is visible on more complex control tasks such as '
+                'Ant', STANDING % (
+        '"hinders exploration"', 'ME-Sampling', 'below', 'above', fmt_threshold(ALPHA), 'ME-Sampling') +
+                ' Ant.', ('ant',))
+    return [with_extras(c, me, lambda t, x: standing(c, t, 'me', 'bottom', PAPER_METHODS, extra=x)),
+            with_extras(c, well, lambda t, x: standing(c, t, 'me_sampling', 'top', PAPER_METHODS, extra=x),
+                        ['arm_descriptor_noise_005']),
+            with_extras(c, ant, lambda t, x: standing(c, t, 'me_sampling', 'bottom', PAPER_METHODS, extra=x), [])]
+
+
+def deep_grid_and_as_claims(c):
+    strong = Claim('deep_grid', 'is a strong competitor in tasks with limited descriptor noise', STANDING % (
+        '"strong competitor"', 'Deep-Grid', 'above', 'below', fmt_threshold(ALPHA), 'Deep-Grid') +
+        ' Tasks with limited descriptor noise: those the paper does not name as too noisy for the cells.',
+        LIMITED_DESCRIPTOR_NOISE)
+    weak = Claim('deep_grid', 'struggles when the noise on the descriptor becomes too large compared to the size of '
+                 'the cells (Arm Desc Noise and Ant tasks)', STANDING % (
+        '"struggles"', 'Deep-Grid', 'below', 'above', fmt_threshold(ALPHA), 'Deep-Grid') +
+                 ' Both arm descriptor-noise tasks (the paper\'s 0.01 and 0.05) and Ant.', LARGE_DESCRIPTOR_NOISE)
+    undefined = Claim('as', 'is not defined in two of the tasks (Hexapod and Ant)', 'AS\'s runs on Hexapod and Ant '
+                      'are all recorded as undefined (eqd_run refuses the budget); other tasks are shown.',
+                      ('hexapod', 'ant'), not_test='a status check of the runs, not a statistical test')
+    best = Claim('as', 'when defined, it is one of the best-performing approaches', STANDING % (
+        '"one of the best"', 'AS', 'above', 'below', fmt_threshold(ALPHA), 'AS') +
+        ' Every task of the paper where AS ran.', PAPER_TASKS)
+    return [with_extras(c, strong, lambda t, x: standing(c, t, 'deep_grid', 'top', PAPER_METHODS, extra=x)),
+            with_extras(c, weak, lambda t, x: standing(c, t, 'deep_grid', 'bottom', PAPER_METHODS, extra=x), []),
+            with_extras(c, undefined, lambda t, x: status_check(c, t, 'as', not x, extra=x and 'the paper: defined')),
+            with_extras(c, best, lambda t, x: when_defined(c, t, 'as', 'top', extra=x))]
+
+
+def adapt_me_claims(c):
+    """Adapt-ME's claims on the sequential form the paper ran; the parallel form as extra rows."""
+    well = Claim('adapt_me', 'performs well on the low-dimensional Arm task', STANDING % (
+        '"performs well"', 'Adapt-ME', 'above', 'below', fmt_threshold(ALPHA), 'Adapt-ME') + ' The paper\'s arm tasks.',
+        ARM_TASKS)
+    struggles = Claim('adapt_me', 'struggles with higher-dimensional tasks', STANDING % (
+        '"struggles"', 'Adapt-ME', 'below', 'above', fmt_threshold(ALPHA), 'Adapt-ME') + ' Hexapod, Walker, Ant.',
+        HIGH_DIMENSIONAL_TASKS)
+    samples = Claim('adapt_me', 'The Average Samples indicate that a significant portion of the sampling budget is '
+                    'spent on re-evaluating solutions', (STANDING % (
+        'the claim', 'Adapt-ME', 'above', 'below', fmt_threshold(ALPHA), 'Adapt-ME')).replace(
+                        'corrected QD-score', 'average samples') +
+                    ' On the tasks where the paper says it struggles (Hexapod, Walker, Ant). The share of its '
+                    'evaluations spent on re-evaluations is shown beside it (not tested).', HIGH_DIMENSIONAL_TASKS)
+    parallel = 'Adapt-ME (parallel), the appendix\'s form; not part of the verdict'
+    out = []
+    for claim, side, metric in ((well, 'top', 'corrected_qd_score'), (struggles, 'bottom', 'corrected_qd_score'),
+                                (samples, 'top', 'average_samples')):
+        def make(t, x, who='adapt_me', side=side, metric=metric):
+            f = standing(c, t, who, side, PAPER_METHODS, metric=metric, extra=x)
+            return reevaluation_note(c, t, f, who) if metric == 'average_samples' and f.rows is not None else f
+        with_extras(c, claim, make, [t for t in c.tasks if t.startswith('arm_')] if claim is well else [])
+        if 'adapt_me_parallel' in c.methods:
+            claim.findings += [make(t, parallel, 'adapt_me_parallel') for t in claim.tasks if t in c.tasks]
+        out.append(claim)
+    return out
+
+
+def eme_claims(c):
+    board = Claim('eme', 'performs well across the board, matching the performance of the best approach for each '
+                  'task', 'corrected QD-score on every task of the paper: disagrees when another method of the paper '
+                  'is significantly above EME (Holm-corrected p < %s); agrees only when EME is significantly above '
+                  'every other one (it is then the best); otherwise inconclusive, since no equivalence test is made '
+                  'and "no significant difference" does not show a match.' % fmt_threshold(ALPHA), PAPER_TASKS)
+    ant = Claim('eme', 'even outperforming all other approaches on Ant (p<10^-3)', 'corrected QD-score on Ant: EME '
+                'significantly above every other method of the paper at the paper\'s threshold, Holm-corrected '
+                'p < %s; significantly below any of them (p < %s) disagrees.' % (
+                    fmt_threshold(THRESHOLD_EME_ANT), fmt_threshold(ALPHA)), ('ant',))
+    samples = Claim('eme', 'uses significantly more samples than AS on the elites in the final archive for Arm Desc '
+                    'Noise and Walker (p<10^-3)', 'average samples (the paper\'s metric) of EME against AS on Arm '
+                    '(descriptor noise) and Walker: EME higher with Holm-corrected p < %s (the paper\'s threshold; '
+                    'the family is EME against every other method); AS significantly higher (p < %s) disagrees.' % (
+                        fmt_threshold(THRESHOLD_EME_AS), fmt_threshold(ALPHA)), ('arm_descriptor_noise', 'walker'))
+    return [with_extras(c, board, lambda t, x: against_all(c, t, 'eme', PAPER_METHODS, ALPHA, 'match', x)),
+            with_extras(c, ant, lambda t, x: against_all(c, t, 'eme', PAPER_METHODS, THRESHOLD_EME_ANT, 'all', x), []),
+            with_extras(c, samples, lambda t, x: pairwise(c, t, 'eme', 'as', 'average_samples', 'higher',
+                                                          THRESHOLD_EME_AS, x), ['arm_descriptor_noise_005'])]
+
+
+def qdrl_claims(c):
+    """The QD-RL study's claims (EPGA against PGA-ME and ME at 128 evaluations per generation)."""
+    tasks = tuple(c.tasks)
+    pga = Claim('epga', 'outperforms the PGA algorithm across all tasks (p<5.10^-3)', 'corrected QD-score of EPGA '
+                'against PGA-ME on every task: EPGA higher with Holm-corrected p < %s (the paper\'s threshold; the '
+                'family is EPGA against every other method); PGA-ME significantly higher (p < %s) disagrees.' % (
+                    fmt_threshold(THRESHOLD_EPGA_PGA), fmt_threshold(ALPHA)), tasks)
+    me = Claim('epga', 'outperforms ME on every QD-RL task (read from the paper\'s figure; its text states no test)',
+               'corrected QD-score of EPGA against ME on every task: EPGA higher with Holm-corrected p < %s; ME '
+               'significantly higher disagrees.' % fmt_threshold(ALPHA), tasks)
+    cost = Claim('epga', 'this improvement is done at no additional evaluation cost', 'every EPGA run spends no more '
+                 'evaluations than the cheapest PGA-ME run of the task.', tasks,
+                 not_test='a budget check over every run, not a statistical test')
+    pga.findings = [pairwise(c, t, 'epga', 'pga_me', 'corrected_qd_score', 'higher', THRESHOLD_EPGA_PGA) for t in tasks]
+    me.findings = [pairwise(c, t, 'epga', 'me', 'corrected_qd_score', 'higher') for t in tasks]
+    cost.findings = [budget_check(c, t, 'epga', 'pga_me') for t in tasks]
+    return [pga, me, cost]
+
+
+def claims(c, reference='eme'):
+    """The paper's claims checked on the campaign: [Claim] (verdict, findings, criterion)."""
+    if reference == 'epga' or ('epga' in c.methods and 'eme' not in c.methods):
+        return qdrl_claims(c)
+    return me_claims(c) + deep_grid_and_as_claims(c) + adapt_me_claims(c) + eme_claims(c)
+
+
+# ---------------------------------------------------------------------------------------------
+# Tables
+
+
+def markdown(frame, index=False):
+    return frame.to_markdown(index=index, disable_numparse=True)
+
+
+def quartiles_cell(med, q1, q3):
+    return 'not recorded' if pd.isna(med) else '%.2f [%.2f, %.2f]' % (med, q1, q3)
+
+
+def summary_table(c):
+    """Medians and quartiles over seeds per task and method (groupby over the usable runs)."""
+    columns = ['corrected_qd_score', 'average_samples', 'average_samples_received', 'corrected_coverage',
+               'reevaluation_share']
+    ok = c.ok_runs()
+    grouped = ok[columns].apply(pd.to_numeric, errors='coerce').groupby([ok['task'], ok['method']], sort=False)
+    med, q1, q3 = grouped.median(), grouped.quantile(0.25), grouped.quantile(0.75)
+    counts = c.runs.groupby(['task', 'method'], sort=False)['status'].agg(
+        usable=lambda s: int((s == 'ok').sum()), planned='size')
+    rows = []
+    for (task, method), n in counts.iterrows():
+        row = {'task': task_label(task), 'method': label(method), 'runs': '%d/%d' % (n['usable'], n['planned'])}
+        state = c.state(task, method)
+        if state != 'ok':
+            rows.append(dict(row, **{'corrected QD-score median [Q1, Q3]': state}))
+            continue
+        for key, name in METRICS:
+            row['%s median [Q1, Q3]' % name] = quartiles_cell(med.at[(task, method), key], q1.at[(task, method), key],
+                                                             q3.at[(task, method), key])
+        cov, share = med.at[(task, method), 'corrected_coverage'], med.at[(task, method), 'reevaluation_share']
+        row['corrected coverage median'] = '' if pd.isna(cov) else '%.1f %%' % (100 * cov)
+        row['re-evaluation share of the budget (median)'] = '' if pd.isna(share) else '%.1f %%' % (100 * share)
+        rows.append(row)
+    return markdown(pd.DataFrame(rows).fillna('')) if rows else 'No runs.'
+
+
+def write_results_csv(c, path):
+    c.runs.reindex(columns=RESULTS_FIELDS).convert_dtypes().to_csv(path, index=False)
+
+
+def pvalue_cell(r):
+    if r['state'] != 'ok':
+        return r['state']
+    text = '%s (%s)' % (fmt_p(r['p_holm']), r['direction'])
+    return '**%s**' % text if r['significant'] else text
+
+
+def power_cell(r):
+    if r['state'] != 'ok':
+        return r['state']
+    return '%d/%d: %s' % (r['n_ref'], r['n_other'], fmt_p(r['min_p_holm']))
+
+
+def pivot(rows, cell, metric):
+    """A method x task table of cell(row) for one metric."""
+    sub = rows[rows['metric'] == metric]
+    table = sub.assign(cell=sub.apply(cell, axis=1)).pivot(index='method', columns='task', values='cell')
+    table = table.reindex(index=ordered(sub['method']), columns=ordered(sub['task'])).fillna('')
+    table.index = [label(m) for m in table.index]
+    table.columns = [task_label(t) for t in table.columns]
+    return markdown(table.rename_axis('method'), index=True)
+
+
 def pvalue_tables(rows, reference, level='##'):
     """(introduction, Markdown tables) of the p-value table."""
-    intro = ('Two-sided Wilcoxon rank-sum test (Mann-Whitney U, `scipy.stats.mannwhitneyu`) of the final '
-             'values over seeds, Holm-Bonferroni corrected within each task and metric (the family is '
-             '%s against every other method on that task). Cells: corrected p-value, then which median is '
-             'higher; **bold** when p < %.2f. "undefined": the method cannot run on the task at this budget.' %
-             (label(reference), ALPHA))
-    lines = []
-    tasks = []
-    for r in rows:
-        if r['task'] not in tasks:
-            tasks.append(r['task'])
-    for metric, metric_label in METRICS:
-        methods = []
-        for r in rows:
-            if r['metric'] == metric and r['method'] not in methods:
-                methods.append(r['method'])
-        lines += ['%s %s' % (level, metric_label), '', '| method | ' + ' | '.join(task_label(t) for t in tasks) + ' |',
-                  '|---|' + '---|' * len(tasks)]
-        for method in methods:
-            cells = []
-            for task in tasks:
-                r = next((x for x in rows if x['task'] == task and x['metric'] == metric and x['method'] == method), None)
-                if r is None:
-                    cells.append('')
-                elif 'p_holm' in r:
-                    text = '%s (%s)' % (fmt_p(r['p_holm']), r['direction'])
-                    cells.append('**%s**' % text if r['significant'] else text)
-                else:
-                    cells.append(r['state'])
-            lines.append('| %s | %s |' % (label(method), ' | '.join(cells)))
-        lines.append('')
-    return intro, '\n'.join(lines)
+    intro = ('Two-sided Wilcoxon rank-sum test (Mann-Whitney U) of the final values over seeds, exact where '
+             'affordable (`scipy.stats.mannwhitneyu` exact distribution; with ties an exact permutation test of '
+             'the midrank sum; the column `test` of pvalues.csv says which), Holm-Bonferroni corrected within each '
+             'task and metric (the family is %s against every other method on that task). Cells: corrected '
+             'p-value, then which method ranks higher (from U); **bold** when p < %s. "undefined": the method '
+             'cannot run on the task at this budget. The last table gives the seeds (%s/method) and the smallest '
+             'Holm-corrected p-value those seeds allow: below it no difference, however large, can be shown.' %
+             (label(reference), fmt_threshold(ALPHA), label(reference)))
+    if rows.empty:
+        return intro, 'No comparisons.'
+    parts = []
+    for metric, name in METRICS:
+        if (rows['metric'] == metric).any():
+            parts += ['%s %s' % (level, name), '', pivot(rows, pvalue_cell, metric), '']
+    parts += ['%s Seeds and smallest attainable corrected p (%s)' % (level, metric_label(rows['metric'].iloc[0])), '',
+              pivot(rows, power_cell, rows['metric'].iloc[0]), '']
+    return intro, '\n'.join(parts)
 
 
 def write_pvalues(rows, report, reference):
-    fields = ['task', 'metric', 'method', 'state', 'n_ref', 'n_other', 'median_ref', 'median_other', 'U', 'p',
-              'p_holm', 'significant', 'direction']
-    with open(os.path.join(report, 'pvalues.csv'), 'w', newline='') as f:
-        w = csv.DictWriter(f, fieldnames=fields, extrasaction='ignore')
-        w.writeheader()
-        for r in rows:
-            out = dict(r)
-            for k in ('median_ref', 'median_other', 'U', 'p', 'p_holm'):
-                if k in out and isinstance(out[k], float):
-                    out[k] = '%.6g' % out[k]
-            w.writerow(out)
+    rows.reindex(columns=PVALUE_FIELDS).to_csv(os.path.join(report, 'pvalues.csv'), index=False, float_format='%.6g')
     intro, tables = pvalue_tables(rows, reference)
     with open(os.path.join(report, 'pvalues.md'), 'w') as f:
         f.write('# p-values: %s against each method\n\n%s\n\n%s' % (label(reference), intro, tables))
+
+
+def min_p_table(found):
+    """The smallest attainable p of every (seeds, family size) the claims' comparisons have."""
+    rows = pd.concat([f.rows for cl in found for f in cl.findings if f.rows is not None] or [pd.DataFrame(
+        columns=PVALUE_FIELDS)], ignore_index=True)
+    rows = rows[rows['state'] == 'ok']
+    if rows.empty:
+        return ''
+    table = rows[['n_ref', 'n_other', 'family', 'min_p', 'min_p_holm']].drop_duplicates().sort_values(
+        ['n_ref', 'n_other', 'family', 'min_p_holm'])
+    table = table.astype({'n_ref': int, 'n_other': int, 'family': int})
+    table['can reach p < %s' % fmt_threshold(ALPHA)] = np.where(table['min_p_holm'] < ALPHA, 'yes', 'no')
+    table['min_p'] = table['min_p'].map(fmt_p)
+    table['min_p_holm'] = table['min_p_holm'].map(fmt_p)
+    return markdown(table.rename(columns={
+        'n_ref': 'seeds n1 (method of the claim)', 'n_other': 'seeds n2 (other method)',
+        'family': 'comparisons in the Holm family', 'min_p': 'smallest p, 2 / C(n1 + n2, n1)',
+        'min_p_holm': 'smallest Holm-corrected p'}))
 
 
 # ---------------------------------------------------------------------------------------------
@@ -409,46 +1006,38 @@ def write_pvalues(rows, report, reference):
 def method_colours(methods):
     cmap = plt.get_cmap('tab10')
     fixed = ['me', 'me_sampling', 'as', 'deep_grid', 'adapt_me', 'eme']
-    out = {}
-    extra = 0
-    for m in methods:
-        if m in fixed:
-            out[m] = cmap(fixed.index(m))
-        else:
-            out[m] = cmap((len(fixed) + extra) % 10)
-            extra += 1
-    return out
+    extras = [m for m in methods if m not in fixed]
+    return {m: cmap(fixed.index(m) if m in fixed else (len(fixed) + extras.index(m)) % 10) for m in methods}
 
 
-def stack(series):
-    """Arrays of different lengths as one (runs x generations) array padded with NaN."""
-    length = max(len(s) for s in series)
-    out = np.full((len(series), length), np.nan)
-    for i, s in enumerate(series):
-        out[i, :len(s)] = s
-    return out
+def convergence_keys(c, task):
+    """The per-generation metrics to draw: illusory QD-score, average samples, and average samples
+    received when some run of the task recorded it."""
+    keys = [('illusory_qd_score', 'illusory QD-score'), ('average_samples', 'average samples (top layer)')]
+    m = c.metrics[c.metrics['task'] == task]
+    if 'average_samples_received' in m and m['average_samples_received'].notna().any():
+        keys.append(('average_samples_received', 'average samples received (top layer)'))
+    return keys
 
 
-def plot_convergence(task, records, colours, path):
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
-    for method, rs in records.items():
-        ok = [r for r in rs if r.status == 'ok']
-        if not ok:
-            continue
-        for ax, key in zip(axes, ('illusory_qd_score', 'average_samples')):
-            data = stack([r.metrics[key] for r in ok])
-            generations = np.arange(data.shape[1]) + 1
-            with np.errstate(all='ignore'):
-                q1, med, q3 = np.nanpercentile(data, [25, 50, 75], axis=0)
-            ax.plot(generations, med, color=colours[method], label='%s (%d)' % (label(method), len(ok)), lw=1.5)
-            ax.fill_between(generations, q1, q3, color=colours[method], alpha=0.25, lw=0)
-    undefined = [label(m) for m, rs in records.items() if method_state(rs) == 'undefined']
-    axes[0].set_title('illusory QD-score')
-    axes[1].set_title('average samples (top layer)')
-    for ax in axes:
+def plot_convergence(c, task, colours, path):
+    keys = convergence_keys(c, task)
+    fig, axes = plt.subplots(1, len(keys), figsize=(5.5 * len(keys), 4))
+    metrics = c.metrics[c.metrics['task'] == task]
+    for method, m in metrics.groupby('method', sort=False):
+        seeds = m['seed'].nunique()
+        for ax, (key, _) in zip(axes, keys):
+            q = m.groupby('generation')[key].quantile([0.25, 0.5, 0.75]).unstack()
+            generations = q.index.to_numpy() + 1
+            ax.plot(generations, q[0.5], color=colours[method], label='%s (%d)' % (label(method), seeds), lw=1.5)
+            ax.fill_between(generations, q[0.25], q[0.75], color=colours[method], alpha=0.25, lw=0)
+    undefined = [label(m) for m in c.task_methods(task) if c.state(task, m) == 'undefined']
+    for ax, (key, title) in zip(axes, keys):
+        ax.set_title(title)
         ax.set_xlabel('generation')
         ax.grid(alpha=0.3)
-    axes[1].set_yscale('log')
+        if key != 'illusory_qd_score':
+            ax.set_yscale('log')
     axes[0].legend(fontsize=8, loc='lower right', title='method (seeds)', title_fontsize=8)
     title = '%s: median and quartiles over seeds' % task_label(task)
     if undefined:
@@ -459,36 +1048,40 @@ def plot_convergence(task, records, colours, path):
     plt.close(fig)
 
 
-def plot_boxes(runs, methods, colours, path):
-    tasks = list(runs)
-    fig, axes = plt.subplots(2, len(tasks), figsize=(4.2 * len(tasks) + 1.2, 0.42 * len(methods) * 2 + 2.2),
-                             squeeze=False)
+def plot_box(ax, c, task, methods, colours, metric):
+    shown = [m for m in methods if m in c.task_methods(task)]
+    positions = list(range(len(shown), 0, -1))
+    for pos, method in zip(positions, shown):
+        v = c.values(task, method, metric)
+        if c.state(task, method) == 'ok' and len(v):
+            bp = ax.boxplot([v], positions=[pos], vert=False, widths=0.6, patch_artist=True,
+                            medianprops={'color': 'black'}, flierprops={'markersize': 3})
+            for patch in bp['boxes']:
+                patch.set_facecolor(colours[method])
+                patch.set_alpha(0.7)
+        else:
+            state = c.state(task, method)
+            ax.text(0.5, pos, state if state != 'ok' else 'not recorded', transform=ax.get_yaxis_transform(),
+                    ha='center', va='center', fontsize=8, color='grey', style='italic')
+    ax.set_yticks(positions)
+    ax.set_ylim(0.4, len(shown) + 0.6)
+    ax.grid(axis='x', alpha=0.3)
+    return shown
+
+
+def plot_boxes(c, tasks, methods, colours, path):
+    metrics = c.recorded_metrics()
+    fig, axes = plt.subplots(len(metrics), len(tasks), squeeze=False,
+                             figsize=(4.2 * len(tasks) + 1.2, 0.42 * len(methods) * len(metrics) + 2.2))
     for col, task in enumerate(tasks):
-        records = runs[task]
-        for row, (metric, metric_label) in enumerate(METRICS):
+        for row, (metric, name) in enumerate(metrics):
             ax = axes[row][col]
-            shown = [m for m in methods if m in records]
-            positions = list(range(len(shown), 0, -1))
-            for pos, method in zip(positions, shown):
-                state = method_state(records[method])
-                if state == 'ok':
-                    v = values(records[method], metric)
-                    bp = ax.boxplot([v], positions=[pos], vert=False, widths=0.6, patch_artist=True,
-                                    medianprops={'color': 'black'}, flierprops={'markersize': 3})
-                    for patch in bp['boxes']:
-                        patch.set_facecolor(colours[method])
-                        patch.set_alpha(0.7)
-                else:
-                    ax.text(0.5, pos, state, transform=ax.get_yaxis_transform(), ha='center', va='center',
-                            fontsize=8, color='grey', style='italic')
-            ax.set_yticks(positions)
+            shown = plot_box(ax, c, task, methods, colours, metric)
             ax.set_yticklabels([label(m) for m in shown] if col == 0 else [''] * len(shown))
-            ax.set_ylim(0.4, len(shown) + 0.6)
-            ax.grid(axis='x', alpha=0.3)
             if row == 0:
                 ax.set_title(task_label(task))
-            ax.set_xlabel(metric_label)
-            if metric == 'average_samples':
+            ax.set_xlabel(name)
+            if metric != 'corrected_qd_score':
                 ax.set_xscale('log')
     fig.suptitle('Final corrected QD-score and average samples (box: quartiles, whiskers 1.5 IQR)')
     fig.tight_layout()
@@ -524,12 +1117,10 @@ def draw_archive(ax, folder, vmin=None, vmax=None, cmap='viridis'):
     ax.set_facecolor('white')
     if ddim <= 2:
         shape = grid_shape(summary, ddim, cells)
-        n0 = shape[0]
         n1 = shape[1] if ddim == 2 else 1
-        image = np.full((n1, n0), np.nan)
-        for c, f in zip(cells, fitness):
-            i0, i1 = divmod(int(c), n1)  # row-major: dimension 0 varies slowest
-            image[i1, i0] = f
+        image = np.full((n1, shape[0]), np.nan)
+        i0, i1 = np.divmod(cells, n1)  # row-major: dimension 0 varies slowest
+        image[i1, i0] = fitness
         extent = [lower[0], upper[0], lower[1], upper[1]] if ddim == 2 else [lower[0], upper[0], 0, 1]
         artist = ax.imshow(np.ma.masked_invalid(image), origin='lower', extent=extent, cmap=cmap, vmin=vmin,
                            vmax=vmax, aspect='auto' if ddim == 1 else 'equal', interpolation='nearest')
@@ -559,40 +1150,37 @@ def plot_heatmap(folder, path, title=None):
     plt.close(fig)
 
 
-def representative(records):
-    """The run with the median corrected QD-score (the lower median for an even count)."""
-    ok = sorted((r for r in records if r.status == 'ok'), key=lambda r: (r.summary['corrected_qd_score'], r.seed))
-    return ok[(len(ok) - 1) // 2] if ok else None
+def representative(c, task, method):
+    """The run with the median corrected QD-score (the lower median for an even count), or None."""
+    ok = c.ok_runs(task, method).sort_values(['corrected_qd_score', 'seed'])
+    return ok.iloc[(len(ok) - 1) // 2] if len(ok) else None
 
 
-def plot_archives(task, records, methods, path):
-    shown = [m for m in methods if m in records]
-    chosen = {m: representative(records[m]) for m in shown}
-    fitness = []
-    for r in chosen.values():
-        if r is not None:
-            fitness.extend(read_corrected_archive(os.path.join(r.folder, 'corrected_archive.csv'))[1])
-    vmin, vmax = (min(fitness), max(fitness)) if fitness else (None, None)
+def plot_archives(c, task, methods, path):
+    shown = [m for m in methods if m in c.task_methods(task)]
+    chosen = {m: representative(c, task, m) for m in shown}
+    fitness = np.concatenate([read_corrected_archive(os.path.join(r['folder'], 'corrected_archive.csv'))[1]
+                              for r in chosen.values() if r is not None] or [np.array([])])
+    vmin, vmax = (fitness.min(), fitness.max()) if fitness.size else (None, None)
     cols = min(len(shown), 3)
     rows = int(math.ceil(len(shown) / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols + 1.0, 3.5 * rows), squeeze=False)
     artist = None
-    for i, method in enumerate(shown):
-        ax = axes[i // cols][i % cols]
+    for ax, method in zip(axes.ravel(), shown):
         r = chosen[method]
         if r is None:
-            ax.text(0.5, 0.5, method_state(records[method]), ha='center', va='center', transform=ax.transAxes,
+            ax.text(0.5, 0.5, c.state(task, method), ha='center', va='center', transform=ax.transAxes,
                     color='grey', style='italic')
             ax.set_xticks([])
             ax.set_yticks([])
             ax.set_title(label(method), fontsize=10)
             continue
-        artist, summary, n, ddim = draw_archive(ax, r.folder, vmin, vmax)
-        ax.set_title('%s (seed %d)\nQD %.1f, %d cells' % (label(method), r.seed, summary['corrected_qd_score'], n),
+        artist, summary, n, ddim = draw_archive(ax, r['folder'], vmin, vmax)
+        ax.set_title('%s (seed %d)\nQD %.1f, %d cells' % (label(method), r['seed'], summary['corrected_qd_score'], n),
                      fontsize=9)
         ax.tick_params(labelsize=7)
-    for j in range(len(shown), rows * cols):
-        axes[j // cols][j % cols].axis('off')
+    for ax in axes.ravel()[len(shown):]:
+        ax.axis('off')
     if artist is not None:
         fig.colorbar(artist, ax=axes.ravel().tolist(), label='corrected fitness', shrink=0.8)
     fig.suptitle('%s: corrected archives (median-score seed of each method)' % task_label(task))
@@ -600,352 +1188,119 @@ def plot_archives(task, records, methods, path):
     plt.close(fig)
 
 
-# ---------------------------------------------------------------------------------------------
-# Claims of the paper, checked
-
-
-def median_of(records, method, metric='corrected_qd_score'):
-    if method not in records or method_state(records[method]) != 'ok':
-        return None
-    return float(np.median(values(records[method], metric)))
-
-
-def find_row(rows, task, method, metric='corrected_qd_score'):
-    return next((r for r in rows if r['task'] == task and r['method'] == method and r['metric'] == metric), None)
-
-
-QDRL_METHODS = ('pga_me', 'epga')
-
-
-def qdrl_claims(runs, rows, reference):
-    """The QD-RL study's claims (EPGA against PGA-ME and ME at 128 evaluations per generation)."""
-    out = []
-    for other, title in (('pga_me', 'EPGA outperforms PGA-ME on every QD-RL task (corrected QD-score; paper: p < 5e-3)'),
-                         ('me', 'EPGA outperforms ME on every QD-RL task (corrected QD-score; paper figure)')):
-        lines, verdicts = [], []
-        for task, records in runs.items():
-            q_ref, q_other = median_of(records, reference), median_of(records, other)
-            if q_ref is None or q_other is None:
-                continue
-            r = find_row(rows, task, other)
-            if not has_p(r):
-                lines.append('- %s: %s %.2f, %s %.2f, untested (p = %s).' % (
-                    task_label(task), label(reference), q_ref, label(other), q_other, fmt_p(None)))
-                continue
-            higher = q_ref > q_other
-            text = '%s %.2f vs %s %.2f, p = %s' % (label(reference), q_ref, label(other), q_other, fmt_p(r['p_holm']))
-            if r['significant'] and higher:
-                text += ': significantly higher'
-                verdicts.append('yes')
-            elif r['significant']:
-                text += ': significantly lower'
-                verdicts.append('no')
-            else:
-                text += ': %s median, not significant' % ('higher' if higher else 'lower')
-                verdicts.append('higher' if higher else 'lower')
-            lines.append('- %s: %s.' % (task_label(task), text))
-        if not verdicts:
-            verdict = 'not checked'
-        elif all(v == 'yes' for v in verdicts):
-            verdict = 'agrees'
-        elif any(v == 'no' for v in verdicts):
-            verdict = 'disagrees'
-        elif all(v == 'higher' for v in verdicts):
-            verdict = 'same direction, not significant'
-        elif 'yes' in verdicts:
-            verdict = 'partly (significant on %d of %d tasks, not shown on the others)' % (
-                verdicts.count('yes'), len(verdicts))
-        else:
-            verdict = 'not shown (medians not higher, differences not significant)'
-        out.append((title, verdict, lines))
-
-    lines, verdicts = [], []
-    for task, records in runs.items():
-        e_ref, e_pga = median_of(records, reference, 'evaluations'), median_of(records, 'pga_me', 'evaluations')
-        if e_ref is None or e_pga is None:
-            continue
-        share = median_of(records, reference, 'reevaluation_share')
-        lines.append('- %s: %s spent %d evaluations (%.0f %% on re-evaluated elites), PGA-ME %d.' % (
-            task_label(task), label(reference), e_ref, 100 * share, e_pga))
-        verdicts.append(e_ref <= e_pga)
-    verdict = 'agrees' if verdicts and all(verdicts) else ('disagrees' if verdicts else 'not checked')
-    out.append(('EPGA accounts for uncertainty at no additional evaluation cost', verdict, lines))
-    return out
-
-
-def claims(runs, not_run, rows, reference='eme'):
-    if reference == 'epga' or (reference in QDRL_METHODS and any(
-            m in records for records in runs.values() for m in QDRL_METHODS)):
-        return qdrl_claims(runs, rows, reference)
-    out = []
-    # 1. EME best or tied on each task.
-    lines = []
-    verdicts = []
-    for task, records in runs.items():
-        medians = {m: median_of(records, m) for m in records}
-        medians = {m: v for m, v in medians.items() if v is not None}
-        if reference not in medians:
-            lines.append('- %s: no %s runs.' % (task_label(task), label(reference)))
-            continue
-        best = max(medians, key=medians.get)
-        if best == reference:
-            runner_up = max((m for m in medians if m != reference), key=medians.get, default=None)
-            text = '%s has the highest median (%.2f)' % (label(reference), medians[reference])
-            if runner_up:
-                r = find_row(rows, task, runner_up)
-                text += '; next %s %.2f (p = %s)' % (label(runner_up), medians[runner_up], fmt_p(r.get('p_holm')) if r else '')
-            verdicts.append(True)
-        else:
-            r = find_row(rows, task, best)
-            if not has_p(r):
-                text = 'best median %s %.2f, %s %.2f, untested (p = %s)' % (
-                    label(best), medians[best], label(reference), medians[reference], fmt_p(None))
-                lines.append('- %s: %s.' % (task_label(task), text))
-                continue  # no verdict from a single seed
-            tied = not r['significant']
-            text = 'best median %s %.2f, %s %.2f, %s (p = %s)' % (
-                label(best), medians[best], label(reference), medians[reference],
-                'not significantly different: tied' if tied else 'significantly lower', fmt_p(r.get('p_holm')))
-            verdicts.append(tied)
-        lines.append('- %s: %s.' % (task_label(task), text))
-    verdict = 'agrees' if verdicts and all(verdicts) else ('disagrees' if verdicts else 'not checked')
-    out.append(('EME is best or tied with the best on every task (corrected QD-score)', verdict, lines))
-
-    # 2. Deep-Grid weak under descriptor noise.
-    lines = []
-    verdict = 'not checked'
-    for task in ('arm_descriptor_noise', 'arm_fitness_noise', 'ant'):
-        if task not in runs:
-            if task in not_run:
-                lines.append('- %s: not run in this campaign (%s).' % (task_label(task), not_run[task]))
-            continue
-        records = runs[task]
-        medians = {m: median_of(records, m) for m in records}
-        medians = {m: v for m, v in medians.items() if v is not None}
-        if 'deep_grid' not in medians:
-            continue
-        ranking = sorted(medians, key=medians.get, reverse=True)
-        rank = ranking.index('deep_grid') + 1
-        r = find_row(rows, task, 'deep_grid')
-        lines.append('- %s: Deep-Grid ranks %d of %d (median %.2f; EME %s, p = %s).' % (
-            task_label(task), rank, len(ranking), medians['deep_grid'],
-            '%.2f' % medians[reference] if reference in medians else 'n/a', fmt_p(r.get('p_holm')) if r else ''))
-    if 'arm_descriptor_noise' in runs and 'arm_fitness_noise' in runs:
-        rd = find_row(rows, 'arm_descriptor_noise', 'deep_grid')
-        rf = find_row(rows, 'arm_fitness_noise', 'deep_grid')
-        if rd and 'p_holm' in rd and rf and 'p_holm' in rf:
-            weak_desc = rd['significant'] and rd['median_ref'] > rd['median_other']
-            strong_fit = not (rf['significant'] and rf['median_ref'] > rf['median_other'])
-            if weak_desc and strong_fit:
-                verdict = 'agrees'
-            elif weak_desc:
-                verdict = 'partly agrees (weak under descriptor noise, but also below EME under fitness noise)'
-            else:
-                verdict = 'disagrees'
-    out.append(('Deep-Grid is a strong competitor under fitness noise but weak under descriptor noise', verdict, lines))
-
-    # 3. AS undefined on hexapod and ant.
-    lines = []
-    states = []
-    for task in ('hexapod', 'ant'):
-        if task in runs:
-            state = method_state(runs[task].get('as', []))
-            lines.append('- %s: AS is %s.' % (task_label(task), state))
-            states.append(state == 'undefined')
-        elif task in not_run:
-            lines.append('- %s: not run in this campaign (%s).' % (task_label(task), not_run[task]))
-        else:
-            lines.append('- %s: not in this campaign.' % task_label(task))
-    for task in runs:
-        if task not in ('hexapod', 'ant') and 'as' in runs[task]:
-            lines.append('- %s: AS is %s.' % (task_label(task), 'defined' if method_state(runs[task]['as']) == 'ok'
-                                                else method_state(runs[task]['as'])))
-    if len(states) == 2:
-        verdict = 'agrees' if all(states) else 'disagrees'
-    elif states:
-        verdict = 'partly checked'
-    elif any(t in not_run for t in ('hexapod', 'ant')):
-        verdict = 'not run in this campaign'
-    else:
-        verdict = 'not checked (not in this campaign)'
-    out.append(('AS is undefined on Hexapod and Ant (the whole container does not fit the sampling size)', verdict, lines))
-
-    # 4. Adapt-ME spends its budget on re-evaluations.
-    lines = []
-    verdicts = []
-    for task, records in runs.items():
-        share_adapt = median_of(records, 'adapt_me', 'reevaluation_share')
-        if share_adapt is None:
-            continue
-        share_ref = median_of(records, reference, 'reevaluation_share')
-        s_adapt = median_of(records, 'adapt_me', 'average_samples')
-        s_me = median_of(records, 'me', 'average_samples')
-        s_ref = median_of(records, reference, 'average_samples')
-        q_adapt = median_of(records, 'adapt_me')
-        q_ref = median_of(records, reference)
-        text = 're-evaluations take %.0f %% of Adapt-ME\'s evaluations' % (100 * share_adapt)
-        if share_ref is not None:
-            text += ' (%s: %.0f %%)' % (label(reference), 100 * share_ref)
-        text += '; average samples of the final top layer: Adapt-ME %.1f' % s_adapt
-        if s_me is not None:
-            text += ', ME %.1f' % s_me
-        if s_ref is not None:
-            text += ', %s %.1f' % (label(reference), s_ref)
-        worse = None
-        if q_adapt is not None and q_ref is not None:
-            r = find_row(rows, task, 'adapt_me')
-            text += '; corrected QD-score Adapt-ME %.2f vs %s %.2f (p = %s)' % (
-                q_adapt, label(reference), q_ref, fmt_p(r.get('p_holm')) if r else '')
-            worse = bool(r and r.get('significant') and r['median_ref'] > r['median_other'])
-        lines.append('- %s: %s.' % (task_label(task), text))
-        if share_ref is not None:
-            verdicts.append(share_adapt > share_ref and worse is not False)
-    verdict = 'agrees' if verdicts and all(verdicts) else ('disagrees' if verdicts else 'not checked')
-    out.append(('Adapt-ME spends a large part of its budget on re-evaluations, which hampers it', verdict, lines))
-
-    # 5. EME's samples against AS's under descriptor noise (paper: EME more, p < 1e-3).
-    lines = []
-    verdict = 'not checked'
-    for task in ('arm_descriptor_noise', 'walker'):
-        if task in runs:
-            r = find_row(rows, task, 'as', 'average_samples')
-            if r and 'p_holm' in r:
-                lines.append('- %s: average samples EME %.1f, AS %.1f, p = %s.' % (
-                    task_label(task), r['median_ref'], r['median_other'], fmt_p(r['p_holm'])))
-                if task == 'arm_descriptor_noise':
-                    verdict = 'agrees' if r['significant'] and r['median_ref'] > r['median_other'] else 'disagrees'
-        elif task in not_run:
-            lines.append('- %s: not run in this campaign.' % task_label(task))
-    out.append(('EME spends more samples than AS on its final elites under descriptor noise and on Walker',
-                verdict, lines))
-    return out
+def plot_all(c, report):
+    """Every figure of the report: [(title, file name)]; failed archive figures become problems."""
+    colours = method_colours(c.methods)
+    figures = []
+    usable = [t for t in c.tasks if any(c.state(t, m) == 'ok' for m in c.task_methods(t))]
+    for task in usable:
+        fname = 'convergence_%s.png' % task
+        plot_convergence(c, task, colours, os.path.join(report, fname))
+        figures.append(('Convergence, %s' % task_label(task), fname))
+    if usable:
+        plot_boxes(c, usable, c.methods, colours, os.path.join(report, 'boxplots.png'))
+        figures.append(('Final corrected QD-score and average samples', 'boxplots.png'))
+    for task in usable:
+        fname = 'archives_%s.png' % task
+        try:
+            plot_archives(c, task, c.methods, os.path.join(report, fname))
+            figures.append(('Corrected archives, %s' % task_label(task), fname))
+        except (OSError, ValueError, KeyError, IndexError) as e:
+            c.problems.append((task, 'archive figure failed: %s' % e))
+            print('analyse.py: BAD %s: archive figure failed: %s' % (task, e), file=sys.stderr)
+    return figures
 
 
 # ---------------------------------------------------------------------------------------------
 # Report
 
 
-def summary_table(runs, methods):
-    lines = ['| task | method | runs | corrected QD-score median [Q1, Q3] | average samples median [Q1, Q3] | '
-             'corrected coverage median | re-evaluation share of the budget (median) |', '|---|---|---|---|---|---|---|']
-    for task, records in runs.items():
-        for method in methods:
-            if method not in records:
-                continue
-            rs = records[method]
-            state = method_state(rs)
-            n_ok = sum(r.status == 'ok' for r in rs)
-            if state != 'ok':
-                lines.append('| %s | %s | %d/%d | %s | %s | | |' % (task_label(task), label(method), n_ok, len(rs), state, state))
-                continue
-            q = values(rs, 'corrected_qd_score')
-            s = values(rs, 'average_samples')
-            cov = values(rs, 'corrected_coverage')
-            share = values(rs, 'reevaluation_share')
-            lines.append('| %s | %s | %d/%d | %.2f [%.2f, %.2f] | %.2f [%.2f, %.2f] | %.1f %% | %.1f %% |' % (
-                task_label(task), label(method), n_ok, len(rs), np.median(q), np.percentile(q, 25), np.percentile(q, 75),
-                np.median(s), np.percentile(s, 25), np.percentile(s, 75), 100 * np.median(cov) if len(cov) else float('nan'),
-                100 * np.median(share)))
-    return '\n'.join(lines)
-
-
-def write_results_csv(runs, path):
-    fields = ['task', 'method', 'seed', 'status', 'corrected_qd_score', 'corrected_coverage', 'corrected_max_fitness',
-              'illusory_qd_score', 'average_samples', 'reevaluation_share', 'generations', 'evaluations',
-              'optimisation_s', 'problem']
-    with open(path, 'w', newline='') as f:
-        w = csv.DictWriter(f, fieldnames=fields, extrasaction='ignore')
-        w.writeheader()
-        for task, records in runs.items():
-            for method, rs in records.items():
-                for r in rs:
-                    row = {'task': task, 'method': method, 'seed': r.seed, 'status': r.status, 'problem': r.problem}
-                    if r.summary:
-                        for k in fields:
-                            if k in r.summary and k not in row:
-                                row[k] = r.summary[k]
-                    w.writerow(row)
-
-
-def write_report(output, report, tasks, plan, manifest, runs, problems, not_run, rows, figures, reference):
-    methods = []
-    for t in plan:
-        for m in plan[t]['presets']:
-            if m not in methods:
-                methods.append(m)
-    name = (manifest or {}).get('campaign', os.path.basename(os.path.normpath(output)))
-    where = os.path.relpath(report, REPO) if report.startswith(REPO + os.sep) else report
-    lines = ['# Campaign report: %s' % name, '',
-             'Generated by `scripts/analyse.py` from the run folders of a `scripts/campaign.py` campaign; nothing '
-             'here is written by hand. Regenerate with `bash scripts/report.sh CAMPAIGN_OUTPUT %s%s`.' % (
-                 where, '' if reference == 'eme' else ' --reference ' + reference), '']
-    if manifest and manifest.get('description'):
-        lines += [manifest['description'], '']
-    # Budgets
-    lines += ['## Budgets and runs', '']
+def budgets_section(c):
+    lines = ['## Budgets and runs', '']
+    manifest = c.manifest
     if manifest:
-        lines.append('Campaign file `%s`, runner `%s`. Overrides for every run: %s.' % (
+        lines += ['Campaign file `%s`, runner `%s`. Overrides for every run: %s.' % (
             os.path.relpath(manifest.get('campaign_file', ''), REPO), manifest.get('runner', '?'),
-            ', '.join('`%s=%s`' % kv for kv in manifest.get('set', {}).items()) or 'none'))
-        lines.append('')
-    lines += ['| task | methods | seeds | overlay and task overrides | state |', '|---|---|---|---|---|']
-    for task in tasks:
-        spec = plan[task]
+            ', '.join('`%s=%s`' % kv for kv in manifest.get('set', {}).items()) or 'none'), '']
+    rows = []
+    for task in c.plan_tasks:
+        spec = c.plan[task]
         extra = ', '.join(filter(None, [('`%s`' % spec['config']) if spec.get('config') else '',
                                         ', '.join('`%s=%s`' % kv for kv in (spec.get('set') or {}).items())]))
-        state = 'run' if task in runs else 'not run: %s' % not_run.get(task, '?')
-        lines.append('| %s | %s | %s | %s | %s |' % (task_label(task), ', '.join(label(m) for m in spec['presets']),
-                                                    len(spec['seeds']), extra or '-', state))
-    lines.append('')
-    run_s = [float(r.summary.get('optimisation_s') or 0) + float(r.summary.get('correction_s') or 0)
-             for rs in runs.values() for x in rs.values() for r in x if r.status == 'ok']
-    if run_s:
+        rows.append({'task': task_label(task), 'methods': ', '.join(label(m) for m in spec['presets']),
+                     'seeds': str(len(spec['seeds'])), 'overlay and task overrides': extra or '-',
+                     'state': 'run' if task in c.tasks else 'not run: %s' % c.not_run.get(task, '?')})
+    lines += [markdown(pd.DataFrame(rows)), '']
+    ok = c.ok_runs()
+    run_s = ok.reindex(columns=['optimisation_s', 'correction_s']).apply(pd.to_numeric, errors='coerce').fillna(0)
+    run_s = run_s.sum(axis=1)
+    if len(run_s):
         lines.append('Run time from summary.json (optimisation + correction): %.0f s over %d runs, %.2f s per run '
-                     'on average.' % (sum(run_s), len(run_s), sum(run_s) / len(run_s)))
+                     'on average.' % (run_s.sum(), len(run_s), run_s.mean()))
     history = [h for h in (manifest or {}).get('invocations') or [] if h.get('runs_done')]
     if history:
         lines.append('Campaign invocations: %s.' % '; '.join(
             '%s, %d runs done in %.0f s wall clock with %s job(s)' % (h.get('started', '?'), h.get('runs_done', 0),
                                                                      h.get('seconds', 0), h.get('jobs', '?'))
             for h in history))
-    lines.append('')
-    if problems:
-        lines += ['## Problems found (%d)' % len(problems), '',
+    return lines + ['']
+
+
+def problems_section(c):
+    lines = []
+    if c.problems:
+        lines += ['## Problems found (%d)' % len(c.problems), '',
                   'These runs are missing or unusable and are left out of the statistics:', '']
-        lines += ['- `%s`: %s' % p for p in problems]
-        lines.append('')
-    if not_run:
-        lines += ['## Tasks not run', '']
-        lines += ['- %s: %s' % (task_label(t), r) for t, r in not_run.items()]
-        lines.append('')
-    lines += ['## Results', '', summary_table(runs, methods), '',
-              '"undefined": the method cannot run at this sampling size (the paper\'s blank entries). Average '
-              'samples: mean samples received by the final top-layer elites (summary.json). Re-evaluation share: '
-              'evaluations spent on extracted elites (one sample each) over all evaluations of generations 1 and '
-              'later, from the `extracted` and `offspring` columns of metrics.csv.', '']
+        lines += ['- `%s`: %s' % p for p in c.problems] + ['']
+    if c.not_run:
+        lines += ['## Tasks not run', ''] + ['- %s: %s' % (task_label(t), r) for t, r in c.not_run.items()] + ['']
+    return lines
+
+
+def results_section(c, rows, reference):
+    notes = ' '.join('%s: %s.' % (name[0].upper() + name[1:], METRIC_NOTES[m]) for m, name in METRICS if m in METRIC_NOTES)
+    lines = ['## Results', '', summary_table(c), '',
+             '"undefined": the method cannot run at this sampling size (the paper\'s blank entries). %s '
+             'Re-evaluation share: evaluations spent on extracted elites (one sample each) over all evaluations of '
+             'generations 1 and later, from the `extracted` and `offspring` columns of metrics.csv.' % notes, '']
     intro, tables = pvalue_tables(rows, reference, '###')
-    lines += ['## Statistics', '', intro, '', tables, '',
-              'Full table: [pvalues.csv](pvalues.csv); per-run values: [results.csv](results.csv).', '']
+    return lines + ['## Statistics', '', intro, '', tables, '',
+                    'Full table: [pvalues.csv](pvalues.csv); per-run values: [results.csv](results.csv).', '']
+
+
+def claims_section(c, reference):
+    found = claims(c, reference)
+    lines = ['## The paper\'s claims against these results', '',
+             'Each claim of the paper\'s results section in its words, the criterion used here, and what these '
+             'runs show, task by task. The rule: a comparison counts only when it is significant, Holm-corrected '
+             'p < %s (or the paper\'s own threshold where it states one) in the claimed direction (agrees) or '
+             'p < %s in the other direction (disagrees); the two-sided rank-sum test is read one-sided, by the '
+             'side of U. Otherwise the claim is inconclusive: either the seeds cannot reach significance at all, or '
+             'no significant difference was found, which does not show that there is none (no equivalence test is '
+             'made, so "matching" or "tied" can never agree). Families: the method a claim is about against every '
+             'other method of the task, Holm-corrected together. With n1 and n2 seeds the smallest two-sided p is '
+             '2 / C(n1 + n2, n1), and Holm\'s correction multiplies the smallest p of a family by its size; for '
+             'the comparisons below:' % (fmt_threshold(ALPHA), fmt_threshold(ALPHA)), '', min_p_table(found), '']
+    for claim in found:
+        lines += [claim.heading(c), '', 'Criterion: %s' % claim.criterion, '']
+        lines += [f.line() for f in claim.findings] + ['']
+    return lines
+
+
+def write_report(c, report, figures, rows, reference):
+    name = (c.manifest or {}).get('campaign', os.path.basename(os.path.normpath(c.output)))
+    where = os.path.relpath(report, REPO) if report.startswith(REPO + os.sep) else report
+    lines = ['# Campaign report: %s' % name, '',
+             'Generated by `scripts/analyse.py` from the run folders of a `scripts/campaign.py` campaign; nothing '
+             'here is written by hand. Regenerate with `bash scripts/report.sh CAMPAIGN_OUTPUT %s%s`.' % (
+                 where, '' if reference == 'eme' else ' --reference ' + reference), '']
+    if c.manifest and c.manifest.get('description'):
+        lines += [c.manifest['description'], '']
+    lines += budgets_section(c) + problems_section(c) + results_section(c, rows, reference)
     lines += ['## Figures', '']
     for title, fname in figures:
         lines += ['### %s' % title, '', '![%s](%s)' % (title, fname), '']
-    lines += ['## The paper\'s claims against these results', '',
-              'Each claim of the paper\'s results section, the criterion used here, and what these runs '
-              'show. "Significant" means Holm-corrected p < %.2f (Wilcoxon rank-sum of %s against the '
-              'method, see Statistics).' % (ALPHA, label(reference)), '']
-    for title, verdict, claim_lines in claims(runs, not_run, rows, reference):
-        lines += ['**%s** — %s.' % (title, verdict), ''] + claim_lines + ['']
-    if reference in QDRL_METHODS:
-        lines += ['Criteria: "outperforms" = a higher median corrected QD-score with Holm-corrected p < %g; with '
-                  'n seeds per method the smallest two-sided rank-sum p-value is 2 / C(2n, n) (0.1 for 3 seeds, '
-                  '0.008 for 5), so few seeds cannot show it. "No additional evaluation cost" = EPGA spends no more '
-                  'evaluations than PGA-ME over the run.' % ALPHA, '']
-    else:
-        lines += ['Criteria: EME "tied" = not significantly different from the method with the best median; Deep-Grid '
-                  '"weak" = significantly below EME on Arm (descriptor noise) while not significantly below it on Arm '
-                  '(fitness noise); Adapt-ME "spending its budget on re-evaluations" = a larger share of its evaluations on re-evaluations than '
-                  'EME\'s fixed 25 % and a corrected QD-score significantly below EME\'s (the paper reads this from '
-                  'average samples; here both are shown).', '']
+    lines += claims_section(c, reference)
     with open(os.path.join(report, 'README.md'), 'w') as f:
         f.write('\n'.join(lines))
 
@@ -955,44 +1310,21 @@ def analyse(output, report, campaign_yaml=None, reference='eme'):
     if not plan:
         print('analyse.py: no runs and no campaign.json in %s' % output, file=sys.stderr)
         return 2
-    runs, problems, not_run = collect(output, tasks, plan)
+    c = collect(output, tasks, plan, manifest)
     os.makedirs(report, exist_ok=True)
-    for task, reason in not_run.items():
+    for task, reason in c.not_run.items():
         print('analyse.py: task %s not run: %s' % (task, reason), file=sys.stderr)
-    for who, what in problems:
+    for who, what in c.problems:
         print('analyse.py: BAD %s: %s' % (who, what), file=sys.stderr)
-    methods = []
-    for t in tasks:
-        for m in plan[t]['presets']:
-            if m not in methods:
-                methods.append(m)
-    colours = method_colours(methods)
-    figures = []
-    usable = {t: r for t, r in runs.items() if any(method_state(rs) == 'ok' for rs in r.values())}
-    for task, records in usable.items():
-        fname = 'convergence_%s.png' % task
-        plot_convergence(task, records, colours, os.path.join(report, fname))
-        figures.append(('Convergence, %s' % task_label(task), fname))
-    if usable:
-        plot_boxes(usable, methods, colours, os.path.join(report, 'boxplots.png'))
-        figures.append(('Final corrected QD-score and average samples', 'boxplots.png'))
-    for task, records in usable.items():
-        fname = 'archives_%s.png' % task
-        try:
-            plot_archives(task, records, methods, os.path.join(report, fname))
-            figures.append(('Corrected archives, %s' % task_label(task), fname))
-        except (OSError, ValueError, KeyError) as e:
-            problems.append((task, 'archive figure failed: %s' % e))
-            print('analyse.py: BAD %s: archive figure failed: %s' % (task, e), file=sys.stderr)
-    rows = compare(runs, reference)
+    figures = plot_all(c, report)
+    rows = compare(c, reference)
     write_pvalues(rows, report, reference)
-    write_results_csv(runs, os.path.join(report, 'results.csv'))
-    write_report(output, report, tasks, plan, manifest, runs, problems, not_run, rows, figures, reference)
-    n_ok = sum(r.status == 'ok' for rs in runs.values() for x in rs.values() for r in x)
-    n_undef = sum(r.status == 'undefined' for rs in runs.values() for x in rs.values() for r in x)
+    write_results_csv(c, os.path.join(report, 'results.csv'))
+    write_report(c, report, figures, rows, reference)
+    counts = c.runs['status'].value_counts()
     print('analyse.py: %d runs ok, %d undefined, %d problems, %d tasks not run; report in %s' % (
-        n_ok, n_undef, len(problems), len(not_run), report))
-    return 1 if problems else 0
+        counts.get('ok', 0), counts.get('undefined', 0), len(c.problems), len(c.not_run), report))
+    return 1 if c.problems else 0
 
 
 def main(argv=None):

@@ -120,6 +120,7 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   # Campaign and analysis scripts (python unittest under nose): needs eqd_run built.
   catkin_add_nosetests(test/python/test_campaign.py DEPENDENCIES eqd_run TIMEOUT 300)
+  catkin_add_nosetests(test/python/test_analyse.py TIMEOUT 120)
   find_package(rostest REQUIRED)
   file(GLOB EQD_ROS_TESTS RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/test/ros/*.test)
   foreach(test_file ${EQD_ROS_TESTS})

@@ -305,9 +305,10 @@ def collect(output, tasks, plan, manifest=None):
         spec = plan[task]
         found = [run_row(task, preset, seed, os.path.join(output, task, preset, 'seed_%d' % seed))
                  for preset in spec['presets'] for seed in spec['seeds']]
-        task_runs = pd.DataFrame([row for row, _ in found],
-                                 columns=['task', 'method', 'seed', 'folder', 'status', 'problem'] if not found else None)
-        if (task_runs['status'] == 'missing').all() and (not spec.get('selected', True) or not spec.get('available', True)):
+        task_runs = pd.DataFrame([row for row, _ in found] or None,
+                                 columns=None if found else ['task', 'method', 'seed', 'folder', 'status', 'problem'])
+        planned = spec.get('selected', True) and spec.get('available', True)
+        if (task_runs['status'] == 'missing').all() and not planned:
             not_run[task] = spec.get('reason') or 'not selected when the campaign ran'
             continue
         rows += [row for row, _ in found]
@@ -707,15 +708,19 @@ def against_all(c, task, who, field_methods, threshold, mode, extra=''):
 
 
 def extra_tasks(c, verdict_tasks, candidates=None):
-    """Tasks of the campaign shown beside a claim but outside its verdict (not in the paper's set)."""
-    return [t for t in (candidates if candidates is not None else c.tasks) if t in c.tasks and t not in verdict_tasks]
+    """Tasks of the campaign shown beside a claim but outside its verdict: by default those the
+    paper did not run (e.g. arm_descriptor_noise_005)."""
+    if candidates is None:
+        candidates = [t for t in c.tasks if t not in PAPER_TASKS]
+    return [t for t in candidates if t in c.tasks and t not in verdict_tasks]
 
 
-def with_extras(c, claim, make, extra_candidates=None):
-    """Fills claim.findings with make(task, extra) over its tasks, then over the extra tasks."""
+def with_extras(c, claim, make, extra_candidates=None, extra_note=None):
+    """Fills claim.findings with make(task, '') over its tasks, then make(task, note) over the
+    extra tasks (shown, not part of the verdict)."""
     claim.findings = [make(t, '') for t in claim.tasks]
-    claim.findings += [make(t, 'not in the paper\'s results; not part of the verdict')
-                       for t in extra_tasks(c, claim.tasks, extra_candidates)]
+    note = extra_note or (lambda t: 'not in the paper\'s results; not part of the verdict')
+    claim.findings += [make(t, note(t)) for t in extra_tasks(c, claim.tasks, extra_candidates)]
     return claim
 
 
@@ -767,77 +772,74 @@ def reevaluation_note(c, task, finding, who):
     return finding
 
 
-STANDING = ('corrected QD-score on each task named; %s = %s is significantly %s more of the other methods of the '
-            'paper that ran on the task than it is significantly %s (Holm-corrected p < %s, the two-sided test read '
-            'one-sided; the family is %s against every other method of the task); the reverse disagrees; as many '
-            'either way, or no significant difference at all, is inconclusive.')
+def standing_criterion(phrase, who, side, note='', metric='corrected QD-score'):
+    """The criterion text of a standing() claim."""
+    more, fewer = ('above', 'below') if side == 'top' else ('below', 'above')
+    return ('%s on each task of the verdict; %s = %s is significantly %s more of the other methods of the paper that '
+            'ran on the task than it is significantly %s (Holm-corrected p < %s, the two-sided test read one-sided; '
+            'the family is %s against every other method of the task); the reverse disagrees; as many either way, or '
+            'no significant difference at all, is inconclusive.%s' % (
+                metric, phrase, label(who), more, fewer, fmt_threshold(ALPHA), label(who), ' ' + note if note else ''))
+
+
+def standing_claim(c, who, quote, phrase, side, tasks, note='', extras=None, extra_note=None):
+    """A claim about who's standing on corrected QD-score (see standing())."""
+    claim = Claim(who, quote, standing_criterion(phrase, who, side, note), tuple(tasks))
+    return with_extras(c, claim, lambda t, x: standing(c, t, who, side, PAPER_METHODS, extra=x), extras, extra_note)
 
 
 def me_claims(c):
-    me = Claim('me', 'performs among the worst across the board', STANDING % (
-        '"among the worst"', 'ME', 'below', 'above', fmt_threshold(ALPHA), 'ME') + ' Every task of the paper.',
-        PAPER_TASKS)
-    well = Claim('me_sampling', 'performs well on tasks with descriptor noise', STANDING % (
-        '"performs well"', 'ME-Sampling', 'above', 'below', fmt_threshold(ALPHA), 'ME-Sampling') +
-        ' Tasks with descriptor noise: the paper\'s Arm Desc Noise (Ant, its counter-example, is the next claim).',
-        ('arm_descriptor_noise',))
-    ant = Claim('me_sampling', 'its tendency to hinder exploration is visible on more complex control tasks such as '
-                'Ant', STANDING % (
-        '"hinders exploration"', 'ME-Sampling', 'below', 'above', fmt_threshold(ALPHA), 'ME-Sampling') +
-                ' Ant.', ('ant',))
-    return [with_extras(c, me, lambda t, x: standing(c, t, 'me', 'bottom', PAPER_METHODS, extra=x)),
-            with_extras(c, well, lambda t, x: standing(c, t, 'me_sampling', 'top', PAPER_METHODS, extra=x),
-                        ['arm_descriptor_noise_005']),
-            with_extras(c, ant, lambda t, x: standing(c, t, 'me_sampling', 'bottom', PAPER_METHODS, extra=x), [])]
+    return [standing_claim(c, 'me', 'performs among the worst across the board', '"among the worst"', 'bottom',
+                           PAPER_TASKS),
+            standing_claim(c, 'me_sampling', 'performs well on tasks with descriptor noise', '"performs well"', 'top',
+                           ['arm_descriptor_noise'], 'Tasks with descriptor noise: the paper\'s Arm Desc Noise (Ant, '
+                           'its counter-example, is the next claim).', ['arm_descriptor_noise_005']),
+            standing_claim(c, 'me_sampling', 'its tendency to hinder exploration is visible on more complex control '
+                           'tasks such as Ant', '"hinders exploration"', 'bottom', ['ant'], extras=[])]
 
 
 def deep_grid_and_as_claims(c):
-    strong = Claim('deep_grid', 'is a strong competitor in tasks with limited descriptor noise', STANDING % (
-        '"strong competitor"', 'Deep-Grid', 'above', 'below', fmt_threshold(ALPHA), 'Deep-Grid') +
-        ' Tasks with limited descriptor noise: those the paper does not name as too noisy for the cells.',
-        LIMITED_DESCRIPTOR_NOISE)
-    weak = Claim('deep_grid', 'struggles when the noise on the descriptor becomes too large compared to the size of '
-                 'the cells (Arm Desc Noise and Ant tasks)', STANDING % (
-        '"struggles"', 'Deep-Grid', 'below', 'above', fmt_threshold(ALPHA), 'Deep-Grid') +
-                 ' Both arm descriptor-noise tasks (the paper\'s 0.01 and 0.05) and Ant.', LARGE_DESCRIPTOR_NOISE)
-    undefined = Claim('as', 'is not defined in two of the tasks (Hexapod and Ant)', 'AS\'s runs on Hexapod and Ant '
-                      'are all recorded as undefined (eqd_run refuses the budget); other tasks are shown.',
+    undefined = Claim('as', 'is not defined in two of the tasks (Hexapod and Ant)', 'AS\'s runs on the task are all '
+                      'recorded as undefined (eqd_run refuses the budget); the other tasks are shown.',
                       ('hexapod', 'ant'), not_test='a status check of the runs, not a statistical test')
-    best = Claim('as', 'when defined, it is one of the best-performing approaches', STANDING % (
-        '"one of the best"', 'AS', 'above', 'below', fmt_threshold(ALPHA), 'AS') +
-        ' Every task of the paper where AS ran.', PAPER_TASKS)
-    return [with_extras(c, strong, lambda t, x: standing(c, t, 'deep_grid', 'top', PAPER_METHODS, extra=x)),
-            with_extras(c, weak, lambda t, x: standing(c, t, 'deep_grid', 'bottom', PAPER_METHODS, extra=x), []),
-            with_extras(c, undefined, lambda t, x: status_check(c, t, 'as', not x, extra=x and 'the paper: defined')),
-            with_extras(c, best, lambda t, x: when_defined(c, t, 'as', 'top', extra=x))]
+    with_extras(c, undefined, lambda t, x: status_check(c, t, 'as', not x, extra=x), list(c.tasks),
+                lambda t: 'the paper: defined; not part of the verdict' if t in PAPER_TASKS else
+                'not in the paper; shown against "defined"')
+    best = Claim('as', 'when defined, it is one of the best-performing approaches', standing_criterion(
+        '"one of the best"', 'as', 'top', 'Tasks where AS is undefined are not checked.'), PAPER_TASKS)
+    with_extras(c, best, lambda t, x: when_defined(c, t, 'as', 'top', extra=x))
+    return [standing_claim(c, 'deep_grid', 'is a strong competitor in tasks with limited descriptor noise',
+                           '"strong competitor"', 'top', LIMITED_DESCRIPTOR_NOISE, 'Tasks with limited descriptor '
+                           'noise: those the paper does not name as too noisy for the cells.', extras=[]),
+            standing_claim(c, 'deep_grid', 'struggles when the noise on the descriptor becomes too large compared '
+                           'to the size of the cells (Arm Desc Noise and Ant tasks)', '"struggles"', 'bottom',
+                           LARGE_DESCRIPTOR_NOISE, 'Both arm descriptor-noise tasks count as too noisy for the cells, '
+                           'with Ant.', extras=[]),
+            undefined, best]
 
 
 def adapt_me_claims(c):
     """Adapt-ME's claims on the sequential form the paper ran; the parallel form as extra rows."""
-    well = Claim('adapt_me', 'performs well on the low-dimensional Arm task', STANDING % (
-        '"performs well"', 'Adapt-ME', 'above', 'below', fmt_threshold(ALPHA), 'Adapt-ME') + ' The paper\'s arm tasks.',
-        ARM_TASKS)
-    struggles = Claim('adapt_me', 'struggles with higher-dimensional tasks', STANDING % (
-        '"struggles"', 'Adapt-ME', 'below', 'above', fmt_threshold(ALPHA), 'Adapt-ME') + ' Hexapod, Walker, Ant.',
-        HIGH_DIMENSIONAL_TASKS)
+    well = Claim('adapt_me', 'performs well on the low-dimensional Arm task', standing_criterion(
+        '"performs well"', 'adapt_me', 'top', 'The arm tasks of the paper.'), ARM_TASKS)
+    struggles = Claim('adapt_me', 'struggles with higher-dimensional tasks', standing_criterion(
+        '"struggles"', 'adapt_me', 'bottom', 'The robot tasks of the paper.'), HIGH_DIMENSIONAL_TASKS)
     samples = Claim('adapt_me', 'The Average Samples indicate that a significant portion of the sampling budget is '
-                    'spent on re-evaluating solutions', (STANDING % (
-        'the claim', 'Adapt-ME', 'above', 'below', fmt_threshold(ALPHA), 'Adapt-ME')).replace(
-                        'corrected QD-score', 'average samples') +
-                    ' On the tasks where the paper says it struggles (Hexapod, Walker, Ant). The share of its '
-                    'evaluations spent on re-evaluations is shown beside it (not tested).', HIGH_DIMENSIONAL_TASKS)
+                    'spent on re-evaluating solutions', standing_criterion(
+                        'the claim', 'adapt_me', 'top', 'On the tasks where the paper says it struggles. The share of '
+                        'its evaluations spent on re-evaluations is shown beside it (not tested).', 'average samples'),
+                    HIGH_DIMENSIONAL_TASKS)
     parallel = 'Adapt-ME (parallel), the appendix\'s form; not part of the verdict'
-    out = []
     for claim, side, metric in ((well, 'top', 'corrected_qd_score'), (struggles, 'bottom', 'corrected_qd_score'),
                                 (samples, 'top', 'average_samples')):
         def make(t, x, who='adapt_me', side=side, metric=metric):
             f = standing(c, t, who, side, PAPER_METHODS, metric=metric, extra=x)
             return reevaluation_note(c, t, f, who) if metric == 'average_samples' and f.rows is not None else f
-        with_extras(c, claim, make, [t for t in c.tasks if t.startswith('arm_')] if claim is well else [])
+        with_extras(c, claim, make, [t for t in c.tasks if t.startswith('arm_')] if claim is well else [],
+                    lambda t: 'another arm task, not in the paper; not part of the verdict')
         if 'adapt_me_parallel' in c.methods:
             claim.findings += [make(t, parallel, 'adapt_me_parallel') for t in claim.tasks if t in c.tasks]
-        out.append(claim)
-    return out
+    return [well, struggles, samples]
 
 
 def eme_claims(c):
@@ -1258,7 +1260,8 @@ def problems_section(c):
 
 
 def results_section(c, rows, reference):
-    notes = ' '.join('%s: %s.' % (name[0].upper() + name[1:], METRIC_NOTES[m]) for m, name in METRICS if m in METRIC_NOTES)
+    notes = ' '.join('%s: %s.' % (name[0].upper() + name[1:], METRIC_NOTES[m])
+                     for m, name in METRICS if m in METRIC_NOTES)
     lines = ['## Results', '', summary_table(c), '',
              '"undefined": the method cannot run at this sampling size (the paper\'s blank entries). %s '
              'Re-evaluation share: evaluations spent on extracted elites (one sample each) over all evaluations of '
@@ -1282,7 +1285,8 @@ def claims_section(c, reference):
              '2 / C(n1 + n2, n1), and Holm\'s correction multiplies the smallest p of a family by its size; for '
              'the comparisons below:' % (fmt_threshold(ALPHA), fmt_threshold(ALPHA)), '', min_p_table(found), '']
     for claim in found:
-        lines += [claim.heading(c), '', 'Criterion: %s' % claim.criterion, '']
+        lines += [claim.heading(c), '', 'Criterion: %s Tasks of the verdict: %s.' % (
+            claim.criterion, ', '.join(task_label(t) for t in claim.tasks) or 'none in this campaign'), '']
         lines += [f.line() for f in claim.findings] + ['']
     return lines
 

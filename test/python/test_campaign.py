@@ -162,7 +162,9 @@ class CampaignTest(unittest.TestCase):
         self.assertEqual(sorted(set(r['method'] for r in rows)), ['as', 'deep_grid', 'me'])
         self.assertTrue(all(r['state'] == 'undefined' for r in rows if r['method'] == 'as'))
         tested = [r for r in rows if r['method'] != 'as']
-        self.assertEqual(len(tested), 8)  # 2 tasks x 2 metrics x 2 methods
+        metrics = set(r['metric'] for r in rows)  # average_samples_received only when eqd_run writes it
+        self.assertTrue({'corrected_qd_score', 'average_samples'} <= metrics <= set(m for m, _ in analyse.METRICS))
+        self.assertEqual(len(tested), 4 * len(metrics))  # 2 tasks x 2 methods per metric
         for r in tested:
             self.assertTrue(0.0 <= float(r['p']) <= float(r['p_holm']) <= 1.0, r)
         with open(os.path.join(report, 'README.md')) as f:
@@ -222,37 +224,37 @@ class StatisticsTest(unittest.TestCase):
         self.assertAlmostEqual(p, p2)
 
 
-    def fake_runs(self, scores):
-        """{'qdrl_walker': {method: [RunRecord]}} with the given corrected QD-scores per seed."""
-        records = {}
-        for method, values in scores.items():
-            records[method] = []
-            for seed, value in enumerate(values, 1):
-                r = analyse.RunRecord('qdrl_walker', method, seed, '/nonexistent')
-                r.status = 'ok'
-                r.summary = {'corrected_qd_score': value, 'average_samples': 1.3 if method == 'epga' else 1.0,
-                             'evaluations': 5088 if method == 'epga' else 5120,
-                             'reevaluation_share': 0.25 if method == 'epga' else 0.0}
-                records[method].append(r)
-        return {'qdrl_walker': records}
+    def fake_campaign(self, scores):
+        """An analyse.Campaign on qdrl_walker with the given corrected QD-scores per seed."""
+        rows = [{'task': 'qdrl_walker', 'method': method, 'seed': seed, 'status': 'ok', 'corrected_qd_score': value,
+                 'average_samples': 1.3 if method == 'epga' else 1.0,
+                 'evaluations': 5088 if method == 'epga' else 5120,
+                 'reevaluation_share': 0.25 if method == 'epga' else 0.0}
+                for method, values in scores.items() for seed, value in enumerate(values, 1)]
+        return analyse.Campaign(analyse.pd.DataFrame(rows))
 
     def verdicts(self, scores):
-        runs = self.fake_runs(scores)
-        rows = analyse.compare(runs, 'epga')
-        return {title.split(' (')[0]: verdict for title, verdict, _ in analyse.claims(runs, {}, rows, 'epga')}
+        found = analyse.claims(self.fake_campaign(scores), 'epga')
+        return {claim.quote.split(' (')[0]: claim.verdict for claim in found}
 
     def test_qdrl_claims_follow_the_numbers(self):
-        # Five seeds each, EPGA above both: the smallest p (2/252, x2 by Holm) is significant.
+        pga = 'outperforms the PGA algorithm across all tasks'
+        # Ten seeds each, EPGA above both: the smallest p (2/184756, x2 by Holm) is below the paper's 5e-3.
+        v = self.verdicts({'me': range(10), 'pga_me': range(10, 20), 'epga': range(20, 30)})
+        self.assertEqual(v[pga], 'agrees')
+        self.assertEqual(v['outperforms ME on every QD-RL task'], 'agrees')
+        self.assertEqual(v['this improvement is done at no additional evaluation cost'], 'agrees')
+        # Five seeds: 2 x 2/252 = 0.016 cannot reach the paper's 5e-3, but can reach 0.05 against ME.
         v = self.verdicts({'me': [1, 2, 3, 4, 5], 'pga_me': [6, 7, 8, 9, 10], 'epga': [11, 12, 13, 14, 15]})
-        self.assertEqual(v['EPGA outperforms PGA-ME on every QD-RL task'], 'agrees')
-        self.assertEqual(v['EPGA outperforms ME on every QD-RL task'], 'agrees')
-        self.assertEqual(v['EPGA accounts for uncertainty at no additional evaluation cost'], 'agrees')
-        # PGA-ME above EPGA, significantly: the claim is refuted.
+        self.assertEqual(v[pga], 'inconclusive')
+        self.assertEqual(v['outperforms ME on every QD-RL task'], 'agrees')
+        # PGA-ME significantly above EPGA: the claim is refuted.
         v = self.verdicts({'me': [1, 2, 3, 4, 5], 'pga_me': [16, 17, 18, 19, 20], 'epga': [11, 12, 13, 14, 15]})
-        self.assertEqual(v['EPGA outperforms PGA-ME on every QD-RL task'], 'disagrees')
-        # Three seeds cannot reach p < 0.05 (smallest two-sided p is 0.1).
+        self.assertEqual(v[pga], 'disagrees')
+        # Three seeds cannot reach p < 0.05 (smallest two-sided p 0.1): inconclusive, whatever the medians.
         v = self.verdicts({'me': [1, 2, 3], 'pga_me': [6, 7, 8], 'epga': [11, 12, 13]})
-        self.assertEqual(v['EPGA outperforms PGA-ME on every QD-RL task'], 'same direction, not significant')
+        self.assertEqual(v[pga], 'inconclusive')
+        self.assertEqual(v['outperforms ME on every QD-RL task'], 'inconclusive')
 
 
 if __name__ == '__main__':

@@ -7,7 +7,9 @@ old-format run without average_samples_received among them). A few seconds in al
 Runs under catkin_add_nosetests (catkin_make run_tests) or directly:
     /usr/bin/python3 -m unittest discover -s test/python -p test_analyse.py
 """
+import contextlib
 import csv
+import io
 import json
 import os
 import shutil
@@ -249,7 +251,8 @@ class SyntheticCampaignTest(unittest.TestCase):
                     write_run(cls.out, task, method, seed, 10.0 * (k + 1) + seed, 1.0 + k,
                               None if old else 2.0 + k, undefined=method == 'as' and task != 'arm_fitness_noise')
         cls.report = os.path.join(cls.tmp, 'report')
-        cls.rc = analyse.main([cls.out, '--report', cls.report])
+        with contextlib.redirect_stdout(io.StringIO()) as cls.stdout:
+            cls.rc = analyse.main([cls.out, '--report', cls.report])
         with open(os.path.join(cls.report, 'README.md')) as f:
             cls.readme = f.read()
 
@@ -259,6 +262,7 @@ class SyntheticCampaignTest(unittest.TestCase):
 
     def test_files_and_exit_code(self):
         self.assertEqual(self.rc, 0)
+        self.assertIn('18 runs ok, 2 undefined, 0 problems', self.stdout.getvalue())
         for name in ('README.md', 'pvalues.csv', 'pvalues.md', 'results.csv', 'boxplots.png',
                      'convergence_arm_fitness_noise.png', 'archives_arm_descriptor_noise_005.png'):
             self.assertTrue(os.path.getsize(os.path.join(self.report, name)) > 0, name)

@@ -217,12 +217,11 @@ class StatisticsTest(unittest.TestCase):
         self.assertEqual(analyse.holm([]), [])
 
     def test_rank_sum_is_two_sided_mann_whitney(self):
-        u, p = analyse.rank_sum([1.0, 2.0, 3.0, 4.0, 5.0], [6.0, 7.0, 8.0, 9.0, 10.0])
-        self.assertEqual(u, 0.0)
+        u, p, test = analyse.rank_sum([1.0, 2.0, 3.0, 4.0, 5.0], [6.0, 7.0, 8.0, 9.0, 10.0])
+        self.assertEqual((u, test), (0.0, 'exact'))
         self.assertAlmostEqual(p, 2.0 / 252.0)  # exact: 2 of C(10, 5) orderings are this extreme
-        u2, p2 = analyse.rank_sum([6.0, 7.0, 8.0, 9.0, 10.0], [1.0, 2.0, 3.0, 4.0, 5.0])
+        u2, p2, _ = analyse.rank_sum([6.0, 7.0, 8.0, 9.0, 10.0], [1.0, 2.0, 3.0, 4.0, 5.0])
         self.assertAlmostEqual(p, p2)
-
 
     def fake_campaign(self, scores):
         """An analyse.Campaign on qdrl_walker with the given corrected QD-scores per seed."""

@@ -1143,8 +1143,8 @@ def plot_heatmap(folder, path, title=None):
     artist, summary, n, ddim = draw_archive(ax, folder)
     fig.colorbar(artist, ax=ax, label='corrected fitness')
     ax.set_title(title or '%s / %s / seed %s\ncorrected QD-score %.2f, %d elites%s' % (
-        summary.get('task'), summary.get('algorithm'), summary.get('seed'), summary.get('corrected_qd_score', float('nan')),
-        n, '' if ddim <= 2 else ' (projection on descriptors 0, 1)'), fontsize=9)
+        summary.get('task'), summary.get('algorithm'), summary.get('seed'),
+        summary.get('corrected_qd_score', float('nan')), n, '' if ddim <= 2 else ' (projection on descriptors 0, 1)'), fontsize=9)
     ax.set_xlabel('descriptor 0')
     ax.set_ylabel('descriptor 1' if ddim != 1 else '')
     fig.tight_layout()
@@ -1273,17 +1273,17 @@ def results_section(c, rows, reference):
 
 def claims_section(c, reference):
     found = claims(c, reference)
-    lines = ['## The paper\'s claims against these results', '',
-             'Each claim of the paper\'s results section in its words, the criterion used here, and what these '
-             'runs show, task by task. The rule: a comparison counts only when it is significant, Holm-corrected '
-             'p < %s (or the paper\'s own threshold where it states one) in the claimed direction (agrees) or '
-             'p < %s in the other direction (disagrees); the two-sided rank-sum test is read one-sided, by the '
-             'side of U. Otherwise the claim is inconclusive: either the seeds cannot reach significance at all, or '
-             'no significant difference was found, which does not show that there is none (no equivalence test is '
-             'made, so "matching" or "tied" can never agree). Families: the method a claim is about against every '
-             'other method of the task, Holm-corrected together. With n1 and n2 seeds the smallest two-sided p is '
-             '2 / C(n1 + n2, n1), and Holm\'s correction multiplies the smallest p of a family by its size; for '
-             'the comparisons below:' % (fmt_threshold(ALPHA), fmt_threshold(ALPHA)), '', min_p_table(found), '']
+    rule = ('Each claim of the paper\'s results section in its words, the criterion used here, and what these runs '
+            'show, task by task. The rule: a comparison counts only when it is significant, Holm-corrected p < %s (or '
+            'the paper\'s own threshold where it states one) in the claimed direction (agrees) or p < %s in the other '
+            'direction (disagrees); the two-sided rank-sum test is read one-sided, by the side of U. Otherwise the '
+            'claim is inconclusive: either the seeds cannot reach significance at all, or no significant difference '
+            'was found, which does not show that there is none (no equivalence test is made, so a tie or a match is '
+            'never concluded from a non-significant difference). Families: the method a claim is about against '
+            'every other method of the task, Holm-corrected together. With n1 and n2 seeds the smallest two-sided p '
+            'is 2 / C(n1 + n2, n1), and Holm\'s correction multiplies the smallest p of a family by its size; for '
+            'the comparisons below:' % (fmt_threshold(ALPHA), fmt_threshold(ALPHA)))
+    lines = ['## The paper\'s claims against these results', '', rule, '', min_p_table(found), '']
     for claim in found:
         lines += [claim.heading(c), '', 'Criterion: %s Tasks of the verdict: %s.' % (
             claim.criterion, ', '.join(task_label(t) for t in claim.tasks) or 'none in this campaign'), '']

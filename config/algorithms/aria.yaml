@@ -9,7 +9,7 @@ algorithm:
   sampling_size: 8192        # 8 offspring x 1024 perturbation samples
   samples: 1024              # N: perturbation samples per offspring (the paper: 1024 to 2048)
   depth: 1
-  depth_ordering: fitness    # median fitness over the perturbation samples
+  depth_ordering: fitness    # fitness estimate (the mean) over the perturbation samples
   selection: edge
   fitness_estimator: mean    # authors' main.py default ("Average"); docs/methods.md
   sample_buffer_size: 1024   # every perturbation sample is kept: the NES step reads them all

@@ -1,8 +1,8 @@
 # Extract-PGA (EPGA, Flageat et al.): Extract-MAP-Elites with PGA-ME's variation. Of the 128
 # evaluations per generation, 32 (25%) re-evaluate elites extracted with probability
 # exp(-depth rank) from a depth-8 grid and 96 go to new offspring of one sample each: 48 by
-# iso+line-DD, 47 by policy gradient and the greedy actor. The transitions of the re-evaluations
-# feed the replay buffer too. TD3 values as in pga_me.yaml.
+# iso+line-DD, 47 by policy gradient and the greedy actor. Only the offspring's transitions feed
+# the replay buffer (the authors' code). TD3 values as in pga_me.yaml.
 algorithm:
   name: epga
   sampling_size: 128         # 32 extracts + 96 offspring x 1 sample (paper)

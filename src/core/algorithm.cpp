@@ -46,7 +46,7 @@ std::shared_ptr<const DepthOrdering> make_depth_ordering(const AlgorithmConfig& 
   if (t == "pareto_rank") return std::make_shared<ParetoRankOrdering>();
   if (t == "pareto_front") return std::make_shared<ParetoFrontOrdering>();
   if (t == "adaptive") return std::make_shared<AdaptiveSamplingOrdering>();
-  if (t == "sample_gated") return std::make_shared<SampleGatedOrdering>(o.gate);
+  if (t == "sample_gated") return std::make_shared<SampleGatedOrdering>(o.gate, o.gate_descriptor_noise_only);
   throw std::invalid_argument("config key 'algorithm.depth_ordering': unknown value '" + config.depth_ordering + "'");
 }
 
@@ -85,8 +85,9 @@ std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config)
     return std::make_shared<SequentialAdaptiveExtraction>(config.sampling_size > config.samples
                                                               ? config.sampling_size - config.samples
                                                               : 0);
-  if (e.type == "random_exponential") {
+  if (e.type == "random_exponential" || e.type == "uncertainty") {
     const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
+    if (e.type == "uncertainty") return std::make_shared<UncertaintyExtraction>(std::min(share, e.max_extracts), e.floor_weight);
     return std::make_shared<RandomExponentialExtraction>(std::min(share, e.max_extracts));
   }
   throw std::invalid_argument("config key 'algorithm.extraction.type': unknown value '" + e.type + "'");
@@ -120,7 +121,7 @@ Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
     b.max_extracts = b.sampling_size - b.samples_per_offspring;
     b.offspring = b.sampling_size / b.samples_per_offspring;  // emitted; the budget decides how many are considered
     return b;
-  } else if (e.type == "random_exponential") {
+  } else if (e.type == "random_exponential" || e.type == "uncertainty") {
     const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
     b.max_extracts = std::min<std::uint64_t>(std::min(share, e.max_extracts), capacity);
     why = std::to_string(b.max_extracts) + " extracted elites (proportion " + std::to_string(e.proportion) +

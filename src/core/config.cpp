@@ -295,7 +295,7 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
     } else if (c.depth_ordering == "seniority") {
       o.reject_unknown({"type", "replacement"});
     } else if (c.depth_ordering == "sample_gated") {
-      o.reject_unknown({"type", "gate"});
+      o.reject_unknown({"type", "gate", "descriptor_noise_only"});
     } else {
       o.reject_unknown({"type"});
     }
@@ -306,6 +306,7 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
     c.ordering.seniority_replacement =
         o.choice("replacement", c.ordering.seniority_replacement, {"oldest", "random"});
     c.ordering.gate = o.count("gate", c.ordering.gate, 1);
+    c.ordering.gate_descriptor_noise_only = o.boolean("descriptor_noise_only", c.ordering.gate_descriptor_noise_only);
   } else {
     c.depth_ordering = r.choice("depth_ordering", c.depth_ordering, orderings);
   }
@@ -339,9 +340,13 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
 
   const ConfigReader e = r.child("extraction");
   c.extraction.type = e.choice("type", c.extraction.type,
-                               {"none", "random_exponential", "whole_container", "adaptive", "adaptive_sequential"});
+                               {"none", "random_exponential", "whole_container", "adaptive", "adaptive_sequential",
+                                "uncertainty"});
   if (c.extraction.type == "random_exponential") {
     e.reject_unknown({"type", "proportion", "max_extracts"});
+  } else if (c.extraction.type == "uncertainty") {
+    e.reject_unknown({"type", "proportion", "max_extracts", "floor_weight"});
+    c.extraction.floor_weight = e.real_in("floor_weight", c.extraction.floor_weight, 1e-9, 1e9);
   } else if (c.extraction.type == "adaptive") {
     e.reject_unknown({"type", "max_extracts"});
   } else if (c.extraction.type == "adaptive_sequential") {

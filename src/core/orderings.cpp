@@ -126,7 +126,8 @@ void SeniorityOrdering::arrange(Members& members, std::size_t incumbents, std::s
   std::stable_sort(members.begin(), members.end(), [](const auto& a, const auto& b) { return fitter(*a, *b); });
 }
 
-SampleGatedOrdering::SampleGatedOrdering(std::uint64_t gate) : gate_(gate) {
+SampleGatedOrdering::SampleGatedOrdering(std::uint64_t gate, bool descriptor_noise_only)
+    : gate_(gate), descriptor_noise_only_(descriptor_noise_only) {
   if (gate_ < 1) throw std::invalid_argument("config key 'algorithm.depth_ordering.gate' must be at least 1");
 }
 
@@ -136,9 +137,11 @@ void SampleGatedOrdering::arrange(Members& members, std::size_t incumbents, std:
   };
   for (std::size_t i = std::min(incumbents, members.size()); i < members.size(); ++i) {
     const Individual& newcomer = *members[i];
-    // Nobody below it may hold more (gated) samples; among the places left, fitness decides.
+    // Nobody below it may hold more (gated) samples; among the places left, fitness decides. A
+    // newcomer whose samples agree exactly on the descriptor cannot be misplaced: not gated.
     std::size_t lowest = 0;
-    for (std::size_t k = 0; k < i; ++k)
+    const bool uncertain_place = !descriptor_noise_only_ || newcomer.estimates.descriptor_spread > 0.0;
+    for (std::size_t k = 0; k < i && uncertain_place; ++k)
       if (counted(*members[k]) > counted(newcomer)) lowest = k + 1;
     std::size_t place = i;
     for (std::size_t k = lowest; k < i; ++k) {

@@ -90,13 +90,15 @@ struct OrderingConfig {
   double delta_reproducibility = 0.0;   // delta
   std::string seniority_replacement = "oldest";  // seniority: oldest (Deep-Grid) | random
   std::uint64_t gate = 4;                        // sample_gated: samples counted at most
+  bool gate_descriptor_noise_only = false;       // sample_gated: gate only uncertain descriptors
 };
 
 struct ExtractionConfig {
   // none | random_exponential | whole_container | adaptive (Adapt-ME, parallel form) |
   // adaptive_sequential (Adapt-ME as Justesen et al. ran it, one decision after another)
   std::string type = "none";
-  double proportion = 0.25;         // random_exponential: share of sampling_size
+  double proportion = 0.25;         // random_exponential, uncertainty: share of sampling_size
+  double floor_weight = 0.05;       // uncertainty: weight every slot gets, however certain
   std::uint64_t max_extracts = 2048;  // random_exponential: cap on the share; adaptive: cap per generation
   // adaptive_sequential, departures of the authors' code from the paper (both off by default):
   bool emptied_slots_count_as_full = false;  // re-evaluated cells keep their emptied slots as full 500-sample slots

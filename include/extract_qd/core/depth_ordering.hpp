@@ -137,13 +137,15 @@ class AdaptiveSamplingOrdering final : public DepthOrdering {
 // elite until re-sampling (the extraction) gives it as many. Ties keep the incumbent.
 class SampleGatedOrdering final : public DepthOrdering {
  public:
-  explicit SampleGatedOrdering(std::uint64_t gate);
+  // descriptor_noise_only: gate only newcomers whose descriptor samples differ (spread > 0).
+  explicit SampleGatedOrdering(std::uint64_t gate, bool descriptor_noise_only = false);
   std::string name() const override { return "sample_gated"; }
   void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
   std::uint64_t gate() const { return gate_; }
 
  private:
   std::uint64_t gate_;
+  bool descriptor_noise_only_;
 };
 
 // Pareto ranks (0 = non-dominated) of (fitness, reproducibility), maximising both.

@@ -42,6 +42,29 @@ class RandomExponentialExtraction final : public Extraction {
   std::size_t count_;
 };
 
+// Beyond EME (docs/methods.md): `count` elites drawn without replacement over all slots with
+// weight floor + (P(misplaced) + P(mis-ranked)) / sqrt(n). P(misplaced) is the probability that the
+// true mean descriptor lies outside the elite's cell, from the standard error of its mean
+// descriptor; P(mis-ranked) is the probability that a deeper member is truly fitter than the top
+// (for the top: the largest such probability in its cell; for a deeper member: its own), from
+// the standard errors of the mean fitnesses. Variances shrink each individual's own estimate
+// towards the archive's pooled one (an individual with one sample has only the pooled one); n is
+// the individual's samples, so a border elite that stays uncertain is not re-sampled forever.
+class UncertaintyExtraction final : public Extraction {
+ public:
+  UncertaintyExtraction(std::size_t count, double floor_weight);
+  std::string name() const override { return "uncertainty"; }
+  std::size_t max_extracts(const GridContainer& container) const override;
+  std::vector<std::unique_ptr<Individual>> extract(GridContainer& container, Rng& rng) const override;
+  // The weight of every slot, by cell then rank (what extract() draws with).
+  std::vector<std::vector<double>> weights(const GridContainer& container) const;
+  std::size_t count() const { return count_; }
+
+ private:
+  std::size_t count_;
+  double floor_;
+};
+
 // Archive-Sampling: the whole container, every generation.
 class WholeContainerExtraction final : public Extraction {
  public:

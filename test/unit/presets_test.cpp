@@ -44,6 +44,9 @@ const std::map<std::string, Expected>& table() {
       {"me_sampling", {32, 1, "fitness", "uniform", "none"}},
       {"as", {2, 2, "fitness", "uniform", "whole_container"}},
       {"eme", {2, 8, "fitness", "uniform", "random_exponential"}},
+      // Beyond the paper (docs/methods.md "Beyond EME"): EME's budget with a sample gate.
+      {"eme_gated", {2, 8, "sample_gated", "uniform", "random_exponential"}},
+      {"eme_gated_uncertainty", {2, 8, "sample_gated", "uniform", "uncertainty"}},
       {"deep_grid", {1, 32, "seniority", "fitness_proportional", "none"}},
       {"adapt_me", {1, 8, "fitness", "uniform", "adaptive_sequential"}},
       {"adapt_me_parallel", {1, 8, "adaptive", "uniform", "adaptive"}},

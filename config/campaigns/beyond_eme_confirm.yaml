@@ -1,0 +1,22 @@
+# Beyond EME, confirmation (docs/report_beyond_eme/): the same comparison as beyond_eme.yaml on
+# seeds 10-19, which no tuning ever used, plus a robot task at the robot study's budget with five
+# seeds (never tuned on either).
+#
+#   /usr/bin/python3 scripts/campaign.py config/campaigns/beyond_eme_confirm.yaml --jobs 2
+name: beyond_eme_confirm
+description: >-
+  Beyond EME, confirmation on untuned seeds 10-19: EME-Gated and EME-Gated-Uncertainty against
+  ME, ME-Sampling, AS, Deep-Grid, Adapt-ME and EME on the arm tasks, S = 1024, 1000 generations.
+runner: eqd_run
+output: output/campaigns/beyond_eme_confirm
+jobs: 2
+threads: 1
+presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated, eme_gated_uncertainty]
+seeds: [10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
+set:
+  algorithm.sampling_size: 1024
+  run.generations: 1000
+tasks:
+  arm_fitness_noise: {}
+  arm_descriptor_noise: {}
+  arm_descriptor_noise_005: {}

@@ -2,6 +2,8 @@
 """Figures, statistics and a Markdown report from a campaign's output folder.
 
     /usr/bin/python3 scripts/analyse.py CAMPAIGN_OUTPUT [--report DIR] [--reference METHOD]
+    /usr/bin/python3 scripts/analyse.py TUNING_OUTPUT --candidates A,B [--confirmation CONFIRMATION_OUTPUT]
+                                        [--report DIR] [--reference METHOD]
     /usr/bin/python3 scripts/analyse.py --heatmap RUN_FOLDER [--out archive.png]
 
 Use Debian's /usr/bin/python3 with python3-numpy, python3-scipy, python3-matplotlib, python3-pandas,
@@ -35,6 +37,22 @@ one) in the claimed or the opposite direction. Anything else is inconclusive: ei
 cannot reach significance at all (the smallest two-sided rank-sum p with n1 and n2 seeds is
 2 / C(n1 + n2, n1), multiplied by Holm's correction), or no significant difference was found, which
 is not evidence that there is none.
+
+Beyond-EME mode (--candidates A,B, e.g. eme_gated,eme_gated_uncertainty): CAMPAIGN_OUTPUT is then
+the tuning campaign (the seeds the candidates were tuned on) and --confirmation the same comparison
+on seeds no tuning used. One report (docs/report_beyond_eme/ via scripts/report.sh) holds both:
+budgets and runs, medians and quartiles, each candidate against the reference (--reference, default
+EME) per task and metric with the family = the candidates against the reference on that task and
+metric, Holm-corrected (pvalues_candidates[_confirmation].csv), the reference against every method
+(pvalues[_confirmation].csv), results[_confirmation].csv and the figures above for each campaign
+(the confirmation's end in _confirmation). Its claims section gives, per candidate and task,
+"significantly better than EME", "significantly worse" or "no significant difference" on the final
+corrected QD-score with p, seeds and the smallest attainable p, then the claim "better than EME on
+at least two tasks and not worse on any" on the tuning seeds and on the confirmation seeds:
+disagrees when significantly worse on some task; agrees when significantly better on two or more and
+every other task tested could have shown a significant difference (smallest attainable Holm p <
+0.05) and did not; otherwise inconclusive. The result holds only when the confirmation agrees (after
+the tuning seeds did) and shares no seed with the tuning campaign; the report says so, per candidate.
 
 Every planned run (from campaign.json, or --campaign YAML, else the folders found) is checked: a
 missing folder, a missing or corrupt summary.json, a missing or empty metrics.csv, a missing
@@ -73,7 +91,7 @@ METHOD_LABELS = {
     'adapt_me_parallel': 'Adapt-ME (parallel)', 'eme': 'EME', 'me_reprod': 'ME-Reprod',
     'me_weighted': 'ME-Weighted', 'as_weighted': 'AS-Weighted', 'me_low_spread': 'ME-Low-Spread',
     'me_delta': 'ME-Delta', 'as_delta': 'AS-Delta', 'mome_x': 'MOME-X', 'aria': 'ARIA', 'pga_me': 'PGA-ME',
-    'epga': 'EPGA',
+    'epga': 'EPGA', 'eme_gated': 'EME-Gated', 'eme_gated_uncertainty': 'EME-Gated-Unc.',
 }
 TASK_LABELS = {
     'arm_fitness_noise': 'Arm (fitness noise)', 'arm_descriptor_noise': 'Arm (descriptor noise)',
@@ -470,8 +488,12 @@ def rank_sum_family(c, task, metric, focus):
     tested ones Holm-corrected together (p_holm), with the smallest p each could reach (min_p) and
     the smallest corrected p the family could reach (min_p_holm: Holm's correction is monotone, so
     it is the correction of the min_p values). Direction from U: above n1 n2 / 2, focus higher."""
-    frame = pd.DataFrame([compare_pair(c, task, metric, focus, other)
-                          for other in c.task_methods(task) if other != focus], columns=PVALUE_FIELDS)
+    return holm_family(pd.DataFrame([compare_pair(c, task, metric, focus, other)
+                                     for other in c.task_methods(task) if other != focus], columns=PVALUE_FIELDS))
+
+
+def holm_family(frame):
+    """Holm-corrects the tested rows of a family together (p_holm, min_p_holm, family, significant)."""
     tested = frame['state'] == 'ok'
     frame.loc[tested, 'family'] = int(tested.sum())
     frame.loc[tested, 'p_holm'] = holm(frame.loc[tested, 'p'])
@@ -944,11 +966,11 @@ def power_cell(r):
     return '%d/%d: %s' % (r['n_ref'], r['n_other'], fmt_p(r['min_p_holm']))
 
 
-def pivot(rows, cell, metric):
-    """A method x task table of cell(row) for one metric."""
+def pivot(rows, cell, metric, index='method'):
+    """A method x task table of cell(row) for one metric (methods from the column `index`)."""
     sub = rows[rows['metric'] == metric]
-    table = sub.assign(cell=sub.apply(cell, axis=1)).pivot(index='method', columns='task', values='cell')
-    table = table.reindex(index=ordered(sub['method']), columns=ordered(sub['task'])).fillna('')
+    table = sub.assign(cell=sub.apply(cell, axis=1)).pivot(index=index, columns='task', values='cell')
+    table = table.reindex(index=ordered(sub[index]), columns=ordered(sub['task'])).fillna('')
     table.index = [label(m) for m in table.index]
     table.columns = [task_label(t) for t in table.columns]
     return markdown(table.rename_axis('method'), index=True)
@@ -1190,20 +1212,22 @@ def plot_archives(c, task, methods, path):
     plt.close(fig)
 
 
-def plot_all(c, report):
-    """Every figure of the report: [(title, file name)]; failed archive figures become problems."""
-    colours = method_colours(c.methods)
+def plot_all(c, report, suffix='', colours=None):
+    """Every figure of the report: [(title, file name)]; failed archive figures become problems.
+    suffix ends every file name (before .png), so that two campaigns' figures can share a folder."""
+    colours = colours or method_colours(c.methods)
     figures = []
     usable = [t for t in c.tasks if any(c.state(t, m) == 'ok' for m in c.task_methods(t))]
     for task in usable:
-        fname = 'convergence_%s.png' % task
+        fname = 'convergence_%s%s.png' % (task, suffix)
         plot_convergence(c, task, colours, os.path.join(report, fname))
         figures.append(('Convergence, %s' % task_label(task), fname))
     if usable:
-        plot_boxes(c, usable, c.methods, colours, os.path.join(report, 'boxplots.png'))
-        figures.append(('Final corrected QD-score and average samples', 'boxplots.png'))
+        fname = 'boxplots%s.png' % suffix
+        plot_boxes(c, usable, c.methods, colours, os.path.join(report, fname))
+        figures.append(('Final corrected QD-score and average samples', fname))
     for task in usable:
-        fname = 'archives_%s.png' % task
+        fname = 'archives_%s%s.png' % (task, suffix)
         try:
             plot_archives(c, task, c.methods, os.path.join(report, fname))
             figures.append(('Corrected archives, %s' % task_label(task), fname))
@@ -1217,8 +1241,8 @@ def plot_all(c, report):
 # Report
 
 
-def budgets_section(c):
-    lines = ['## Budgets and runs', '']
+def budgets_section(c, heading='## Budgets and runs'):
+    lines = [heading, '']
     manifest = c.manifest
     if manifest:
         lines += ['Campaign file `%s`, runner `%s`. Overrides for every run: %s.' % (
@@ -1331,6 +1355,372 @@ def analyse(output, report, campaign_yaml=None, reference='eme'):
     return 1 if c.problems else 0
 
 
+# ---------------------------------------------------------------------------------------------
+# Beyond EME: candidate presets against the reference, on the tuning seeds and on untuned seeds
+
+BEYOND_METRIC = 'corrected_qd_score'
+BEYOND_MIN_TASKS = 2   # "significantly better than EME on at least two tasks"
+
+
+def seed_ranges(seeds):
+    """Seeds as ranges: '0-9', '0-4, 7'."""
+    seeds, parts = sorted({int(s) for s in seeds}), []
+    start = None
+    for i, s in enumerate(seeds):
+        start = s if start is None else start
+        if i + 1 == len(seeds) or seeds[i + 1] != s + 1:
+            parts.append('%d' % s if start == s else '%d-%d' % (start, s))
+            start = None
+    return ', '.join(parts) or 'none'
+
+
+def campaign_seeds(c):
+    """Every seed planned on a task of the campaign that ran."""
+    return sorted({int(s) for t in c.tasks for s in c.plan.get(t, {}).get('seeds', [])} |
+                  {int(s) for s in c.runs['seed']})
+
+
+def candidate_family(c, task, metric, candidates, reference='eme'):
+    """Each candidate of the task against the reference on metric, Holm-corrected together (the family
+    is the candidates against the reference on that task and metric). In each row `reference` is the
+    candidate and `method` the reference method, so sign +1 means the candidate ranks higher."""
+    key = ('candidates', task, metric, tuple(candidates), reference)
+    if key not in c._families:
+        present = [m for m in candidates if m in c.task_methods(task)]
+        c._families[key] = holm_family(pd.DataFrame([compare_pair(c, task, metric, m, reference) for m in present],
+                                                    columns=PVALUE_FIELDS))
+    return c._families[key]
+
+
+def compare_candidates(c, candidates, reference='eme'):
+    """The candidates' p-value table: each candidate against the reference per task and recorded metric."""
+    frames = [candidate_family(c, task, metric, candidates, reference)
+              for task in c.tasks for metric, _ in c.recorded_metrics()]
+    frames = [f for f in frames if not f.empty]
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=PVALUE_FIELDS)
+
+
+@dataclass
+class Outcome(Finding):
+    """A candidate against the reference on one task: status better | worse | level (no significant
+    difference, the seeds could have shown one) | unpowered (the seeds cannot reach p < ALPHA) |
+    not tested (a method has no usable run) | absent (the candidate is not planned on the task)."""
+    status: str = ''
+
+
+def candidate_outcome(c, task, candidate, candidates, reference='eme'):
+    """The Outcome of candidate against reference on task, on the final corrected QD-score."""
+    if task not in c.tasks or candidate not in c.task_methods(task):
+        return Outcome(task, 'not in this campaign', '%s not planned on the task' % label(candidate), status='absent')
+    fam = candidate_family(c, task, BEYOND_METRIC, candidates, reference)
+    rows = fam[fam['reference'] == candidate]
+    r = rows.iloc[0]
+    if r['state'] != 'ok':
+        return Outcome(task, 'not tested', 'no usable runs (%s)' % r['state'], status='not tested')
+    text = '%s median %.4g vs %s %.4g, Holm-corrected p %s (%s)' % (
+        label(candidate), r['median_ref'], label(reference), r['median_other'], fmt_p(r['p_holm']), r['direction'])
+    if r['significant'] and r['sign'] > 0:
+        return Outcome(task, 'significantly better than %s' % label(reference), text, rows, status='better')
+    if r['significant'] and r['sign'] < 0:
+        return Outcome(task, 'significantly worse than %s' % label(reference), text, rows, status='worse')
+    if r['min_p_holm'] >= ALPHA:
+        reason = 'these seeds cannot reach p < %s' % fmt_threshold(ALPHA)
+        return Outcome(task, 'no significant difference', '%s: %s' % (text, reason), rows, reason=reason,
+                       status='unpowered')
+    return Outcome(task, 'no significant difference', text, rows, reason='no significant difference', status='level')
+
+
+def tasks_text(outcomes):
+    return ', '.join(task_label(o.task) for o in outcomes)
+
+
+@dataclass
+class BeyondClaim:
+    """The claim 'candidate is significantly better than the reference on at least two tasks and not
+    significantly worse on any task tested', checked on one campaign's seeds."""
+    candidate: str
+    reference: str
+    seeds: list
+    findings: list = field(default_factory=list)
+
+    def judge(self):
+        """(verdict, reason). disagrees: significantly worse on some task. agrees: significantly better
+        on at least two tasks, and on every other task tested the seeds could have shown it worse (smallest
+        attainable Holm-corrected p < ALPHA) and did not. Otherwise inconclusive: too few significant
+        wins (no significant difference does not show there is none), or a task where "not worse" could
+        not be tested (no usable runs, or seeds that cannot reach p < ALPHA)."""
+        counted = [f for f in self.findings if f.status != 'absent']
+        by = {s: [f for f in counted if f.status == s] for s in ('better', 'worse', 'level', 'unpowered', 'not tested')}
+        ref = label(self.reference)
+        if by['worse']:
+            return 'disagrees', 'significantly worse than %s on %s' % (ref, tasks_text(by['worse']))
+        if not counted:
+            return 'inconclusive', 'no task of this campaign has both methods'
+        gaps = by['unpowered'] + by['not tested']
+        if len(by['better']) >= BEYOND_MIN_TASKS and not gaps:
+            return 'agrees', 'significantly better than %s on %s; not significantly worse on any of the %d tasks ' \
+                             'tested' % (ref, tasks_text(by['better']), len(counted))
+        reasons = []
+        if len(by['better']) < BEYOND_MIN_TASKS:
+            reasons.append('significantly better on %d task%s%s, %d needed' % (
+                len(by['better']), '' if len(by['better']) == 1 else 's',
+                ' (%s)' % tasks_text(by['better']) if by['better'] else '', BEYOND_MIN_TASKS))
+        if by['level']:
+            reasons.append('no significant difference on %s, which does not show there is none' %
+                           tasks_text(by['level']))
+        if by['unpowered']:
+            reasons.append('on %s these seeds cannot reach p < %s, so neither "better" nor "not worse" is tested '
+                           'there' % (tasks_text(by['unpowered']), fmt_threshold(ALPHA)))
+        if by['not tested']:
+            reasons.append('not tested on %s (no usable runs)' % tasks_text(by['not tested']))
+        return 'inconclusive', '; '.join(reasons)
+
+    @property
+    def verdict(self):
+        return self.judge()[0]
+
+    def power(self):
+        """Seeds and smallest attainable p per group of tasks."""
+        groups = {}
+        for f in self.findings:
+            text = power_text(f.rows) if f.status != 'absent' else ''
+            if text:
+                groups.setdefault(text, []).append(task_label(f.task))
+        return '; '.join('%s: %s' % (', '.join(tasks), text) for text, tasks in groups.items())
+
+
+def beyond_claim(c, candidate, candidates, reference='eme'):
+    """The claim on one campaign: an Outcome per task of the campaign."""
+    return BeyondClaim(candidate, reference, campaign_seeds(c),
+                       [candidate_outcome(c, t, candidate, candidates, reference) for t in c.tasks])
+
+
+def seed_overlap(tuning, confirmation):
+    """Seeds of the confirmation campaign that the tuning campaign also ran (should be none)."""
+    return sorted(set(campaign_seeds(tuning)) & set(campaign_seeds(confirmation)))
+
+
+def final_line(candidate, reference, tuned, confirmed, overlap):
+    """The result for one candidate: it holds only when the confirmation on untuned seeds agrees
+    (after the tuning seeds did); (holds, Markdown line)."""
+    what = 'significantly better than %s on at least %d tasks and not significantly worse on any task tested' % (
+        label(reference), BEYOND_MIN_TASKS)
+    tuned_text = 'tuning seeds %s: %s' % (seed_ranges(tuned.seeds), tuned.verdict)
+    if confirmed is None:
+        why = 'no confirmation campaign on untuned seeds was given (%s)' % tuned_text
+    elif overlap:
+        why = 'the confirmation seeds include tuning seeds (%s), so it is no confirmation on untuned seeds (%s)' % (
+            seed_ranges(overlap), tuned_text)
+    elif confirmed.verdict != 'agrees':
+        why = 'the confirmation on untuned seeds %s %s (%s)' % (
+            seed_ranges(confirmed.seeds), 'is inconclusive' if confirmed.verdict == 'inconclusive' else
+            confirmed.verdict, tuned_text)
+    elif tuned.verdict != 'agrees':
+        why = 'the tuning seeds did not find it (%s), although the confirmation on untuned seeds %s agrees' % (
+            tuned_text, seed_ranges(confirmed.seeds))
+    else:
+        return True, '**Result for %s: holds** — %s: the tuning seeds %s agree and the confirmation on the untuned ' \
+                     'seeds %s agrees.' % (label(candidate), what, seed_ranges(tuned.seeds),
+                                           seed_ranges(confirmed.seeds))
+    return False, '**Result for %s: does not hold** — "%s" is not established: %s. The result holds only if the ' \
+                  'confirmation on untuned seeds agrees (after the tuning seeds did).' % (label(candidate), what, why)
+
+
+def beyond_criterion(reference):
+    return ('final corrected QD-score of the candidate against %s on every task of the campaign, two-sided exact '
+            'rank-sum test read one-sided by the side of U; the family is the candidates against %s on that task and '
+            'metric, Holm-corrected together. Per task: "significantly better" or "significantly worse" when the '
+            'Holm-corrected p < %s, otherwise "no significant difference". The claim agrees when the candidate is '
+            'significantly better on at least %d tasks and not significantly worse on any, every task tested having '
+            'seeds able to reach p < %s; it disagrees when the candidate is significantly worse on some task; '
+            'otherwise it is inconclusive (no significant difference is not evidence that there is none).' % (
+                label(reference), label(reference), fmt_threshold(ALPHA), BEYOND_MIN_TASKS, fmt_threshold(ALPHA)))
+
+
+def candidate_tables(rows, reference, level='###'):
+    """Markdown tables of the candidates against the reference, per metric, and their power."""
+    if rows.empty:
+        return 'No comparisons.'
+    parts = []
+    for metric, name in METRICS:
+        if (rows['metric'] == metric).any():
+            parts += ['%s %s' % (level, name), '', pivot(rows, pvalue_cell, metric, 'reference'), '']
+    parts += ['%s Seeds (candidate/%s) and smallest attainable corrected p (%s)' % (
+        level, label(reference), metric_label(rows['metric'].iloc[0])), '',
+        pivot(rows, power_cell, rows['metric'].iloc[0], 'reference'), '']
+    return '\n'.join(parts)
+
+
+@dataclass
+class Part:
+    """One campaign of a beyond-EME report: its role, data, p-value rows and figures."""
+    role: str                  # 'tuning' | 'confirmation'
+    c: object
+    suffix: str = ''
+    candidate_rows: object = None
+    reference_rows: object = None
+    figures: list = field(default_factory=list)
+
+    @property
+    def title(self):
+        return '%s seeds %s%s' % (self.role, seed_ranges(campaign_seeds(self.c)),
+                                  ' (untuned)' if self.role == 'confirmation' else '')
+
+    @property
+    def name(self):
+        return (self.c.manifest or {}).get('campaign', os.path.basename(os.path.normpath(self.c.output)))
+
+
+def shown_path(path):
+    return os.path.relpath(path, REPO) if path.startswith(REPO + os.sep) else path
+
+
+def write_beyond_report(parts, report, candidates, reference, found, overlap):
+    """README.md of the beyond-EME report. found: {candidate: (tuning claim, confirmation claim or None)}."""
+    tuning, confirmation = parts[0], (parts[1] if len(parts) > 1 else None)
+    ref = label(reference)
+    command = 'bash scripts/report.sh %s %s --candidates %s%s%s' % (
+        shown_path(tuning.c.output), shown_path(report), ','.join(candidates),
+        ' --confirmation %s' % shown_path(confirmation.c.output) if confirmation else ' [--confirmation OUTPUT]',
+        '' if reference == 'eme' else ' --reference ' + reference)
+    lines = ['# Beyond %s: %s against %s' % (ref, ', '.join(label(m) for m in candidates), ref), '',
+             'Generated by `scripts/analyse.py` from the run folders of two `scripts/campaign.py` campaigns; nothing '
+             'here is written by hand. Regenerate with `%s`.' % command, '',
+             'The question: is a candidate significantly better than %s (Holm-corrected p < %s) on at least %d tasks '
+             'and not significantly worse on any task tested, first on the tuning seeds and then, to be stated as a '
+             'result, on seeds no tuning used?' % (ref, fmt_threshold(ALPHA), BEYOND_MIN_TASKS), '',
+             '**Tuning seeds: %s** (campaign `%s`, given as the tuning campaign): the candidates\' parameters were '
+             'tuned on these seeds and on no other, so what they show is optimistic.' % (
+                 seed_ranges(campaign_seeds(tuning.c)), tuning.name)]
+    if confirmation:
+        lines[-1] += ' **Confirmation seeds: %s** (campaign `%s`), never used for tuning: a result is stated only ' \
+                     'if they agree.' % (seed_ranges(campaign_seeds(confirmation.c)), confirmation.name)
+        if overlap:
+            lines[-1] += ' **Warning: the confirmation campaign also ran tuning seeds (%s); it confirms nothing.**' % \
+                seed_ranges(overlap)
+    else:
+        lines[-1] += ' No confirmation campaign was given: nothing here is confirmed.'
+    lines.append('')
+    for part in parts:
+        if part.c.manifest and part.c.manifest.get('description'):
+            lines += ['%s campaign: %s' % (part.role.capitalize(), part.c.manifest['description']), '']
+    lines += ['## Result', '']
+    for m, (t, k) in found.items():
+        lines += [final_line(m, reference, t, k, overlap)[1], '']
+    for part in parts:
+        lines += budgets_section(part.c, '## Budgets and runs: %s' % part.title)
+    problems = [(part, p) for part in parts for p in part.c.problems]
+    not_run = [(part, t, r) for part in parts for t, r in part.c.not_run.items()]
+    if problems:
+        lines += ['## Problems found (%d)' % len(problems), '',
+                  'These runs are missing or unusable and are left out of the statistics:', '']
+        lines += ['- %s campaign, `%s`: %s' % ((part.role,) + p) for part, p in problems] + ['']
+    if not_run:
+        lines += ['## Tasks not run', ''] + ['- %s campaign, %s: %s' % (part.role, task_label(t), r)
+                                             for part, t, r in not_run] + ['']
+    notes = ' '.join('%s: %s.' % (name[0].upper() + name[1:], METRIC_NOTES[m])
+                     for m, name in METRICS if m in METRIC_NOTES)
+    for part in parts:
+        lines += ['## Results: %s' % part.title, '', summary_table(part.c), '']
+    lines += ['Medians and quartiles over seeds. %s Re-evaluation share: evaluations spent on extracted elites over '
+              'all evaluations of generations 1 and later.' % notes, '',
+              '## Statistics: each candidate against %s' % ref, '',
+              'Two-sided Wilcoxon rank-sum test (Mann-Whitney U) of the final values over seeds, exact where '
+              'affordable, Holm-Bonferroni corrected within each task and metric over the family of the candidates '
+              'against %s on that task and metric (%d comparisons where every candidate ran). Cells: corrected p, '
+              'then which method ranks higher (from U); **bold** when p < %s. The last table of each campaign gives '
+              'the seeds and the smallest Holm-corrected p those seeds allow.' % (ref, len(candidates),
+                                                                                fmt_threshold(ALPHA)), '']
+    for part in parts:
+        lines += ['### %s' % part.title.capitalize(), '', candidate_tables(part.candidate_rows, reference, '####'),
+                  'Full table: [pvalues_candidates%s.csv](pvalues_candidates%s.csv).' % (part.suffix, part.suffix), '']
+    lines += ['## Statistics: %s against every method' % ref, '',
+              'As in the other reports: the family is %s against every other method of the task (candidates '
+              'included), Holm-corrected within each task and metric.' % ref, '']
+    for part in parts:
+        _, tables = pvalue_tables(part.reference_rows, reference, '####')
+        lines += ['### %s' % part.title.capitalize(), '', tables,
+                  'Full table: [pvalues%s.csv](pvalues%s.csv); per-run values: [results%s.csv](results%s.csv).' % (
+                      (part.suffix,) * 4), '']
+    for part in parts:
+        lines += ['## Figures: %s' % part.title, '']
+        for title, fname in part.figures:
+            lines += ['### %s (%s)' % (title, part.role), '', '![%s, %s](%s)' % (title, part.role, fname), '']
+    lines += ['## Claims: better than %s on at least %d tasks and not worse on any' % (ref, BEYOND_MIN_TASKS), '',
+              'Criterion: %s The verdict is stated separately for the tuning seeds and for the untuned confirmation '
+              'seeds; a result holds only if the confirmation agrees. With n1 and n2 seeds the smallest two-sided p '
+              'is 2 / C(n1 + n2, n1), and Holm\'s correction multiplies the smallest p of a family by its size; for '
+              'the comparisons below:' % beyond_criterion(reference), '',
+              min_p_table([cl for pair in found.values() for cl in pair if cl is not None]), '']
+    for candidate, claims_pair in found.items():
+        lines += ['### %s' % label(candidate), '']
+        for part, claim in zip(parts, claims_pair):
+            verdict, reason = claim.judge()
+            power = claim.power()
+            lines += ['**%s: %s** — %s.%s' % (part.title.capitalize(), verdict, reason,
+                                                ' Seeds and smallest attainable p: %s.' % power if power else ''), '']
+            lines += [f.line() for f in claim.findings] + ['']
+        if confirmation is None:
+            lines += ['**Confirmation seeds: not given** — no confirmation campaign.', '']
+        lines += [final_line(candidate, reference, claims_pair[0], claims_pair[1], overlap)[1], '']
+    with open(os.path.join(report, 'README.md'), 'w') as f:
+        f.write('\n'.join(lines))
+
+
+def load_campaign_output(output, campaign_yaml=None):
+    """The Campaign of a campaign output folder, or None when it holds no plan and no runs."""
+    tasks, plan, manifest = load_plan(output, campaign_yaml)
+    if not plan:
+        print('analyse.py: no runs and no campaign.json in %s' % output, file=sys.stderr)
+        return None
+    return collect(output, tasks, plan, manifest)
+
+
+def analyse_beyond(output, confirmation_output, candidates, report, campaign_yaml=None, reference='eme'):
+    """The beyond-EME report: candidates against the reference on the tuning campaign (output) and on
+    the confirmation campaign (confirmation_output, or None), into one folder."""
+    tuning = load_campaign_output(output, campaign_yaml)
+    confirmation = load_campaign_output(confirmation_output) if confirmation_output else None
+    if tuning is None or (confirmation_output and confirmation is None):
+        return 2
+    for method in list(candidates) + [reference]:
+        if method not in tuning.methods:
+            print('analyse.py: %s is in no task of the tuning campaign %s' % (method, output), file=sys.stderr)
+            return 2
+    parts = [Part('tuning', tuning)] + ([Part('confirmation', confirmation, '_confirmation')] if confirmation else [])
+    os.makedirs(report, exist_ok=True)
+    colours = method_colours(ordered(tuning.methods + (confirmation.methods if confirmation else [])))
+    for part in parts:
+        for task, reason in part.c.not_run.items():
+            print('analyse.py: %s campaign: task %s not run: %s' % (part.role, task, reason), file=sys.stderr)
+        for who, what in part.c.problems:
+            print('analyse.py: BAD %s campaign: %s: %s' % (part.role, who, what), file=sys.stderr)
+        part.figures = plot_all(part.c, report, part.suffix, colours)
+        part.candidate_rows = compare_candidates(part.c, candidates, reference)
+        part.reference_rows = compare(part.c, reference)
+        part.candidate_rows.reindex(columns=PVALUE_FIELDS).to_csv(
+            os.path.join(report, 'pvalues_candidates%s.csv' % part.suffix), index=False, float_format='%.6g')
+        part.reference_rows.reindex(columns=PVALUE_FIELDS).to_csv(
+            os.path.join(report, 'pvalues%s.csv' % part.suffix), index=False, float_format='%.6g')
+        write_results_csv(part.c, os.path.join(report, 'results%s.csv' % part.suffix))
+    overlap = seed_overlap(tuning, confirmation) if confirmation else []
+    if overlap:
+        print('analyse.py: the confirmation campaign ran tuning seeds %s' % seed_ranges(overlap), file=sys.stderr)
+    found = {m: (beyond_claim(tuning, m, candidates, reference),
+                 beyond_claim(confirmation, m, candidates, reference) if confirmation else None) for m in candidates}
+    write_beyond_report(parts, report, candidates, reference, found, overlap)
+    for m, (t, k) in found.items():
+        print('analyse.py: %s: tuning %s, confirmation %s; %s' % (
+            label(m), t.verdict, k.verdict if k else 'not given',
+            'holds' if final_line(m, reference, t, k, overlap)[0] else 'does not hold'))
+    problems = sum(len(part.c.problems) for part in parts)
+    print('analyse.py: %s; %d problems; report in %s' % ('; '.join(
+        '%s campaign %d runs ok, %d undefined' % (part.role, (part.c.runs['status'] == 'ok').sum(),
+                                                   (part.c.runs['status'] == 'undefined').sum()) for part in parts),
+        problems, report))
+    return 1 if problems else 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0],
                                      formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -1339,6 +1729,10 @@ def main(argv=None):
     parser.add_argument('--report', help='report folder (default OUTPUT/report)')
     parser.add_argument('--campaign', help='plan from this campaign YAML instead of OUTPUT/campaign.json')
     parser.add_argument('--reference', default='eme', help='method the others are tested against (default eme)')
+    parser.add_argument('--candidates', help='beyond-EME report: comma-separated presets tested against the '
+                        'reference (e.g. eme_gated,eme_gated_uncertainty); OUTPUT is then the tuning campaign')
+    parser.add_argument('--confirmation', metavar='CONFIRMATION_OUTPUT', help='with --candidates: the campaign '
+                        'on untuned seeds that must confirm the tuning campaign\'s result')
     parser.add_argument('--heatmap', metavar='RUN_FOLDER', help='only draw this run\'s corrected archive')
     parser.add_argument('--out', help='PNG for --heatmap (default RUN_FOLDER/corrected_archive.png)')
     args = parser.parse_args(argv)
@@ -1355,6 +1749,20 @@ def main(argv=None):
         print('analyse.py: %s is not a campaign output folder' % args.output, file=sys.stderr)
         return 2
     report = os.path.abspath(args.report or os.path.join(args.output, 'report'))
+    if args.confirmation and not args.candidates:
+        print('analyse.py: --confirmation needs --candidates', file=sys.stderr)
+        return 2
+    if args.candidates:
+        candidates = ordered(m for m in args.candidates.split(',') if m)
+        if not candidates or args.reference in candidates:
+            print('analyse.py: --candidates needs presets other than the reference %s' % args.reference,
+                  file=sys.stderr)
+            return 2
+        if args.confirmation and not os.path.isdir(args.confirmation):
+            print('analyse.py: %s is not a campaign output folder' % args.confirmation, file=sys.stderr)
+            return 2
+        return analyse_beyond(os.path.abspath(args.output), args.confirmation and os.path.abspath(args.confirmation),
+                              candidates, report, args.campaign, args.reference)
     return analyse(os.path.abspath(args.output), report, args.campaign, args.reference)
 
 

@@ -21,7 +21,7 @@ algorithm:
       inject_greedy_actor: true
       replay_buffer_size: 1000000
       batch_size: 256
-      critic_hidden_layers: [256, 256]
+      critic_hidden_layers: [128, 128]  # the authors' main.py default (--pg-critic-hidden-layer-sizes 128_128); QDax: [256, 256]
       critic_learning_rate: 0.0003
       greedy_learning_rate: 0.0003
       policy_learning_rate: 0.001
@@ -30,7 +30,7 @@ algorithm:
       policy_noise: 0.2
       noise_clip: 0.5
       policy_delay: 2
-      critic_training_steps: 300
+      critic_training_steps: 5000  # per generation: the authors' main.py default; QDax: 300
       pg_training_steps: 100
       reward_scaling: 1.0
       threads: 1

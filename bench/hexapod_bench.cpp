@@ -5,12 +5,14 @@
 //
 // Default N = 30 random gaits (genes U(-1, 1), seeded) per simulator, plus five fixed gaits, and
 // R = 3 rounds. Each simulator runs on this thread only, with the task's default configuration
-// (3 s episodes, 1 ms physics step, 25 Hz controller); a round runs Bullet then MuJoCo, and each
-// speed figure comes from the round with the least CPU time for that simulator (the least
-// disturbed on a shared machine). Speed figures use this thread's CPU time (rollouts per
-// CPU-second = per core) and wall time. A linear fit of CPU time against episode length (1 and 75 controller steps) splits a
-// rollout into a fixed cost (building the world or resetting mjData) and a cost per physics
-// step. A table goes to stderr; stdout gets `figure <name> <value> <unit>` lines (bench/README.md).
+// (20 s episodes of 1000 controller steps of 0.02 s, 1 ms physics step, the torso-height
+// termination); a round runs Bullet then MuJoCo, and each speed figure comes from the round with
+// the least CPU time for that simulator (the least disturbed on a shared machine). Speed figures
+// use this thread's CPU time (rollouts per CPU-second = per core) and wall time. A linear fit of
+// CPU time against the physics steps simulated (whole episodes, and episodes of one controller
+// step) splits a rollout into a fixed cost (building the world or resetting mjData) and a cost
+// per physics step. A table goes to stderr; stdout gets `figure <name> <value> <unit>` lines
+// (bench/README.md).
 #include <time.h>
 
 #include <chrono>
@@ -80,6 +82,7 @@ std::vector<Gait> gaits(std::size_t random, std::uint64_t seed) {
 struct Run {
   std::vector<HexapodOutcome> outcomes;
   double cpu_s = 0, wall_s = 0;
+  double controller_steps = 0;  // simulated, over all rollouts (terminated ones stop early)
 };
 
 Run run(const eqd::HexapodTask& task, const std::vector<Gait>& list) {
@@ -90,8 +93,10 @@ Run run(const eqd::HexapodTask& task, const std::vector<Gait>& list) {
   for (const Gait& g : list) r.outcomes.push_back(sim->rollout(g.genes.data()));
   r.cpu_s = thread_cpu_s() - c0;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-  for (std::size_t i = 0; i < list.size(); ++i)
+  for (std::size_t i = 0; i < list.size(); ++i) {
     if (!r.outcomes[i].ok) throw std::runtime_error(list[i].name + ": " + r.outcomes[i].error);
+    r.controller_steps += static_cast<double>(r.outcomes[i].steps);
+  }
   return r;
 }
 
@@ -151,29 +156,42 @@ int main(int argc, char** argv) {
       const Run& full = runs[k];
       const Run& brief = briefs[k];
       const double n = static_cast<double>(list.size());
-      const double steps = static_cast<double>(c.controller_steps() * c.substeps());
-      const double per_full = full.cpu_s / n, per_short = brief.cpu_s / static_cast<double>(few.size());
-      const double per_step = (per_full - per_short) / (steps - static_cast<double>(c.substeps()));
-      const double fixed = per_short - per_step * static_cast<double>(c.substeps());
+      const double m = static_cast<double>(few.size());
+      const double sub = static_cast<double>(c.substeps());
+      // cpu = rollouts x fixed + physics steps x per_step, for the full and the one-step runs.
+      const double full_steps = full.controller_steps * sub, brief_steps = brief.controller_steps * sub;
+      const double per_step = (full.cpu_s / n - brief.cpu_s / m) / (full_steps / n - brief_steps / m);
+      const double fixed = brief.cpu_s / m - per_step * brief_steps / m;
+      const double per_full = full.cpu_s / n;
+      double terminated = 0;
+      for (const HexapodOutcome& o : full.outcomes) terminated += o.terminated ? 1.0 : 0.0;
       const std::string base = std::string("hexapod_") + simulator;
       figure(base + "_rollouts_per_s_per_core", n / full.cpu_s, "rollouts/s");
       figure(base + "_rollouts_per_wall_s", n / full.wall_s, "rollouts/s");
       figure(base + "_rollout_cpu_ms", 1e3 * per_full, "ms");
       figure(base + "_physics_step_us", 1e6 * per_step, "us");
       figure(base + "_setup_per_rollout_us", 1e6 * fixed, "us");
-      figure(base + "_realtime_factor", c.episode_duration / per_full, "x");
-      std::fprintf(stderr, "%s: %zu rollouts of %.1f s in %.2f s CPU (%.2f s wall); %.1f us per physics step, %.0f us setup\n",
-                   simulator, list.size(), c.episode_duration, full.cpu_s, full.wall_s, 1e6 * per_step, 1e6 * fixed);
+      figure(base + "_realtime_factor", full.controller_steps * c.control_step / full.cpu_s, "x");
+      figure(base + "_terminated_share", terminated / n, "share");
+      figure(base + "_mean_episode_s", full.controller_steps * c.control_step / n, "s");
+      std::fprintf(stderr,
+                   "%s: %zu rollouts of up to %.1f s (mean %.2f s, %.0f terminated) in %.2f s CPU (%.2f s wall); "
+                   "%.1f us per physics step, %.0f us setup\n",
+                   simulator, list.size(), c.episode_duration, full.controller_steps * c.control_step / n, terminated,
+                   full.cpu_s, full.wall_s, 1e6 * per_step, 1e6 * fixed);
     }
     figure("hexapod_mujoco_vs_bullet_speed_ratio", runs[0].cpu_s / runs[1].cpu_s, "x");
     std::fprintf(stderr, "(best of %zu rounds per simulator)\n", rounds);
 
-    std::fprintf(stderr, "%-16s %9s %9s %8s   %9s %9s %8s\n", "gait", "bullet x", "y", "yaw", "mujoco x", "y", "yaw");
+    std::fprintf(stderr, "%-16s %9s %9s %8s %9s %6s   %9s %9s %8s %9s %6s\n", "gait", "bullet x", "y", "yaw", "fitness",
+                 "steps", "mujoco x", "y", "yaw", "fitness", "steps");
     for (std::size_t i = 0; i < list.size(); ++i) {
       const HexapodOutcome& b = runs[0].outcomes[i];
       const HexapodOutcome& m = runs[1].outcomes[i];
       if (i < 10)
-        std::fprintf(stderr, "%-16s %+9.3f %+9.3f %+8.3f   %+9.3f %+9.3f %+8.3f\n", list[i].name.c_str(), b.x, b.y, b.yaw, m.x, m.y, m.yaw);
+        std::fprintf(stderr, "%-16s %+9.3f %+9.3f %+8.3f %+9.1f %6llu   %+9.3f %+9.3f %+8.3f %+9.1f %6llu\n",
+                     list[i].name.c_str(), b.x, b.y, b.yaw, b.fitness, static_cast<unsigned long long>(b.steps), m.x, m.y,
+                     m.yaw, m.fitness, static_cast<unsigned long long>(m.steps));
       if (i < 5)
         for (std::size_t s = 0; s < 2; ++s) {
           const HexapodOutcome& o = runs[s].outcomes[i];
@@ -181,6 +199,7 @@ int main(int argc, char** argv) {
           figure(base + "_x", o.x, "m");
           figure(base + "_y", o.y, "m");
           figure(base + "_yaw", o.yaw, "rad");
+          figure(base + "_fitness", o.fitness, "rad");
         }
     }
     // Agreement over the random gaits.
@@ -192,7 +211,7 @@ int main(int argc, char** argv) {
       bx.push_back(b.x), by.push_back(b.y), byaw.push_back(b.yaw), mx.push_back(m.x), my.push_back(m.y), myaw.push_back(m.yaw);
       same_x_sign += (b.x > 0) == (m.x > 0) ? 1 : 0;
       dist_sum += std::hypot(b.x - m.x, b.y - m.y);
-      err_diff += std::abs(eqd::direction_error(b.x, b.y, b.yaw) - eqd::direction_error(m.x, m.y, m.yaw));
+      err_diff += std::abs(b.fitness - m.fitness);
     }
     const double k = static_cast<double>(bx.size());
     figure("hexapod_agreement_x_correlation", correlation(bx, mx), "r");

@@ -102,8 +102,9 @@ class Td3Learner final : public PolicyGradientLearner {
         critic2_(std::make_shared<Network>(critic_sizes_, Activation::kReluHiddenLinearOutput)),
         target_critic1_(std::make_shared<Network>(critic_sizes_, Activation::kReluHiddenLinearOutput)),
         target_critic2_(std::make_shared<Network>(critic_sizes_, Activation::kReluHiddenLinearOutput)),
-        greedy_(std::make_shared<Network>(actor_sizes_, Activation::kTanhEverywhere)),
-        target_greedy_(std::make_shared<Network>(actor_sizes_, Activation::kTanhEverywhere)),
+        actor_activation_(pg::actor_activation(policy)),
+        greedy_(std::make_shared<Network>(actor_sizes_, actor_activation_)),
+        target_greedy_(std::make_shared<Network>(actor_sizes_, actor_activation_)),
         buffer_(static_cast<std::size_t>(config.replay_buffer_size), policy.observation_size, policy.action_size),
         rng_(derive_seed(seed, kTrainingStream)) {
     Rng initialisation(derive_seed(seed, kInitialisationStream));
@@ -146,7 +147,7 @@ class Td3Learner final : public PolicyGradientLearner {
     auto clipped = [&bounds](const Vector& x) { return bounds.dimension() == 0 ? x : bounds.clip(x); };
     if (!ready() || config_.pg_training_steps == 0) return clipped(parent);
 
-    Network actor(actor_sizes_, Activation::kTanhEverywhere);
+    Network actor(actor_sizes_, actor_activation_);
     actor.set_genotype(parent);
     torch::optim::Adam optimizer(actor.parameters(), torch::optim::AdamOptions(config_.policy_learning_rate));
     pg::FrozenScope frozen(*critic1_);  // QDax climbs the online Q1; it is not trained here
@@ -167,7 +168,7 @@ class Td3Learner final : public PolicyGradientLearner {
     n = std::min(n, buffer_.size());
     if (n == 0) return std::numeric_limits<double>::quiet_NaN();  // no state to average over
     torch::NoGradGuard no_grad;
-    Network actor(actor_sizes_, Activation::kTanhEverywhere);
+    Network actor(actor_sizes_, actor_activation_);
     actor.set_genotype(genotype);
     // In chunks, to bound the activations' memory; summed in double, in order, by us.
     constexpr std::size_t kChunk = 4096;
@@ -304,6 +305,7 @@ class Td3Learner final : public PolicyGradientLearner {
   std::shared_ptr<Network> critic2_;
   std::shared_ptr<Network> target_critic1_;
   std::shared_ptr<Network> target_critic2_;
+  Activation actor_activation_;  // the task MLP's: every actor computes what the task computes
   std::shared_ptr<Network> greedy_;
   std::shared_ptr<Network> target_greedy_;
   std::unique_ptr<torch::optim::Adam> critic_optimizer_;

@@ -51,15 +51,27 @@ Network::Network(std::vector<int> sizes, Activation activation) : sizes_(std::mo
   }
 }
 
+Activation actor_activation(const PolicySpec& policy) {
+  return policy.hidden_activation == HiddenActivation::kTanh ? Activation::kTanhEverywhere
+                                                             : Activation::kReluHiddenTanhOutput;
+}
+
 torch::Tensor Network::forward(const torch::Tensor& input) const {
   torch::Tensor x = input;
   const std::size_t layers = weights_.size();
   for (std::size_t l = 0; l < layers; ++l) {
     x = torch::nn::functional::linear(x, weights_[l], biases_[l]);
-    if (activation_ == Activation::kTanhEverywhere) {
-      x = torch::tanh(x);
-    } else if (l + 1 < layers) {
-      x = torch::relu(x);
+    const bool hidden = l + 1 < layers;
+    switch (activation_) {
+      case Activation::kTanhEverywhere:
+        x = torch::tanh(x);
+        break;
+      case Activation::kReluHiddenTanhOutput:
+        x = hidden ? torch::relu(x) : torch::tanh(x);
+        break;
+      case Activation::kReluHiddenLinearOutput:
+        if (hidden) x = torch::relu(x);
+        break;
     }
   }
   return x;
@@ -208,7 +220,7 @@ std::vector<float> actor_actions(const PolicySpec& policy, const Vector& genotyp
   std::vector<int> sizes{policy.observation_size};
   sizes.insert(sizes.end(), policy.hidden_layers.begin(), policy.hidden_layers.end());
   sizes.push_back(policy.action_size);
-  Network actor(sizes, Activation::kTanhEverywhere);
+  Network actor(sizes, actor_activation(policy));
   actor.set_genotype(genotype);
   const auto width = static_cast<std::int64_t>(policy.observation_size);
   const auto count = static_cast<std::int64_t>(observations.size()) / width;

@@ -30,9 +30,13 @@ void fill_standard_normal(Rng& rng, float* out, std::size_t n);
 // --- networks ----------------------------------------------------------------------------
 
 enum class Activation {
-  kTanhEverywhere,          // the task's MLP actor: tanh after every layer, output included
+  kReluHiddenTanhOutput,    // the task's MLP actor with ReLU hidden layers (QDax's MLP default)
+  kTanhEverywhere,          // the task's MLP actor with tanh hidden layers: tanh after every layer
   kReluHiddenLinearOutput,  // a critic: ReLU hidden layers, linear output
 };
+
+// The actor activation that computes what tasks/mlp.hpp computes for `policy`.
+Activation actor_activation(const PolicySpec& policy);
 
 // A fully connected network whose parameters are registered as w0, b0, w1, b1, ... so that
 // parameters() lists them in the genotype order of tasks/mlp.hpp (each weight is outputs x

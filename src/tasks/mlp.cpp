@@ -25,8 +25,8 @@ std::size_t Mlp::parameter_count(int inputs, const std::vector<int>& hidden, int
   return n;
 }
 
-Mlp::Mlp(int inputs, std::vector<int> hidden, int outputs)
-    : inputs_(inputs), hidden_(std::move(hidden)), outputs_(outputs),
+Mlp::Mlp(int inputs, std::vector<int> hidden, int outputs, HiddenActivation activation)
+    : inputs_(inputs), hidden_(std::move(hidden)), outputs_(outputs), activation_(activation),
       parameters_(parameter_count(inputs, hidden_, outputs)) {
   const std::vector<int> sizes = layer_sizes(inputs_, hidden_, outputs_);
   for (std::size_t l = 0; l + 1 < sizes.size(); ++l) {
@@ -73,7 +73,11 @@ void Mlp::forward(const double* input, double* output) {
       h.noalias() = weights_[l] * activations_[l - 1];
     }
     h += biases_[l];
-    h = h.array().tanh();
+    if (l + 1 < weights_.size() && activation_ == HiddenActivation::kRelu) {
+      h = h.cwiseMax(0.0);
+    } else {
+      h = h.array().tanh();  // tanh hidden layers, and the output layer always
+    }
   }
   Eigen::Map<Eigen::VectorXd>(output, outputs_) = activations_.back();
 }

@@ -237,7 +237,7 @@ TEST(MujocoRollout, BadGenotypesAreRejectedWithAReasonNeverThrown) {
   auto w = task->make_worker();
   EvaluationResult r = w->evaluate(1, Vector::Zero(5), 1, 1);
   EXPECT_FALSE(r.ok);
-  EXPECT_NE(r.error.find("expected 198"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("expected 270"), std::string::npos) << r.error;  // the paper's walker
 
   Vector g = zeros(*task);
   g[3] = std::nan("");

@@ -54,13 +54,14 @@ struct Expected {
 };
 
 TEST(MujocoTasks, SpecsFollowTheDocumentedFormulas) {
-  // genes = sum over layers (in + 1) x out, observations 17 / 29 / 18, actions 6 / 8 / 6.
+  // genes = sum over layers (in + 1) x out, observations 17 / 29 / 18, actions 6 / 8 / 6; the
+  // paper's counts (270, 312, 5702, 5766, 6600) and the authors' offsets x 1000 steps.
   const Expected expected[] = {
-      {"walker", Mlp::parameter_count(17, {8}, 6), 2, 256, 17, 6, 2.0 * 250},
-      {"ant", Mlp::parameter_count(29, {8}, 8), 2, 1024, 29, 8, 3.0 * 250},
-      {"qdrl_walker", 5702, 2, 1024, 17, 6, 2.0 * 1000},
-      {"qdrl_cheetah", 5766, 2, 1024, 18, 6, 3.0 * 1000},
-      {"qdrl_ant", 6600, 4, 1296, 29, 8, 5.0 * 1000},
+      {"walker", 270, 2, 256, 17, 6, 1.413 * 1000},
+      {"ant", 312, 2, 1024, 29, 8, 3.0 * 1000},
+      {"qdrl_walker", 5702, 2, 1024, 17, 6, 1.413 * 1000},
+      {"qdrl_cheetah", 5766, 2, 1024, 18, 6, 9.231 * 1000},
+      {"qdrl_ant", 6600, 4, 1296, 29, 8, 3.24 * 1000},
   };
   for (const Expected& e : expected) {
     SCOPED_TRACE(e.name);
@@ -81,6 +82,8 @@ TEST(MujocoTasks, SpecsFollowTheDocumentedFormulas) {
     EXPECT_FALSE(task->has_ground_truth());
     EXPECT_TRUE((s.initial_genotype.lower.array() >= s.genotype.lower.array()).all());
     EXPECT_TRUE((s.initial_genotype.upper.array() <= s.genotype.upper.array()).all());
+    EXPECT_EQ(s.policy.hidden_activation, HiddenActivation::kRelu);  // QDax's MLP default
+    EXPECT_EQ(loco->config().episode_length, 1000u);
   }
   EXPECT_EQ(build(section("ant"))->spec().descriptor.upper, Vector::Constant(2, 30.0));
   EXPECT_EQ(build(section("walker"))->spec().descriptor.upper, Vector::Ones(2));
@@ -88,10 +91,34 @@ TEST(MujocoTasks, SpecsFollowTheDocumentedFormulas) {
 
 TEST(MujocoTasks, HiddenLayersAreAConfigKey) {
   YAML::Node n = section("walker");
-  n["hidden_layers"] = YAML::Load("[8, 8]");
-  EXPECT_EQ(build(n)->spec().genotype.dimension(), 270u);  // the paper's walker count
+  n["hidden_layers"] = YAML::Load("[8]");
+  EXPECT_EQ(build(n)->spec().genotype.dimension(), 198u);  // the authors' main.py default "8"
   n["hidden_layers"] = YAML::Load("[]");
   EXPECT_EQ(build(n)->spec().genotype.dimension(), 18u * 6u);  // linear layer + tanh
+}
+
+TEST(MujocoTasks, TheAntObservesItsPositionUnlessTold) {
+  // Paper tables: 29 observations (312 and 6600 genes); Brax's ant without x, y: 27 (296, 6472).
+  for (const char* name : {"ant", "qdrl_ant"}) {
+    SCOPED_TRACE(name);
+    YAML::Node n = section(name);
+    n["observe_xy"] = false;
+    const auto task = build(n);
+    EXPECT_EQ(dynamic_cast<const LocomotionTask&>(*task).observation_size(), 27);
+    EXPECT_EQ(task->spec().policy.observation_size, 27);
+    EXPECT_EQ(task->spec().genotype.dimension(), std::string(name) == "ant" ? 296u : 6472u);
+  }
+  YAML::Node n = section("walker");
+  n["observe_xy"] = true;  // an ant key
+  EXPECT_NE(invalid_argument_message([&] { build(n); }).find("task.observe_xy"), std::string::npos);
+}
+
+TEST(MujocoTasks, HiddenActivationIsAConfigKeyAndReachesThePolicy) {
+  YAML::Node n = section("qdrl_walker");
+  n["hidden_activation"] = "tanh";
+  EXPECT_EQ(build(n)->spec().policy.hidden_activation, HiddenActivation::kTanh);
+  n["hidden_activation"] = "sigmoid";
+  EXPECT_NE(invalid_argument_message([&] { build(n); }).find("task.hidden_activation"), std::string::npos);
 }
 
 TEST(MujocoTasks, ConfigFilesMatchTheBuiltInDefaults) {
@@ -104,6 +131,12 @@ TEST(MujocoTasks, ConfigFilesMatchTheBuiltInDefaults) {
     EXPECT_EQ(from_file.episode_length, built_in.episode_length);
     EXPECT_EQ(from_file.frame_skip, built_in.frame_skip);
     EXPECT_EQ(from_file.hidden_layers, built_in.hidden_layers);
+    EXPECT_EQ(from_file.hidden_activation, built_in.hidden_activation);
+    EXPECT_EQ(from_file.observe_xy, built_in.observe_xy);
+    EXPECT_EQ(from_file.contact_cost_weight, built_in.contact_cost_weight);
+    EXPECT_EQ(from_file.healthy_z_max, built_in.healthy_z_max);
+    EXPECT_EQ(from_file.healthy_angle_max, built_in.healthy_angle_max);
+    EXPECT_EQ(from_file.genotype_bound, built_in.genotype_bound);
     EXPECT_EQ(from_file.initial_state_noise, built_in.initial_state_noise);
     EXPECT_EQ(from_file.ctrl_cost_weight, built_in.ctrl_cost_weight);
     EXPECT_EQ(from_file.forward_reward_weight, built_in.forward_reward_weight);
@@ -124,6 +157,10 @@ TEST(MujocoTasks, BadKeysNameThemselves) {
   n = section("walker");
   n["position_bound"] = 5.0;  // an ant key
   EXPECT_NE(invalid_argument_message([&] { build(n); }).find("task.position_bound"), std::string::npos);
+
+  n = section("qdrl_cheetah");
+  n["contact_cost_weight"] = 5e-4;  // an ant key
+  EXPECT_NE(invalid_argument_message([&] { build(n); }).find("task.contact_cost_weight"), std::string::npos);
 
   n = section("ant");
   n["healthy_angle_max"] = 1.0;  // a planar-robot key

@@ -316,25 +316,35 @@ TEST(PolicyGradient, TruncatedOrDamagedStateThrowsAndChangesNothing) {
 }
 
 TEST(PolicyGradient, ActorNetworkMatchesTheTaskMlp) {
-  const PolicySpec policy = small_policy();
   const Vector genotype = random_actor(10) + Vector::Constant(random_actor(10).size(), 0.05);  // non-zero biases
-  Mlp mlp(policy.observation_size, policy.hidden_layers, policy.action_size);
-  mlp.set_parameters(genotype);
-  Rng rng(11);
-  std::vector<float> observations(200 * kObservations);
-  for (float& x : observations) x = static_cast<float>(uniform(rng, -2.0, 2.0));
-  const std::vector<float> actions = pg::actor_actions(policy, genotype, observations);
-  ASSERT_EQ(actions.size(), 200u * kActions);
-  double worst = 0.0;
-  for (std::size_t k = 0; k < 200; ++k) {
-    double input[kObservations];
-    for (int j = 0; j < kObservations; ++j) input[j] = observations[k * kObservations + j];
-    double expected[kActions];
-    mlp.forward(input, expected);
-    for (int i = 0; i < kActions; ++i) worst = std::max(worst, std::abs(expected[i] - actions[k * kActions + i]));
+  // ReLU hidden layers and a tanh output (the tasks' default, QDax's MLP), and tanh everywhere;
+  // two hidden layers too, so a ReLU feeds a ReLU.
+  for (const PolicySpec& policy : {small_policy(), PolicySpec{kObservations, kActions, {8}, HiddenActivation::kTanh},
+                                   PolicySpec{kObservations, kActions, {6, 4}, HiddenActivation::kRelu}}) {
+    SCOPED_TRACE(policy.hidden_layers.size() == 2 ? "relu, two layers"
+                 : policy.hidden_activation == HiddenActivation::kRelu ? "relu" : "tanh");
+    Mlp mlp(policy.observation_size, policy.hidden_layers, policy.action_size, policy.hidden_activation);
+    const Vector g = policy.hidden_layers.size() == 2
+                         ? Vector(Vector::LinSpaced(static_cast<Eigen::Index>(mlp.parameter_count()), -0.9, 0.8))
+                         : genotype;
+    mlp.set_parameters(g);
+    Rng rng(11);
+    std::vector<float> observations(200 * kObservations);
+    for (float& x : observations) x = static_cast<float>(uniform(rng, -2.0, 2.0));
+    const std::vector<float> actions = pg::actor_actions(policy, g, observations);
+    ASSERT_EQ(actions.size(), 200u * kActions);
+    double worst = 0.0;
+    for (std::size_t k = 0; k < 200; ++k) {
+      double input[kObservations];
+      for (int j = 0; j < kObservations; ++j) input[j] = observations[k * kObservations + j];
+      double expected[kActions];
+      mlp.forward(input, expected);
+      for (int i = 0; i < kActions; ++i) worst = std::max(worst, std::abs(expected[i] - actions[k * kActions + i]));
+    }
+    EXPECT_LT(worst, 1e-5);
+    EXPECT_GT(worst, 0.0);  // float32 networks: the check compares two computations
   }
-  EXPECT_LT(worst, 1e-5);
-  EXPECT_GT(worst, 0.0);  // float32 networks: the check compares two computations
+  const PolicySpec policy = small_policy();
 
   // Genotype -> greedy actor -> genotype rounds to float, nothing more.
   auto learner = make(small_config(), 12, genotype);

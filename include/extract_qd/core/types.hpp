@@ -16,13 +16,19 @@ struct Bounds {
   Vector clip(const Vector& x) const { return x.cwiseMax(lower).cwiseMin(upper); }
 };
 
+// Activation of an MLP controller's hidden layers; its output layer is always tanh. ReLU is
+// QDax's MLP default, which the authors' controllers keep (set_up_brax_v1.py).
+enum class HiddenActivation { kRelu, kTanh };
+
 // The neural-network controller behind a genotype, for learned variations (policy gradient).
-// The layout is tasks/mlp.hpp's: tanh on every layer, per layer the row-major weight matrix
-// (outputs x inputs) then the bias. Undefined (observation_size 0) for other controllers.
+// The layout is tasks/mlp.hpp's: hidden layers with `hidden_activation`, a tanh output, per layer
+// the row-major weight matrix (outputs x inputs) then the bias. Undefined (observation_size 0)
+// for other controllers.
 struct PolicySpec {
   int observation_size = 0;
   int action_size = 0;
   std::vector<int> hidden_layers;
+  HiddenActivation hidden_activation = HiddenActivation::kRelu;
   bool defined() const { return observation_size > 0 && action_size > 0; }
 };
 

@@ -86,7 +86,8 @@ struct World {
 
 class BulletSimulator final : public HexapodSimulator {
  public:
-  explicit BulletSimulator(std::shared_ptr<const HexapodSetup> setup) : setup_(std::move(setup)), ground_shape_(btVector3(0, 0, 1), 0) {
+  explicit BulletSimulator(std::shared_ptr<const HexapodSetup> setup)
+      : HexapodSimulator(setup->config), setup_(setup), ground_shape_(btVector3(0, 0, 1), 0) {
     const urdf_model::Robot& robot = setup_->robot;
     for (const urdf_model::Link& link : robot.links) {
       frames_.push_back(principal_frame(link));
@@ -116,47 +117,55 @@ class BulletSimulator final : public HexapodSimulator {
     }
   }
 
-  HexapodOutcome rollout(const double* genes) override {
-    HexapodOutcome out;
+  bool reset(std::string& error) override {
     try {
-      World w;
-      build(w, std::vector<double>(setup_->robot.joints.size(), 0.0));
+      world_ = std::make_unique<World>();  // a fresh world per rollout: no cached contacts or impulses
+      build(*world_, std::vector<double>(setup_->robot.joints.size(), 0.0));
+    } catch (const std::exception& e) {
+      world_.reset();
+      error = std::string("bullet: ") + e.what();
+      return false;
+    }
+    return true;
+  }
+
+  bool step(const double* targets, HexapodBaseState& state, std::string& error) override {
+    if (!world_) {
+      error = "bullet: step before reset";
+      return false;
+    }
+    try {
       const HexapodConfig& c = setup_->config;
       const btScalar dt = btScalar(c.time_step);
-      const std::uint64_t substeps = c.substeps();
-      double targets[kHexapodJoints];
-      btMultiBody& mb = *w.body;
-      for (std::uint64_t k = 0; k < c.controller_steps(); ++k) {
-        hexapod_targets(genes, k, c.gait_period_steps, targets);
-        for (std::uint64_t s = 0; s < substeps; ++s) {
-          for (int t = 0; t < kHexapodJoints; ++t) {
-            const int link = setup_->joint_of_target[static_cast<std::size_t>(t)];
-            const double q = mb.getJointPos(link);
-            const double qd = mb.getJointVel(link);
-            const double tau = c.position_gain * (targets[t] - q) - c.velocity_gain * qd;
-            mb.addJointTorque(link, btScalar(std::clamp(tau, -effort_[static_cast<std::size_t>(t)], effort_[static_cast<std::size_t>(t)])));
-          }
-          w.world->stepSimulation(dt, 0, dt);
+      btMultiBody& mb = *world_->body;
+      for (std::uint64_t s = 0; s < c.substeps(); ++s) {
+        for (int t = 0; t < kHexapodJoints; ++t) {
+          const int link = setup_->joint_of_target[static_cast<std::size_t>(t)];
+          const double q = mb.getJointPos(link);
+          const double qd = mb.getJointVel(link);
+          const double tau = c.position_gain * (targets[t] - q) - c.velocity_gain * qd;
+          const double effort = effort_[static_cast<std::size_t>(t)];
+          mb.addJointTorque(link, btScalar(std::clamp(tau, -effort, effort)));
         }
-        const btVector3 p = mb.getBasePos();
-        const btVector3 v = mb.getBaseVel();
-        if (!hexapod_base_sane(p.x(), p.y(), p.z(), v.x(), v.y(), v.z())) {  // COM of the base: close enough
-          out.ok = false;
-          out.error = "bullet: unstable simulation at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
-          return out;
-        }
+        world_->world->stepSimulation(dt, 0, dt);
       }
       const Pose base = from_bt(mb.getBaseWorldTransform()) * frames_[0].com.inverse();
-      const Eigen::Vector3d forward = base.rotation * Eigen::Vector3d::UnitX();
-      out.x = base.position.x();
-      out.y = base.position.y();
-      out.z = base.position.z();
-      out.yaw = std::atan2(forward.y(), forward.x());
+      const btVector3 v = mb.getBaseVel();  // of the base COM: close enough for the sanity bounds
+      state.x = base.position.x();
+      state.y = base.position.y();
+      state.z = base.position.z();
+      state.qw = base.rotation.w();
+      state.qx = base.rotation.x();
+      state.qy = base.rotation.y();
+      state.qz = base.rotation.z();
+      state.vx = v.x();
+      state.vy = v.y();
+      state.vz = v.z();
     } catch (const std::exception& e) {
-      out.ok = false;
-      out.error = std::string("bullet: ") + e.what();
+      error = std::string("bullet: ") + e.what();
+      return false;
     }
-    return out;
+    return true;
   }
 
   std::vector<Pose> kinematics(const Pose& root, const std::vector<double>& q) override {
@@ -248,6 +257,7 @@ class BulletSimulator final : public HexapodSimulator {
   std::vector<std::unique_ptr<btCollisionShape>> shapes_;
   std::vector<std::unique_ptr<btCompoundShape>> compounds_;
   std::array<double, kHexapodJoints> effort_{};
+  std::unique_ptr<World> world_;  // the current rollout's; last, so it goes before the shapes it uses
 };
 
 class BulletBackend final : public HexapodBackend {

@@ -1,5 +1,6 @@
-// The hexapod task: configuration, controller, fitness and descriptor, noise, registration.
-// The simulators live in bullet_hexapod.cpp and mujoco_hexapod.cpp.
+// The hexapod task: configuration, controller, the episode loop (fitness, termination,
+// descriptor) shared by both simulators, noise, registration. The simulators live in
+// bullet_hexapod.cpp and mujoco_hexapod.cpp.
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -25,8 +26,9 @@ std::uint64_t whole_steps(double total, double step) {
 HexapodConfig HexapodConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
   const ConfigReader r(node, prefix);
   r.reject_unknown({"name", "simulator", "urdf", "fitness_noise", "descriptor_noise", "episode_duration", "time_step",
-                    "control_step", "gait_period_steps", "position_gain", "velocity_gain", "friction",
-                    "position_range", "cells_per_dimension", "fitness_offset"});
+                    "control_step", "gait_period_steps", "position_gain", "velocity_gain", "friction", "clip_targets",
+                    "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max", "position_bound",
+                    "cells_per_dimension", "genotype_bound", "fitness_offset_per_step"});
   HexapodConfig c;
   if (r.string("name", "hexapod") != "hexapod")
     throw std::invalid_argument("config key '" + r.path("name") + "': not the hexapod task");
@@ -41,9 +43,17 @@ HexapodConfig HexapodConfig::from_yaml(const YAML::Node& node, const std::string
   c.position_gain = r.real_in("position_gain", c.position_gain, 0.0, 1e6);
   c.velocity_gain = r.real_in("velocity_gain", c.velocity_gain, 0.0, 1e6);
   c.friction = r.real_in("friction", c.friction, 0.0, 100.0);
-  c.position_range = r.real_in("position_range", c.position_range, 1e-6, 1e6);
+  c.clip_targets = r.boolean("clip_targets", c.clip_targets);
+  c.terminate_when_unhealthy = r.boolean("terminate_when_unhealthy", c.terminate_when_unhealthy);
+  c.healthy_z_min = r.real_in("healthy_z_min", c.healthy_z_min, -1e6, 1e6);
+  c.healthy_z_max = r.real_in("healthy_z_max", c.healthy_z_max, -1e6, 1e6);
+  c.position_bound = r.real_in("position_bound", c.position_bound, 1e-6, 1e6);
   c.cells_per_dimension = r.count("cells_per_dimension", c.cells_per_dimension, 1);
-  c.fitness_offset = r.real("fitness_offset", M_PI + 2.0 * c.fitness_noise);
+  c.genotype_bound = r.real_in("genotype_bound", c.genotype_bound, 1e-6, 1e6);
+  c.fitness_offset_per_step = r.real_in("fitness_offset_per_step", c.fitness_offset_per_step, -1e6, 1e6);
+  if (!(c.healthy_z_min < c.healthy_z_max))
+    throw std::invalid_argument("config keys '" + r.path("healthy_z_min") + "' and '" + r.path("healthy_z_max") +
+                                "': the minimum must be below the maximum");
   if (whole_steps(c.control_step, c.time_step) == 0)
     throw std::invalid_argument("config key '" + r.path("control_step") + "' must be a whole number of time_step (" +
                                 std::to_string(c.time_step) + " s)");
@@ -57,26 +67,87 @@ std::string HexapodConfig::urdf_path() const { return urdf.empty() ? urdf_model:
 std::uint64_t HexapodConfig::substeps() const { return whole_steps(control_step, time_step); }
 std::uint64_t HexapodConfig::controller_steps() const { return whole_steps(episode_duration, control_step); }
 
-void hexapod_targets(const double* genes, std::uint64_t k, std::uint64_t period, double* targets) {
+void hexapod_targets(const double* genes, std::uint64_t k, std::uint64_t period, bool clip, double* targets) {
   const double phase = 2.0 * M_PI * static_cast<double>(k % period) / static_cast<double>(period);
+  const double first_limit = M_PI / 8.0;
+  const double second_limit = M_PI / 4.0;
   for (int leg = 0; leg < kHexapodLegs; ++leg) {
-    const double first = M_PI / 8.0 * genes[leg] * std::sin(phase + M_PI * genes[6 + leg]);
-    const double second = M_PI / 4.0 * genes[12 + leg] * std::sin(phase + M_PI * genes[18 + leg]);
+    double first = first_limit * genes[leg] * std::sin(phase + M_PI * genes[6 + leg]);
+    double second = second_limit * genes[12 + leg] * std::sin(phase + M_PI * genes[18 + leg]);
+    if (clip) {
+      first = std::clamp(first, -first_limit, first_limit);
+      second = std::clamp(second, -second_limit, second_limit);
+    }
     targets[3 * leg] = first;
     targets[3 * leg + 1] = second;
     targets[3 * leg + 2] = -second;
   }
 }
 
-double direction_error(double x, double y, double yaw, double still_radius) {
-  const double desired = std::hypot(x, y) < still_radius ? 0.0 : 2.0 * std::atan2(y, x);
+double direction_error(double x, double y, double yaw) {
+  const double desired = 2.0 * std::atan2(y, x);
   return std::abs(std::remainder(yaw - desired, 2.0 * M_PI));  // remainder wraps to [-pi, pi]
+}
+
+double hexapod_yaw(double w, double x, double y, double z) {
+  return std::atan2(2.0 * (w * z - x * y), w * w + x * x - y * y - z * z);
 }
 
 bool hexapod_base_sane(double x, double y, double z, double vx, double vy, double vz) {
   if (!std::isfinite(x + y + z + vx + vy + vz)) return false;
   return std::hypot(x, y) <= kHexapodMaxBaseDistance && std::abs(z) <= kHexapodMaxBaseHeight &&
          std::sqrt(vx * vx + vy * vy + vz * vz) <= kHexapodMaxBaseSpeed;
+}
+
+HexapodOutcome HexapodSimulator::rollout(const double* genes, bool record_states) {
+  // The authors' episode (tasks/hexapod.py and tasks/brax_control_envs.py): the reward of a step
+  // is read on the state after it; the step on which the torso leaves [healthy_z_min,
+  // healthy_z_max] still counts and ends the episode; the descriptor is the position held before
+  // the last counted step (QDax's get_final_xy_position reads the pre-step state descriptor).
+  HexapodOutcome out;
+  const HexapodConfig& c = config_;
+  std::string error;
+  if (!reset(error)) {
+    out.ok = false;
+    out.error = error;
+    return out;
+  }
+  const std::uint64_t steps = c.controller_steps();
+  if (record_states) out.states.reserve(steps);
+  double before_x = 0.0, before_y = 0.0;  // the robot starts at the origin
+  double targets[kHexapodJoints];
+  HexapodBaseState s;
+  for (std::uint64_t k = 0; k < steps; ++k) {
+    hexapod_targets(genes, k, c.gait_period_steps, c.clip_targets, targets);
+    if (!step(targets, s, error)) {
+      out.ok = false;
+      out.error = error + " at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
+      return out;
+    }
+    if (!hexapod_base_sane(s.x, s.y, s.z, s.vx, s.vy, s.vz)) {
+      out.ok = false;
+      out.error = c.simulator + ": unstable simulation at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
+      return out;
+    }
+    const double yaw = hexapod_yaw(s.qw, s.qx, s.qy, s.qz);
+    const double reward = -direction_error(s.x, s.y, yaw);
+    out.fitness += reward;
+    ++out.steps;
+    out.descriptor_x = before_x;
+    out.descriptor_y = before_y;
+    before_x = s.x;
+    before_y = s.y;
+    out.x = s.x;
+    out.y = s.y;
+    out.z = s.z;
+    out.yaw = yaw;
+    if (record_states) out.states.push_back(HexapodStep{s.x, s.y, s.z, yaw, reward});
+    if (c.terminate_when_unhealthy && (s.z < c.healthy_z_min || s.z > c.healthy_z_max)) {
+      out.terminated = true;
+      break;
+    }
+  }
+  return out;
 }
 
 namespace {
@@ -108,10 +179,11 @@ class HexapodWorker final : public TaskWorker {
       return r;
     }
     const HexapodConfig& c = task_.setup().config;
-    const double fitness = -direction_error(o.x, o.y, o.yaw);
-    const auto normalise = [&](double p) { return std::clamp((p + c.position_range) / (2.0 * c.position_range), 0.0, 1.0); };
-    const double dx = normalise(o.x);
-    const double dy = normalise(o.y);
+    // The authors clip the final position to the descriptor bounds (XYPositionWrapper) and add
+    // the descriptor noise after that, unclipped (scoring_function_time_brax_envs); the grid puts
+    // a descriptor beyond the bounds into the edge cell.
+    const double dx = std::clamp(o.descriptor_x, -c.position_bound, c.position_bound);
+    const double dy = std::clamp(o.descriptor_y, -c.position_bound, c.position_bound);
     r.fitness.reserve(samples);
     r.descriptors.reserve(2 * static_cast<std::size_t>(samples));
     for (std::uint32_t s = 0; s < samples; ++s) {
@@ -120,7 +192,7 @@ class HexapodWorker final : public TaskWorker {
       const double nf = normal(rng);  // three draws per sample whatever the sigmas
       const double nx = normal(rng);
       const double ny = normal(rng);
-      r.fitness.push_back(fitness + c.fitness_noise * nf);
+      r.fitness.push_back(o.fitness + c.fitness_noise * nf);
       r.descriptors.push_back(dx + c.descriptor_noise * nx);
       r.descriptors.push_back(dy + c.descriptor_noise * ny);
     }
@@ -169,12 +241,14 @@ HexapodTask::HexapodTask(HexapodConfig config) {
   backend_ = c.simulator == "mujoco" ? make_mujoco_backend(setup_) : make_bullet_backend(setup_);
 
   spec_.name = "hexapod";
-  spec_.genotype = {Vector::Constant(kHexapodGenes, -1.0), Vector::Constant(kHexapodGenes, 1.0)};
-  spec_.initial_genotype = spec_.genotype;  // U(-1, 1) (authors' code)
-  spec_.descriptor = {Vector::Zero(2), Vector::Ones(2)};
+  const double b = c.genotype_bound;
+  spec_.genotype = {Vector::Constant(kHexapodGenes, -b), Vector::Constant(kHexapodGenes, b)};
+  const double init = std::min(1.0, b);  // U(-1, 1) (authors' init_policies_fn)
+  spec_.initial_genotype = {Vector::Constant(kHexapodGenes, -init), Vector::Constant(kHexapodGenes, init)};
+  spec_.descriptor = {Vector::Constant(2, -c.position_bound), Vector::Constant(2, c.position_bound)};
   const int n = static_cast<int>(c.cells_per_dimension);
   spec_.cells_per_dimension = {n, n};
-  spec_.fitness_offset = c.fitness_offset;
+  spec_.fitness_offset = c.fitness_offset_per_step * static_cast<double>(c.controller_steps());
 }
 
 std::unique_ptr<HexapodSimulator> HexapodTask::make_simulator() const { return backend_->make_simulator(); }

@@ -74,42 +74,42 @@ class MujocoBackend;
 class MujocoSimulator final : public HexapodSimulator {
  public:
   MujocoSimulator(std::shared_ptr<const HexapodSetup> setup, std::shared_ptr<const mjModel> model)
-      : setup_(std::move(setup)), model_(std::move(model)), data_(mj_makeData(model_.get())) {
+      : HexapodSimulator(setup->config), setup_(setup), model_(std::move(model)), data_(mj_makeData(model_.get())) {
     if (!data_) throw std::runtime_error("mujoco: mj_makeData failed");
   }
 
-  HexapodOutcome rollout(const double* genes) override {
-    HexapodOutcome out;
+  bool reset(std::string&) override {
+    mj_resetData(model_.get(), data_.get());
+    return true;
+  }
+
+  bool step(const double* targets, HexapodBaseState& state, std::string& error) override {
     const mjModel* m = model_.get();
     mjData* d = data_.get();
-    const HexapodConfig& c = setup_->config;
-    mj_resetData(m, d);
-    double targets[kHexapodJoints];
-    for (std::uint64_t k = 0; k < c.controller_steps(); ++k) {
-      hexapod_targets(genes, k, c.gait_period_steps, targets);
-      for (int t = 0; t < kHexapodJoints; ++t) d->ctrl[t] = targets[t];  // actuators are in target order
-      for (std::uint64_t s = 0; s < c.substeps(); ++s) mj_step(m, d);
-      // Free joint: qpos starts with the base-link position, qvel with its linear velocity.
-      if (d->warning[mjWARN_BADQACC].number > 0 ||
-          !hexapod_base_sane(d->qpos[0], d->qpos[1], d->qpos[2], d->qvel[0], d->qvel[1], d->qvel[2])) {
-        out.ok = false;
-        out.error = "mujoco: unstable simulation at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
-        return out;
-      }
+    for (int t = 0; t < kHexapodJoints; ++t) d->ctrl[t] = targets[t];  // actuators are in target order
+    for (std::uint64_t s = 0; s < setup_->config.substeps(); ++s) mj_step(m, d);
+    if (d->warning[mjWARN_BADQACC].number > 0) {
+      error = "mujoco: unstable simulation (bad acceleration)";
+      return false;
     }
     if (d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0) {
-      out.ok = false;
-      out.error = "mujoco: contact or constraint buffer full";
-      return out;
+      error = "mujoco: contact or constraint buffer full";
+      return false;
     }
-    // The free joint sits at the base-link origin: qpos = position, then quaternion (w x y z).
-    const Eigen::Quaterniond q(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]);
-    const Eigen::Vector3d forward = q.normalized() * Eigen::Vector3d::UnitX();
-    out.x = d->qpos[0];
-    out.y = d->qpos[1];
-    out.z = d->qpos[2];
-    out.yaw = std::atan2(forward.y(), forward.x());
-    return out;
+    // Free joint at the base-link origin: qpos = position, quaternion (w x y z); qvel starts
+    // with the linear velocity.
+    state.x = d->qpos[0];
+    state.y = d->qpos[1];
+    state.z = d->qpos[2];
+    const Eigen::Quaterniond q = Eigen::Quaterniond(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]).normalized();
+    state.qw = q.w();
+    state.qx = q.x();
+    state.qy = q.y();
+    state.qz = q.z();
+    state.vx = d->qvel[0];
+    state.vy = d->qvel[1];
+    state.vz = d->qvel[2];
+    return true;
   }
 
   std::vector<Pose> kinematics(const Pose& root, const std::vector<double>& q) override {

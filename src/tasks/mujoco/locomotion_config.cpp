@@ -1,5 +1,5 @@
 // Task presets and YAML parsing of the MuJoCo locomotion tasks. The values and their sources are
-// documented in docs/mujoco_tasks.md and config/tasks/<name>.yaml.
+// documented in docs/tasks.md, docs/mujoco_tasks.md and config/tasks/<name>.yaml.
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
@@ -28,67 +28,70 @@ std::string resolve_model_path(const std::string& model) {
 }
 
 LocomotionConfig LocomotionConfig::defaults_for(const std::string& task_name) {
+  // Sources, per value, in docs/tasks.md: the paper's task tables first, then the authors' code
+  // (Uncertain_Quality_Diversity at 47e71626), then Brax v1's environments, which they run.
   LocomotionConfig c;
   c.name = task_name;
   const bool qdrl = task_name.rfind("qdrl_", 0) == 0;
   if (task_name == "walker" || task_name == "qdrl_walker") {
-    // Gym Walker2d: dt 0.002 x 4, ctrl cost 1e-3, healthy z (0.8, 2), |pitch| < 1.
+    // Brax v1 Walker2d: dt 0.008, ctrl cost 1e-3, healthy z [0.7, 2], |pitch| <= 1.
     c.robot = Robot::kWalker;
     c.model = "walker.xml";
     c.frame_skip = 4;
-    c.initial_state_noise = 0.05;
+    c.initial_state_noise = 0.05;  // paper tables: U(-0.05, 0.05); Brax's own default is 0.005
     c.ctrl_cost_weight = 0.001;
     c.survival_reward = 1.0;
-    c.healthy_z_min = 0.8;
+    c.healthy_z_min = 0.7;
     c.healthy_z_max = 2.0;
     c.healthy_angle_max = 1.0;
-    c.fitness_offset_per_step = 2.0;
+    c.fitness_offset_per_step = 1.413;  // authors' reward_offset walker2d_uni
   } else if (task_name == "ant" || task_name == "qdrl_ant") {
-    // Gym Ant: dt 0.01 x 5, ctrl cost 0.5, healthy z [0.2, 1].
+    // Brax v1 Ant: dt 0.05, ctrl cost 0.5, healthy z [0.2, 1].
     c.robot = Robot::kAnt;
     c.model = "ant.xml";
     c.frame_skip = 5;
-    c.initial_state_noise = 0.1;
+    c.initial_state_noise = 0.1;  // paper tables; also Brax's default
     c.ctrl_cost_weight = 0.5;
     c.survival_reward = 1.0;
     c.healthy_z_min = 0.2;
     c.healthy_z_max = 1.0;
     c.healthy_angle_max = std::numeric_limits<double>::infinity();
-    c.fitness_offset_per_step = 3.0;  // 1 - 0.5 x 8 = -3 is the worst step of the ant omni reward
+    c.observe_xy = true;  // paper tables: 29 observations (312 / 6600 genes); Brax's default has 27
+    c.fitness_offset_per_step = 3.0;  // authors' reward_offset ant_omni
   } else if (task_name == "qdrl_cheetah") {
-    // Gym HalfCheetah: dt 0.01 x 5, ctrl cost 0.1, no health condition (it cannot fall).
+    // Brax v1 HalfCheetah: dt 0.05, ctrl cost 0.1, no health condition.
     c.robot = Robot::kHalfCheetah;
     c.model = "halfcheetah.xml";
     c.frame_skip = 5;
-    c.initial_state_noise = 0.1;
+    c.initial_state_noise = 0.1;  // paper table; also Brax's default
     c.ctrl_cost_weight = 0.1;
     c.survival_reward = 0.0;
     c.terminate_when_unhealthy = false;
     c.healthy_z_min = -std::numeric_limits<double>::infinity();
     c.healthy_z_max = std::numeric_limits<double>::infinity();
     c.healthy_angle_max = std::numeric_limits<double>::infinity();
-    c.fitness_offset_per_step = 3.0;
+    c.fitness_offset_per_step = 9.231;  // authors' reward_offset halfcheetah_uni
   } else {
     throw std::invalid_argument("config key 'task.name': '" + task_name + "' is not a MuJoCo locomotion task");
   }
   if (task_name == "ant") {
     c.descriptor = LocomotionDescriptor::kFinalPosition;
-    c.forward_reward_weight = 0.0;  // omnidirectional: no preferred direction
-    c.position_bound = 30.0;  // QDax ant_omni: [-30, 30]^2
+    c.forward_reward_weight = 0.0;  // ant_omni: NoForwardRewardWrapper
+    c.position_bound = 30.0;        // ant_omni: final (x, y) clipped to [-30, 30]^2
     c.cells_per_dimension = {32, 32};
   } else {
     c.descriptor = LocomotionDescriptor::kFeetContact;
     c.forward_reward_weight = 1.0;
   }
   if (task_name == "walker") c.cells_per_dimension = {16, 16};
-  if (task_name == "qdrl_ant") c.fitness_offset_per_step = 5.0;  // the speed term can add -0.9 per step
+  if (task_name == "qdrl_ant") c.fitness_offset_per_step = 3.24;  // authors' reward_offset ant_uni
+  c.episode_length = 1000;  // QD-RL table: 1000; main study: the authors' main.py default
   if (qdrl) {
     c.hidden_layers = {64, 64};
-    c.episode_length = 1000;
     c.cells_per_dimension = task_name == "qdrl_ant" ? std::vector<int>{6, 6, 6, 6} : std::vector<int>{32, 32};
   } else {
-    c.hidden_layers = {8};
-    c.episode_length = 250;
+    // Paper: "hidden layer of size 8"; the walker's 270 genes need two of them, the ant's 312 one.
+    c.hidden_layers = task_name == "walker" ? std::vector<int>{8, 8} : std::vector<int>{8};
   }
   return c;
 }
@@ -144,20 +147,23 @@ LocomotionConfig LocomotionConfig::from_yaml(const YAML::Node& node, const std::
   if (planar && position) throw std::logic_error("planar final-position task");
   // Keys meaningful for this task only, so a key of another task is reported as unknown.
   if (planar) {
-    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "initial_state_noise",
-                      "fitness_noise", "descriptor_noise", "forward_reward_weight", "ctrl_cost_weight",
-                      "survival_reward", "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max",
-                      "healthy_angle_max", "cells_per_dimension", "fitness_offset_per_step", "genotype_bound"});
+    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "hidden_activation",
+                      "initial_state_noise", "fitness_noise", "descriptor_noise", "forward_reward_weight",
+                      "ctrl_cost_weight", "survival_reward", "terminate_when_unhealthy", "healthy_z_min",
+                      "healthy_z_max", "healthy_angle_max", "cells_per_dimension", "fitness_offset_per_step",
+                      "genotype_bound"});
   } else if (position) {
-    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "initial_state_noise",
-                      "fitness_noise", "descriptor_noise", "forward_reward_weight", "ctrl_cost_weight",
-                      "survival_reward", "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max",
-                      "position_bound", "cells_per_dimension", "fitness_offset_per_step", "genotype_bound"});
-  } else {
-    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "initial_state_noise",
-                      "fitness_noise", "descriptor_noise", "forward_reward_weight", "ctrl_cost_weight",
-                      "survival_reward", "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max",
+    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "hidden_activation",
+                      "observe_xy", "initial_state_noise", "fitness_noise", "descriptor_noise",
+                      "forward_reward_weight", "ctrl_cost_weight", "contact_cost_weight", "survival_reward",
+                      "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max", "position_bound",
                       "cells_per_dimension", "fitness_offset_per_step", "genotype_bound"});
+  } else {
+    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "hidden_activation",
+                      "observe_xy", "initial_state_noise", "fitness_noise", "descriptor_noise",
+                      "forward_reward_weight", "ctrl_cost_weight", "contact_cost_weight", "survival_reward",
+                      "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max", "cells_per_dimension",
+                      "fitness_offset_per_step", "genotype_bound"});
   }
   constexpr double kBig = 1e9;
   const double inf = std::numeric_limits<double>::infinity();
@@ -166,11 +172,17 @@ LocomotionConfig LocomotionConfig::from_yaml(const YAML::Node& node, const std::
   c.episode_length = r.count("episode_length", c.episode_length, 1);
   c.frame_skip = r.count("frame_skip", c.frame_skip, 1);
   if (r.has("hidden_layers")) c.hidden_layers = int_list(node, r, "hidden_layers", true, 1);
+  c.hidden_activation = r.choice("hidden_activation", c.hidden_activation == HiddenActivation::kRelu ? "relu" : "tanh",
+                                 {"relu", "tanh"}) == "relu"
+                            ? HiddenActivation::kRelu
+                            : HiddenActivation::kTanh;
+  if (!planar) c.observe_xy = boolean(node, r, "observe_xy", c.observe_xy);
   c.initial_state_noise = r.real_in("initial_state_noise", c.initial_state_noise, 0.0, kBig);
   c.fitness_noise = r.real_in("fitness_noise", c.fitness_noise, 0.0, kBig);
   c.descriptor_noise = r.real_in("descriptor_noise", c.descriptor_noise, 0.0, kBig);
   c.forward_reward_weight = r.real_in("forward_reward_weight", c.forward_reward_weight, -kBig, kBig);
   c.ctrl_cost_weight = r.real_in("ctrl_cost_weight", c.ctrl_cost_weight, 0.0, kBig);
+  if (!planar) c.contact_cost_weight = r.real_in("contact_cost_weight", c.contact_cost_weight, 0.0, kBig);
   c.survival_reward = r.real_in("survival_reward", c.survival_reward, -kBig, kBig);
   c.terminate_when_unhealthy = boolean(node, r, "terminate_when_unhealthy", c.terminate_when_unhealthy);
   c.healthy_z_min = r.real_in("healthy_z_min", c.healthy_z_min, -inf, inf);

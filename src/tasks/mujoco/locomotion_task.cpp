@@ -39,17 +39,19 @@ namespace {
 
 struct RobotLayout {
   int nq, nv, nu;
-  int observations;
+  int root_joints;   // the unactuated root: x slide, z slide, pitch hinge; or the free joint
+  int observations;  // Brax v1's layout (rollout.cpp)
   std::vector<const char*> feet;
 };
 
-RobotLayout layout_of(Robot robot) {
+RobotLayout layout_of(Robot robot, bool observe_xy) {
   switch (robot) {
-    case Robot::kWalker: return {9, 9, 6, 17, {"right_foot", "left_foot"}};
-    case Robot::kHalfCheetah: return {9, 9, 6, 18, {"bfoot", "ffoot"}};
+    case Robot::kWalker: return {9, 9, 6, 3, 17, {"right_foot", "left_foot"}};
+    case Robot::kHalfCheetah: return {9, 9, 6, 3, 18, {"bfoot", "ffoot"}};
     case Robot::kAnt:
     default:
-      return {15, 14, 8, 29, {"front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"}};
+      return {15, 14, 8, 1, observe_xy ? 29 : 27,
+              {"front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"}};
   }
 }
 
@@ -68,7 +70,7 @@ LocomotionTask::LocomotionTask(LocomotionConfig config, const std::string& prefi
   if (!model_) throw std::invalid_argument("config key '" + key + "': MuJoCo cannot load " + model_path_ + ": " + error);
 
   {
-    const RobotLayout layout = layout_of(config_.robot);
+    const RobotLayout layout = layout_of(config_.robot, config_.observe_xy);
     const auto fail = [&](const std::string& what) {
       return std::invalid_argument("config key '" + key + "': " + model_path_ + " does not fit task " + config_.name +
                                    ": " + what);
@@ -88,12 +90,21 @@ LocomotionTask::LocomotionTask(LocomotionConfig config, const std::string& prefi
       if (id < 0) throw fail(std::string("no foot geom named '") + foot + "'");
       foot_geoms_.push_back(id);
     }
+    // The actuated joints: every joint after the root, each a hinge with one qpos and one qvel.
+    for (int j = layout.root_joints; j < model_->njnt; ++j) {
+      if (model_->jnt_type[j] != mjJNT_HINGE) throw fail("joint " + std::to_string(j) + " after the root is not a hinge");
+      joint_qpos_.push_back(model_->jnt_qposadr[j]);
+      joint_qvel_.push_back(model_->jnt_dofadr[j]);
+    }
+    if (static_cast<int>(joint_qpos_.size()) != layout.nu)
+      throw fail("expected " + std::to_string(layout.nu) + " joints after the root, the model has " +
+                 std::to_string(joint_qpos_.size()));
     observation_size_ = layout.observations;
     action_size_ = model_->nu;
     control_dt_ = model_->opt.timestep * static_cast<double>(config_.frame_skip);
   }
 
-  const Mlp mlp(observation_size_, config_.hidden_layers, action_size_);
+  const Mlp mlp(observation_size_, config_.hidden_layers, action_size_, config_.hidden_activation);
   genotype_size_ = mlp.parameter_count();
   const auto n = static_cast<Eigen::Index>(genotype_size_);
   spec_.name = config_.name;
@@ -112,7 +123,7 @@ LocomotionTask::LocomotionTask(LocomotionConfig config, const std::string& prefi
                                 std::to_string(spec_.descriptor.dimension()) + " values");
   }
   spec_.cells_per_dimension = config_.cells_per_dimension;
-  spec_.policy = PolicySpec{observation_size_, action_size_, config_.hidden_layers};
+  spec_.policy = PolicySpec{observation_size_, action_size_, config_.hidden_layers, config_.hidden_activation};
   spec_.fitness_offset = config_.fitness_offset_per_step * static_cast<double>(config_.episode_length);
 }
 

@@ -1,7 +1,8 @@
-// One rollout of an MLP controller on a MuJoCo model: reset with the seeded initial-state
-// perturbation, control steps of `frame_skip` physics steps each, health-based termination,
-// reward and feet contacts accumulated per control step. Never throws for a bad genotype or an
-// unstable simulation: those become failed evaluations with a reason.
+// One rollout of an MLP controller on a MuJoCo model, defined as the authors' Brax v1 episodes
+// (docs/tasks.md): reset with the seeded perturbation of the joints' angles and velocities,
+// control steps of `frame_skip` physics steps each, Brax's observations, reward and health
+// condition, and QDax's descriptors (read on the state before each counted step). Never throws
+// for a bad genotype or an unstable simulation: those become failed evaluations with a reason.
 #include <mujoco/mujoco.h>
 
 #include <algorithm>
@@ -16,8 +17,6 @@
 namespace eqd {
 
 namespace {
-
-constexpr double kWalkerVelocityClip = 10.0;  // Gym Walker2d clips observed velocities to +-10
 
 // Warnings that mean the simulation can no longer be trusted. On a bad qpos/qvel/qacc MuJoCo
 // resets the mjData and carries on, so the counter is the only trace left.
@@ -59,7 +58,7 @@ std::string check_state(const mjModel* m, const mjData* d) {
 LocomotionWorker::LocomotionWorker(const LocomotionTask& task)
     : task_(task),
       data_(mj_makeData(task.model())),
-      mlp_(task.observation_size(), task.config().hidden_layers, task.action_size()),
+      mlp_(task.observation_size(), task.config().hidden_layers, task.action_size(), task.config().hidden_activation),
       observation_(static_cast<std::size_t>(task.observation_size())),
       action_(static_cast<std::size_t>(task.action_size())),
       contact_steps_(task.foot_geoms().size()) {
@@ -116,16 +115,19 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> normal(0.0, 1.0);
 
-  // Initial state: the model's rest pose plus U(-r, r) on every qpos and qvel (nq + nv draws
-  // whatever r, so r = 0 gives the unperturbed state exactly).
+  // Initial state: the model's rest pose plus U(-r, r) on each actuated joint's angle, then on
+  // each one's velocity, as Brax's reset (qpos = default_angle + noise, qvel = noise, over
+  // num_joint_dof); the root is not perturbed. Always 2 x joints draws, so r = 0 gives the rest
+  // pose exactly.
   mj_resetData(m, d);
   mujoco_detail::clear_last_warning();
   const double r = c.initial_state_noise;
-  for (int i = 0; i < m->nq; ++i) d->qpos[i] += r * (2.0 * unit(rng) - 1.0);
-  for (int i = 0; i < m->nv; ++i) d->qvel[i] += r * (2.0 * unit(rng) - 1.0);
-  if (!planar) mju_normalize4(d->qpos + 3);  // the free joint's quaternion
+  for (int a : task_.joint_qpos()) d->qpos[a] += r * (2.0 * unit(rng) - 1.0);
+  for (int a : task_.joint_qvel()) d->qvel[a] += r * (2.0 * unit(rng) - 1.0);
   mj_forward(m, d);
   if (std::string bad = check_state(m, d); !bad.empty()) return "initial state invalid: " + bad;
+  info.initial_qpos.assign(d->qpos, d->qpos + m->nq);
+  info.initial_qvel.assign(d->qvel, d->qvel + m->nv);
 
   const double dt = task_.control_dt();
   const int nq = m->nq;
@@ -137,18 +139,46 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
   double total = 0.0;
   std::uint64_t steps = 0;
   bool terminated = false;
-  // Observation (Gym definitions): walker qpos[1:] and clipped qvel; cheetah and ant the whole
-  // qpos (x, and y for the ant, included) and qvel.
+  // Observations (Brax v1, without contact forces):
+  //   walker  z, pitch, 6 joint angles; vx, vz, pitch rate, 6 joint velocities         (17)
+  //   cheetah z, torso quaternion (w, y), 6 joint angles; vx, vz, pitch rate, 6 joint velocities (18)
+  //   ant     [x, y,] z, quaternion, 8 joint angles; velocity, world angular velocity,
+  //           8 joint velocities                                                  (29 with x, y; 27)
   auto observe = [&] {
     double* o = observation_.data();
     if (c.robot == Robot::kWalker) {
       for (int i = 1; i < nq; ++i) *o++ = d->qpos[i];
-      for (int i = 0; i < nv; ++i) *o++ = std::clamp(d->qvel[i], -kWalkerVelocityClip, kWalkerVelocityClip);
-    } else {
-      for (int i = 0; i < nq; ++i) *o++ = d->qpos[i];
       for (int i = 0; i < nv; ++i) *o++ = d->qvel[i];
+    } else if (c.robot == Robot::kHalfCheetah) {
+      *o++ = d->qpos[1];
+      *o++ = std::cos(0.5 * d->qpos[2]);  // rotation about +y by the pitch: w, then y
+      *o++ = std::sin(0.5 * d->qpos[2]);
+      for (int i = 3; i < nq; ++i) *o++ = d->qpos[i];
+      for (int i = 0; i < nv; ++i) *o++ = d->qvel[i];
+    } else {
+      for (int i = c.observe_xy ? 0 : 2; i < nq; ++i) *o++ = d->qpos[i];
+      for (int i = 0; i < 3; ++i) *o++ = d->qvel[i];
+      double world[3];
+      mju_rotVecQuat(world, d->qvel + 3, d->qpos + 3);  // MuJoCo's free joint: body frame; Brax: world
+      for (double w : world) *o++ = w;
+      for (int i = 6; i < nv; ++i) *o++ = d->qvel[i];
     }
     if (trajectory) trajectory->observations.insert(trajectory->observations.end(), observation_.begin(), observation_.end());
+  };
+  // Feet contact of the current state: any contact between a foot geom and the floor.
+  std::vector<char>& touching = touching_;  // a member: no allocation per rollout
+  touching.assign(feet.size(), 0);
+  auto sense_feet = [&] {
+    for (std::size_t f = 0; f < feet.size(); ++f) {
+      touching[f] = 0;
+      for (int i = 0; i < d->ncon; ++i) {
+        const mjContact& con = d->contact[i];
+        if ((con.geom1 == floor && con.geom2 == feet[f]) || (con.geom2 == floor && con.geom1 == feet[f])) {
+          touching[f] = 1;
+          break;
+        }
+      }
+    }
   };
   if (trajectory) {
     *trajectory = Trajectory{};
@@ -157,6 +187,12 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
     trajectory->rewards.reserve(c.episode_length);
   }
   observe();
+  sense_feet();
+  // QDax reads descriptors on the state *before* each counted step (the transitions' state
+  // descriptor): the contact fractions average over the states before steps 0..L, the final
+  // position is the one before the last counted step L.
+  double position_x = d->qpos[0];
+  double position_y = planar ? 0.0 : d->qpos[1];
   for (std::uint64_t t = 0; t < c.episode_length; ++t) {
     mlp_.forward(observation_.data(), action_.data());
     double energy = 0.0;
@@ -167,6 +203,9 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
       d->ctrl[j] = a;
       energy += a * a;
     }
+    for (std::size_t f = 0; f < feet.size(); ++f) contact_steps_[f] += touching[f] ? 1 : 0;
+    position_x = d->qpos[0];
+    position_y = planar ? 0.0 : d->qpos[1];
     const double x_before = d->qpos[0];
     for (std::uint64_t k = 0; k < c.frame_skip; ++k) mj_step(m, d);
     physics_steps_ += c.frame_skip;
@@ -174,28 +213,31 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
       return "rollout diverged at control step " + std::to_string(t) + ": " + bad;
     ++steps;
 
+    // Health (Brax v1): unhealthy when z < min, z > max or |pitch| > max, checked after the step.
     const double z = planar ? d->qpos[1] : d->qpos[2];
     const double pitch = planar ? d->qpos[2] : 0.0;
-    const bool healthy = z > c.healthy_z_min && z < c.healthy_z_max && std::abs(pitch) < c.healthy_angle_max;
-    const double reward = c.forward_reward_weight * (d->qpos[0] - x_before) / dt - c.ctrl_cost_weight * energy +
-                          (healthy ? c.survival_reward : 0.0);
+    const bool healthy = !(z < c.healthy_z_min) && !(z > c.healthy_z_max) && !(std::abs(pitch) > c.healthy_angle_max);
+    // With termination, Brax pays the survival reward on every counted step, the last included.
+    const double survival = c.terminate_when_unhealthy || healthy ? c.survival_reward : 0.0;
+    double contact_cost = 0.0;
+    if (c.contact_cost_weight > 0.0) {
+      // Gym Ant-v3's contact cost: external contact forces on every body, clipped to [-1, 1].
+      mj_rnePostConstraint(m, d);
+      for (int i = 6; i < 6 * m->nbody; ++i) {
+        const double f = std::clamp(d->cfrc_ext[i], -1.0, 1.0);
+        contact_cost += f * f;
+      }
+      contact_cost *= c.contact_cost_weight;
+    }
+    const double reward = c.forward_reward_weight * (d->qpos[0] - x_before) / dt - c.ctrl_cost_weight * energy -
+                          contact_cost + survival;
     total += reward;
     observe();  // the next observation, so the trajectory holds steps + 1 of them
+    sense_feet();
     if (trajectory) {
       // The action the policy chose (the MLP's tanh output), as the critic will see it.
       trajectory->actions.insert(trajectory->actions.end(), action_.begin(), action_.end());
       trajectory->rewards.push_back(static_cast<float>(reward));
-    }
-
-    // Feet contact at the end of the control step: any contact between a foot geom and the floor.
-    for (std::size_t f = 0; f < feet.size(); ++f) {
-      for (int i = 0; i < d->ncon; ++i) {
-        const mjContact& con = d->contact[i];
-        if ((con.geom1 == floor && con.geom2 == feet[f]) || (con.geom2 == floor && con.geom1 == feet[f])) {
-          ++contact_steps_[f];
-          break;
-        }
-      }
     }
     if (c.terminate_when_unhealthy && !healthy) {
       terminated = true;
@@ -211,11 +253,13 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
   }
   info.final_x = d->qpos[0];
   info.final_y = planar ? 0.0 : d->qpos[1];
+  info.final_qpos.assign(d->qpos, d->qpos + m->nq);
+  info.final_qvel.assign(d->qvel, d->qvel + m->nv);
   const Bounds& bounds = task_.spec().descriptor;
   const std::size_t dim = bounds.dimension();
   if (c.descriptor == LocomotionDescriptor::kFinalPosition) {
-    descriptor[0] = info.final_x;
-    descriptor[1] = info.final_y;
+    descriptor[0] = position_x;
+    descriptor[1] = position_y;
   } else {
     for (std::size_t f = 0; f < dim; ++f)
       descriptor[f] = static_cast<double>(contact_steps_[f]) / static_cast<double>(steps);

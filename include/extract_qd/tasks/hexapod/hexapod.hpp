@@ -1,7 +1,9 @@
 #pragma once
 // The hexapod task of the Extract-QD paper: 24 genes drive 18 joints through periodic functions;
-// fitness = minus the direction error; descriptor = final (x, y). Runs on Bullet or MuJoCo.
-// See docs/hexapod.md for the robot, the formulas and the measured figures.
+// fitness = minus the direction error summed over every controller step (the authors'
+// HexapodAngleDiff), the episode ends when the torso leaves a height band; descriptor = final
+// (x, y) in metres. Runs on Bullet or MuJoCo with the same meaning for every key. See
+// docs/hexapod.md for the robot and the formulas, docs/tasks.md for the source of every value.
 #include <yaml-cpp/yaml.h>
 
 #include <array>
@@ -22,18 +24,23 @@ constexpr int kHexapodGenes = 24;
 struct HexapodConfig {
   std::string simulator = "bullet";  // bullet | mujoco
   std::string urdf;                  // empty: urdf_directory()/hexapod.urdf
-  double fitness_noise = 0.05;       // Gaussian sigma on each fitness sample (paper)
-  double descriptor_noise = 0.05;    // Gaussian sigma on each descriptor dimension, descriptor units (paper)
-  double episode_duration = 3.0;     // s of simulated time
+  double fitness_noise = 0.05;       // Gaussian sigma on each (summed) fitness sample (paper)
+  double descriptor_noise = 0.05;    // Gaussian sigma on each descriptor dimension, metres (paper)
+  double episode_duration = 20.0;    // s: 1000 controller steps (authors' main.py episode length)
   double time_step = 0.001;          // s, physics step of both simulators
-  double control_step = 0.04;        // s per controller step: targets are held this long
+  double control_step = 0.02;        // s per controller step (authors' Brax dt); targets held this long
   std::uint64_t gait_period_steps = 25;  // controller steps per gait cycle (authors' code: 2 pi t / 25)
-  double position_gain = 20.0;       // kp, N m / rad
+  double position_gain = 10.0;       // kp, N m / rad (ours: docs/tasks.md)
   double velocity_gain = 0.1;        // kd, N m s / rad
-  double friction = 1.0;             // Coulomb coefficient, feet and ground
-  double position_range = 0.75;      // m: final x, y in [-range, range] map to descriptor [0, 1]
+  double friction = 0.6;             // Coulomb coefficient, feet and ground (authors' Brax config)
+  bool clip_targets = true;          // targets clipped to the amplitude-1 range (Brax's joint limits)
+  bool terminate_when_unhealthy = true;
+  double healthy_z_min = 0.05;       // m: the episode ends when the torso is below ...
+  double healthy_z_max = 0.19;       // ... or above these (authors' Hexapod.step)
+  double position_bound = 2.0;       // m: descriptor bounds [-b, b]^2 (authors' hexapod_omni)
   std::uint64_t cells_per_dimension = 32;
-  double fitness_offset = M_PI + 0.1;  // pi + 2 fitness_noise; from_yaml derives it from the configured noise
+  double genotype_bound = 3.0;       // variation clips genes to [-b, b] (authors' min/max genotype)
+  double fitness_offset_per_step = 3.6;  // QD-score offset = this x controller steps (authors')
 
   static HexapodConfig from_yaml(const YAML::Node& node, const std::string& prefix);
   std::string urdf_path() const;
@@ -41,19 +48,25 @@ struct HexapodConfig {
   std::uint64_t controller_steps() const;  // controller steps per episode
 };
 
-// Joint targets (rad) at controller step k (time k * control_step), genes clipped to [-1, 1]:
+// Joint targets (rad) at controller step k (time k * control_step):
 //   joint 1 of leg i:  pi/8 * g[i]      * sin(2 pi k / P + pi * g[6 + i])
 //   joint 2 of leg i:  pi/4 * g[12 + i] * sin(2 pi k / P + pi * g[18 + i])
 //   joint 3 of leg i:  minus joint 2 (the tibia stays parallel to its rest direction)
-// with P = gait_period_steps. Output index 3 * i + (k - 1).
-void hexapod_targets(const double* genes, std::uint64_t k, std::uint64_t period, double* targets);
+// with P = gait_period_steps. With `clip`, joint 1 is clipped to [-pi/8, pi/8] and joints 2 and 3
+// to [-pi/4, pi/4]: the joint limits of the authors' Brax robot, which its angle actuators clip
+// their targets to, so amplitudes above 1 flatten the sine. Output index 3 * i + (k - 1).
+void hexapod_targets(const double* genes, std::uint64_t k, std::uint64_t period, bool clip, double* targets);
 
-// Direction error in [0, pi] of a robot that started at the origin heading along +x and ended at
+// Direction error in [0, pi] of a robot that started at the origin heading along +x and is at
 // (x, y) with yaw `yaw` (rad, about +z): the circular arc tangent to +x at the origin that passes
 // through (x, y) ends with heading 2 atan2(y, x); the error is |wrap(yaw - 2 atan2(y, x))|.
-// Straight ahead or straight back with yaw 0 gives 0. Closer than `still_radius` to the start
-// the arc is undefined and the desired heading is the initial one (0).
-double direction_error(double x, double y, double yaw, double still_radius = 0.01);
+// Straight ahead or straight back with yaw 0 gives 0; at the origin itself the desired heading
+// is 0 (atan2(0, 0) = 0), as in the authors' formula.
+double direction_error(double x, double y, double yaw);
+
+// Yaw of a unit quaternion (w, x, y, z) as Brax's quat_to_euler()[2] computes it (intrinsic
+// x-y'-z'' Tait-Bryan angles): atan2(2 (w z - x y), w^2 + x^2 - y^2 - z^2).
+double hexapod_yaw(double w, double x, double y, double z);
 
 // A rollout is declared unstable (ok = false) when the base leaves these bounds at a controller
 // step: this 2.3 kg robot with 2 N m motors walks well under 1 m/s and cannot jump 2 m.
@@ -64,23 +77,54 @@ constexpr double kHexapodMaxBaseDistance = 50.0;  // m from the start, in the pl
 // Finite and within the bounds above.
 bool hexapod_base_sane(double x, double y, double z, double vx, double vy, double vz);
 
+// The base link after a physics step: origin (world frame, m), orientation, linear velocity.
+struct HexapodBaseState {
+  double x = 0.0, y = 0.0, z = 0.0;
+  double qw = 1.0, qx = 0.0, qy = 0.0, qz = 0.0;
+  double vx = 0.0, vy = 0.0, vz = 0.0;
+};
+
+// One counted controller step: the base after it and the step's reward (minus the direction error).
+struct HexapodStep {
+  double x = 0.0, y = 0.0, z = 0.0, yaw = 0.0;
+  double reward = 0.0;
+};
+
 // What one noise-free rollout produced. ok=false carries the reason (unstable physics...).
 struct HexapodOutcome {
   bool ok = true;
   std::string error;
-  double x = 0.0, y = 0.0, yaw = 0.0;  // final base-link pose relative to the start
-  double z = 0.0;                      // final base-link height (m)
+  double fitness = 0.0;        // sum of the counted steps' rewards, in [-pi steps, 0]
+  double descriptor_x = 0.0;   // m, base (x, y) before the last counted step (QDax's convention),
+  double descriptor_y = 0.0;   //    not yet clipped to the descriptor bounds
+  std::uint64_t steps = 0;     // counted controller steps (the last one may be the terminating one)
+  bool terminated = false;     // ended by the torso-height condition
+  double x = 0.0, y = 0.0, yaw = 0.0, z = 0.0;  // base pose after the last simulated step
+  std::vector<HexapodStep> states;  // one per counted step, when the rollout was asked to record
 };
 
-// One simulator instance (a Bullet world or an mjData). Not thread-safe: one per worker.
+// One simulator instance (a Bullet world or an mjData). Not thread-safe: one per worker. The
+// episode loop (targets, termination, fitness, descriptor) is common to both backends.
 class HexapodSimulator {
  public:
   virtual ~HexapodSimulator() = default;
   // Runs one episode from rest for the genes (24, already validated and clipped). Never throws.
-  virtual HexapodOutcome rollout(const double* genes) = 0;
+  HexapodOutcome rollout(const double* genes, bool record_states = false);
   // World poses of every URDF link frame as this simulator builds them, for the root at `root`
   // and joint positions `q` (one per URDF joint), without stepping. Checks the model conversion.
   virtual std::vector<urdf_model::Pose> kinematics(const urdf_model::Pose& root, const std::vector<double>& q) = 0;
+
+ protected:
+  explicit HexapodSimulator(const HexapodConfig& config) : config_(config) {}
+  // Puts the robot at rest at its spawn pose; false with `error` set when it cannot.
+  virtual bool reset(std::string& error) = 0;
+  // Holds the 18 targets (target order) for one controller step (config.substeps() physics
+  // steps) and reports the base state after it; false with `error` set when the simulation
+  // cannot be trusted (simulator-specific warnings).
+  virtual bool step(const double* targets, HexapodBaseState& state, std::string& error) = 0;
+
+ private:
+  const HexapodConfig& config_;
 };
 
 // Immutable, shared by every worker of a task: the validated robot and the settings.

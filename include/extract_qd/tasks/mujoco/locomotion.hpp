@@ -1,7 +1,8 @@
 #pragma once
 // MuJoCo locomotion tasks: `walker`, `ant` (omnidirectional), `qdrl_walker`, `qdrl_cheetah`,
-// `qdrl_ant`. One read-only mjModel per task, one mjData per worker; an MLP controller (tanh)
-// whose genotype is its flattened weights and biases. See docs/mujoco_tasks.md.
+// `qdrl_ant`. One read-only mjModel per task, one mjData per worker; an MLP controller (ReLU
+// hidden layers, tanh output, as the authors' QDax MLP) whose genotype is its flattened weights
+// and biases. See docs/mujoco_tasks.md, and docs/tasks.md for the source of every value.
 //
 // MuJoCo types are only forward-declared here: mujoco.h stays private to extract_qd_core.
 #include <cstdint>
@@ -25,17 +26,20 @@ struct LocomotionConfig {
   Robot robot = Robot::kWalker;
   LocomotionDescriptor descriptor = LocomotionDescriptor::kFeetContact;
   std::string model = "walker.xml";     // MJCF file: absolute, or relative to the model folder
-  std::uint64_t episode_length = 250;   // control steps
+  std::uint64_t episode_length = 1000;  // control steps
   std::uint64_t frame_skip = 4;         // physics steps per control step
-  std::vector<int> hidden_layers{8};
-  double initial_state_noise = 0.05;    // half-width of U(-r, r) added to every qpos and qvel
+  std::vector<int> hidden_layers{8, 8};
+  HiddenActivation hidden_activation = HiddenActivation::kRelu;  // output layer: always tanh
+  bool observe_xy = true;               // ant robots: the torso's x, y lead the observation (29, else 27)
+  double initial_state_noise = 0.05;    // half-width of U(-r, r) on the joints' angles and velocities
   double fitness_noise = 0.0;           // sd of Gaussian noise on each fitness sample
   double descriptor_noise = 0.0;        // sd of Gaussian noise on each descriptor dimension
   double forward_reward_weight = 1.0;   // x velocity (m/s) per control step
   double ctrl_cost_weight = 0.001;      // times sum of squared actions per control step
-  double survival_reward = 1.0;         // per control step taken while healthy
+  double contact_cost_weight = 0.0;     // ant robots: times sum of squared clipped external forces
+  double survival_reward = 1.0;         // per counted control step (while healthy without termination)
   bool terminate_when_unhealthy = true;
-  double healthy_z_min = 0.8;           // torso height range of the health condition
+  double healthy_z_min = 0.7;           // torso height range of the health condition
   double healthy_z_max = 2.0;
   double healthy_angle_max = 1.0;       // planar robots: |torso pitch| (rad) of the health condition
   double position_bound = 0.0;          // final-position descriptor: bounds [-b, b]^2
@@ -72,6 +76,10 @@ class LocomotionTask final : public Task {
   double control_dt() const { return control_dt_; }  // timestep x frame_skip (s)
   int floor_geom() const { return floor_geom_; }
   const std::vector<int>& foot_geoms() const { return foot_geoms_; }
+  // qpos and qvel addresses of the actuated joints (every joint but the root): where the
+  // initial-state noise goes, as Brax's reset perturbs joint angles and velocities only.
+  const std::vector<int>& joint_qpos() const { return joint_qpos_; }
+  const std::vector<int>& joint_qvel() const { return joint_qvel_; }
   std::size_t genotype_size() const { return genotype_size_; }
 
  private:
@@ -87,6 +95,8 @@ class LocomotionTask final : public Task {
   double control_dt_ = 0.0;
   int floor_geom_ = -1;
   std::vector<int> foot_geoms_;
+  std::vector<int> joint_qpos_;
+  std::vector<int> joint_qvel_;
   std::size_t genotype_size_ = 0;
 };
 
@@ -94,8 +104,12 @@ class LocomotionTask final : public Task {
 struct RolloutInfo {
   std::uint64_t control_steps = 0;  // control steps taken (<= episode_length)
   bool terminated = false;          // ended early by the health condition
-  double final_x = 0.0;
+  double final_x = 0.0;             // torso after the last step
   double final_y = 0.0;
+  std::vector<double> initial_qpos;  // the perturbed initial state (after the noise, before any step)
+  std::vector<double> initial_qvel;
+  std::vector<double> final_qpos;    // the state after the last step
+  std::vector<double> final_qvel;
 };
 
 class LocomotionWorker final : public TaskWorker {
@@ -125,6 +139,7 @@ class LocomotionWorker final : public TaskWorker {
   std::vector<double> observation_;
   std::vector<double> action_;
   std::vector<std::uint64_t> contact_steps_;
+  std::vector<char> touching_;  // feet in contact with the floor in the current state
   std::vector<RolloutInfo> rollouts_;
   std::uint64_t physics_steps_ = 0;
 };

@@ -3,14 +3,16 @@
 #   eqd_run --task qdrl_ant --algorithm epga --config config/experiments/qdrl_ant_reduced.yaml
 # Kept from the paper: 128 evaluations per generation (EPGA: 96 offspring + 32 extracts), the
 # (64, 64) controllers, 1000-step episodes. Reduced: the generation count, R, and TD3's steps
-# per generation (only for the pga variation, through `for_variation`). Timings in
-# docs/report_qdrl/README.md. Not run for the committed report: MuJoCo steps the ant 6.7 times
-# slower than the cheetah (docs/mujoco_tasks.md). Measured: EPGA's first 2 generations ran at
-# 18-24 evaluations/s on 2 threads, so a run needs about 5 min of optimisation plus its correction.
+# per generation (only for the pga variation, through `for_variation`). Not run for the committed
+# report: an ant rollout runs its 1000 steps unless the ant falls, which few do (about 0.23-0.29 s
+# of one core each, docs/tasks.md). Measured with the task as now defined (Brax's joint-only
+# initial noise, ReLU networks): EPGA's first 3 generations (384 evaluations, TD3 included) took
+# 100 s of CPU, 3.8 evaluations per CPU-second; 16 generations are about 9 CPU-minutes, 4.5
+# minutes on two free cores, plus the correction.
 algorithm:
   sampling_size: 128         # the paper's QD-RL budget per generation (ME's preset has 1024)
 run:
-  generations: 40            # including the random initial one: 5,120 evaluations (paper: far more)
+  generations: 16            # including the random initial one: 2,048 evaluations (paper: far more)
   reevaluations: 8           # R: samples per elite for the corrected archive (paper: 512)
   threads: 2
 for_variation:

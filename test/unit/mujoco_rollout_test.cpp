@@ -44,8 +44,9 @@ bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
 const LocomotionWorker& loco(const TaskWorker& w) { return dynamic_cast<const LocomotionWorker&>(w); }
 
 TEST(MujocoRollout, ZeroTorqueWalkerFallsAndTheEpisodeEndsEarly) {
-  // Measured: with no torque the walker folds and its torso drops below 0.8 m after 80-105 of
-  // its 250 control steps (0.64-0.84 s); both feet stay on the ground most of that time.
+  // Measured: with no torque and the joints perturbed, the walker folds and its torso pitches
+  // past 1 rad after 72-77 of its 1000 control steps (0.6 s); both feet stay on the ground most
+  // of that time.
   const auto task = build("walker");
   auto worker = task->make_worker();
   const EvaluationResult r = worker->evaluate(1, zeros(*task), 4, 123);
@@ -55,8 +56,8 @@ TEST(MujocoRollout, ZeroTorqueWalkerFallsAndTheEpisodeEndsEarly) {
     EXPECT_TRUE(info.terminated) << s;
     EXPECT_GE(info.control_steps, 50u) << s;
     EXPECT_LE(info.control_steps, 160u) << s;
-    // Survival 1 per healthy step (all but the last), no energy, little forward motion.
-    EXPECT_NEAR(r.fitness[s], static_cast<double>(info.control_steps) - 1.0, 50.0) << s;
+    // Survival 1 per counted step (the last included, as Brax), no energy, little forward motion.
+    EXPECT_NEAR(r.fitness[s], static_cast<double>(info.control_steps), 50.0) << s;
     EXPECT_GT(r.descriptors[2 * s], 0.5) << s;
     EXPECT_GT(r.descriptors[2 * s + 1], 0.5) << s;
   }
@@ -65,7 +66,8 @@ TEST(MujocoRollout, ZeroTorqueWalkerFallsAndTheEpisodeEndsEarly) {
 TEST(MujocoRollout, ZeroTorqueAntStaysUpForTheWholeEpisode) {
   // Measured: the passive ant settles on its legs and never leaves the healthy height range;
   // with zero actions there is no energy cost, so the fitness is exactly 1 per step. It barely
-  // moves: the final position is the initial perturbation (|x|, |y| <= 0.1) plus some settling.
+  // moves: the torso starts at the origin (the noise moves the joints only) and drifts while
+  // the perturbed legs settle.
   const auto task = build("ant", {{"episode_length", "100"}});
   auto worker = task->make_worker();
   const EvaluationResult r = worker->evaluate(1, zeros(*task), 3, 5);

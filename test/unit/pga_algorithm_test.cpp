@@ -291,8 +291,10 @@ TEST(PgaAlgorithm, WalkerTrajectoryMatchesItsRollout) {
   }
   // The request held for that job only.
   EXPECT_TRUE(worker->evaluate(job.id, job.genotype, job.samples, job.noise_seed).trajectories.empty());
-  // The two samples start from different perturbed states.
-  EXPECT_NE(recorded.trajectories[0].observations[0], recorded.trajectories[1].observations[0]);
+  // The two samples start from different perturbed joint states (observation 2: the right thigh
+  // angle) on the same unperturbed root (observation 0: the torso height), as Brax resets.
+  EXPECT_EQ(recorded.trajectories[0].observations[0], recorded.trajectories[1].observations[0]);
+  EXPECT_NE(recorded.trajectories[0].observations[2], recorded.trajectories[1].observations[2]);
 }
 
 TEST(PgaAlgorithm, TasksWithoutTransitionsFailTheJobInsteadOfCrashing) {

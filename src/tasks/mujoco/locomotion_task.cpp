@@ -47,7 +47,7 @@ struct RobotLayout {
 RobotLayout layout_of(Robot robot, bool observe_xy) {
   switch (robot) {
     case Robot::kWalker: return {9, 9, 6, 3, 17, {"right_foot", "left_foot"}};
-    case Robot::kHalfCheetah: return {9, 9, 6, 3, 18, {"bfoot", "ffoot"}};
+    case Robot::kHalfCheetah: return {9, 9, 6, 3, 18, {"ffoot", "bfoot"}};  // the authors' FEET_NAMES order
     case Robot::kAnt:
     default:
       return {15, 14, 8, 1, observe_xy ? 29 : 27,

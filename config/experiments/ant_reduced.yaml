@@ -12,3 +12,8 @@ run:
   generations: 16            # including the random initial one (offspring only): 504 evaluations
   reevaluations: 16          # R: samples per elite for the corrected archive (paper: 512)
   threads: 2                 # evaluation threads of eqd_run
+
+# Measured (seed 0, this 2-core machine shared with other sessions, load average 6-8):
+#   eqd_run: 242 s wall, 120 s CPU. Corrected QD-score 7,736.65 (R = 16; 2 of 1024 cells; max
+#   fitness 875.15); illusory 17,795.00 (5 cells). At this budget only the central 1.875 m cells
+#   fill: the fitness rewards standing still, and the descriptor bounds are the authors' [-30, 30] m.

@@ -6,13 +6,14 @@
 # per generation (only for the pga variation, through `for_variation`). Not run for the committed
 # report: an ant rollout runs its 1000 steps unless the ant falls, which few do (about 0.23-0.29 s
 # of one core each, docs/tasks.md). Measured with the task as now defined (Brax's joint-only
-# initial noise, ReLU networks): EPGA's first 3 generations (384 evaluations, TD3 included) took
-# 100 s of CPU, 3.8 evaluations per CPU-second; 16 generations are about 9 CPU-minutes, 4.5
-# minutes on two free cores, plus the correction.
+# initial noise, ReLU networks): EPGA's first 3 generations (352 evaluations, TD3 included, plus a
+# one-sample correction of 77 elites) took 100 s of CPU, about 4 rollouts per CPU-second. The 10
+# generations here (1,280 evaluations, then R = 8 samples of each of some 100 elites) are about
+# 8 CPU-minutes: 4 minutes on two free cores.
 algorithm:
   sampling_size: 128         # the paper's QD-RL budget per generation (ME's preset has 1024)
 run:
-  generations: 16            # including the random initial one: 2,048 evaluations (paper: far more)
+  generations: 10            # including the random initial one: 1,280 evaluations (paper: far more)
   reevaluations: 8           # R: samples per elite for the corrected archive (paper: 512)
   threads: 2
 for_variation:

@@ -5,7 +5,7 @@
 # (64, 64) controllers, 1000-step episodes. Reduced: the generation count, R, and TD3's steps
 # per generation (only for the pga variation, through `for_variation`). Timings in
 # docs/report_qdrl/README.md (made with the former task definitions). With the task as now defined
-# (ReLU networks, no x in the observation): EPGA's first 3 generations (384 evaluations, TD3
+# (ReLU networks, no x in the observation): EPGA's first 3 generations (352 evaluations, TD3
 # included) took 23.4 s of CPU, as before; 40 generations are about 5 CPU-minutes.
 # The cheetah never terminates early, so every rollout is 1000 steps.
 algorithm:

@@ -5,7 +5,7 @@
 # (64, 64) controllers, 1000-step episodes. Reduced: the generation count, R, and TD3's steps
 # per generation (only for the pga variation, through `for_variation`). Timings in
 # docs/report_qdrl/README.md (made with the former task definitions). With the task as now defined
-# (ReLU networks, Brax's joint-only initial noise): EPGA's first 3 generations (384 evaluations,
+# (ReLU networks, Brax's joint-only initial noise): EPGA's first 3 generations (352 evaluations,
 # TD3 included) took 7.4 s of CPU; later generations cost more as walkers stop falling.
 algorithm:
   sampling_size: 128         # the paper's QD-RL budget per generation (ME's preset has 1024)

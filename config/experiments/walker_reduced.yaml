@@ -11,8 +11,7 @@ run:
   reevaluations: 16          # R: samples per elite for the corrected archive (paper: 512)
   threads: 2                 # evaluation threads of eqd_run
 
-# Measured (seed 0, this 2-core machine shared with other sessions):
-#   eqd_run: 43 s wall at load average 3.5, 121 s at 5.5 (76-78 s CPU, same archive both times);
-#   experiment.launch workers:=2: 93 s from roslaunch to exit, archive byte-identical to eqd_run's.
-#   Corrected QD-score 65,244.24 (R = 16; coverage 45.3%, 116 of 256 cells; max fitness 249.25);
-#   illusory QD-score 125,045.15 (coverage 82.8%).
+# Measured with the current definitions (1000-step episodes, [8, 8] ReLU network; seed 0, this
+# 2-core machine shared with other sessions, load average 3-5):
+#   eqd_run: 212 s wall, 153 s CPU. Corrected QD-score 182,263.34 (R = 16; coverage 44.9%, 115 of
+#   256 cells; max fitness 347.46); illusory QD-score 354,863.49 (coverage 85.9%).

@@ -1,0 +1,16 @@
+# The QD-RL study's budget on `qdrl_cheetah` (config/campaigns/qdrl_study.yaml,
+# docs/report_qdrl/): ME, PGA-ME and EPGA at the paper's 128 evaluations per generation with the
+# presets' own policy-gradient settings (the authors' main.py: 5000 critic steps per generation,
+# critic (128, 128); QDax's 100 policy-gradient steps per child), the corrected task (ReLU
+# networks, no x in the observation, 1000-step episodes), and as many generations as 5 seeds of
+# the three methods fit in a few hours here. Measured: a PGA-ME generation costs about 24 s of one
+# core (TD3's 5000 critic steps and 63 x 100 policy-gradient steps, plus 128 rollouts of 43 ms),
+# ME's about 5.5 s. R = 16: the spread of the corrected QD-score over R is in the report.
+#   eqd_run --task qdrl_cheetah --algorithm epga --config config/experiments/qdrl_cheetah_study.yaml
+algorithm:
+  sampling_size: 128         # the paper's QD-RL budget per generation
+run:
+  generations: 50            # including the random initial one: 6,400 evaluations
+  reevaluations: 16          # R for the corrected archive (paper: 512)
+  checkpoint_every: 50       # a final checkpoint, to re-correct the archive with other R
+  threads: 1

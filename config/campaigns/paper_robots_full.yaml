@@ -14,10 +14,12 @@
 #            + 1024 x 512 x 50 x 173 ms = 1.3 k core-hours
 #   hexapod: 364 ms (MuJoCo; Bullet 573 ms); 5 x 10 x 3000 x 1024 = 154 M rollouts, 15.5 k
 #            core-hours (24 k on Bullet), + 1024 x 512 x 50 x 364 ms = 2.7 k core-hours
-# Adapt-ME's sequential rounds run one rollout at a time, so give it one core per run.
+# One hexapod run is about 310 core-hours (an ant run 150), so give each run several threads:
+# with --threads 8 a run takes about 40 h (ant 20 h). Adapt-ME's sequential rounds evaluate one
+# rollout or one cell at a time and gain little from threads: its hexapod runs take about 300 h.
 #
 #   /usr/bin/python3 scripts/campaign.py config/campaigns/paper_robots_full.yaml --backend slurm \
-#       --partition <partition> --time 72:00:00 --mem 4G --threads 1 --no-wait
+#       --partition <partition> --time 5-00:00:00 --mem 4G --threads 8 --no-wait
 #   /usr/bin/python3 scripts/campaign.py config/campaigns/paper_robots_full.yaml --backend slurm --collect
 #   bash scripts/report.sh output/campaigns/paper_robots_full docs/report_robots_full
 name: paper_robots_full

@@ -1495,9 +1495,20 @@ def beyond_claim(c, candidate, candidates, reference='eme'):
                        [candidate_outcome(c, t, candidate, candidates, reference) for t in c.tasks])
 
 
+def task_seeds(c, task):
+    """Every seed planned or run on one task of the campaign."""
+    return {int(s) for s in c.plan.get(task, {}).get('seeds', [])} | \
+        {int(s) for s in c.runs.loc[c.runs['task'] == task, 'seed']}
+
+
 def seed_overlap(tuning, confirmation):
-    """Seeds of the confirmation campaign that the tuning campaign also ran (should be none)."""
-    return sorted(set(campaign_seeds(tuning)) & set(campaign_seeds(confirmation)))
+    """Seeds the confirmation campaign ran on a task on which the tuning campaign ran them too
+    (should be none): tuning on one task does not tune a seed of another task."""
+    shared = set()
+    for task in confirmation.tasks:
+        if task in tuning.tasks:
+            shared |= task_seeds(tuning, task) & task_seeds(confirmation, task)
+    return sorted(shared)
 
 
 def final_line(candidate, reference, tuned, confirmed, overlap):

@@ -1,6 +1,8 @@
 # Beyond EME, confirmation (docs/report_beyond_eme/): the same comparison as beyond_eme.yaml on
-# seeds 10-19, which no tuning ever used, plus a robot task at the robot study's budget with five
-# seeds (never tuned on either).
+# seeds 10-19, which no tuning ever used, plus the walker at the robot study's budget with five
+# seeds: no tuning ever ran on the walker, so its seeds 1-5 are untuned too. These walker runs
+# are the robot study's (config/campaigns/robots_study.yaml: same overlay, presets and seeds, so
+# the same fingerprints); copy or link its walker folders here to avoid running them twice.
 #
 #   /usr/bin/python3 scripts/campaign.py config/campaigns/beyond_eme_confirm.yaml --jobs 2
 name: beyond_eme_confirm
@@ -20,3 +22,7 @@ tasks:
   arm_fitness_noise: {}
   arm_descriptor_noise: {}
   arm_descriptor_noise_005: {}
+  walker:
+    config: config/experiments/walker_study.yaml
+    seeds: [1, 2, 3, 4, 5]
+    notes: the robot study's walker budget (S = 1024, 20 generations, 250-step episodes, R = 16)

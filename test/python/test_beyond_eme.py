@@ -248,6 +248,13 @@ class BeyondReportTest(unittest.TestCase):
         self.assertIn('the confirmation seeds include tuning seeds (1)', text)
         self.assertNotIn('EME-Gated-Unc.', text.split('## Budgets')[0])   # only the candidate asked for
 
+    def test_a_seed_tuned_on_one_task_is_untuned_on_another(self):
+        tuning = write_campaign(os.path.join(self.tmp, 'one_task'), 'one_task', (0, 1), {}, TASKS[:1])
+        confirmation = write_campaign(os.path.join(self.tmp, 'other_task'), 'other_task', (1, 2), {}, TASKS[1:2])
+        c_tuning, c_confirmation = analyse.load_campaign_output(tuning), analyse.load_campaign_output(confirmation)
+        self.assertEqual(analyse.seed_overlap(c_tuning, c_confirmation), [])
+        self.assertEqual(analyse.seed_overlap(c_tuning, c_tuning), [0, 1])
+
     def test_bad_arguments(self):
         with contextlib.redirect_stderr(io.StringIO()):
             self.assertEqual(analyse.main([os.path.join(self.tmp, 'beyond_eme'), '--candidates', 'pga_me',

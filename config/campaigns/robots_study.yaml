@@ -26,7 +26,7 @@ tasks:
     notes: S = 1024, 20 generations, 250-step episodes, R = 16
   ant:
     config: config/experiments/ant_study.yaml
-    notes: S = 256, 20 generations, 250-step episodes, bounds +-7.5 m, R = 16; AS undefined
+    notes: S = 256, 15 generations, 250-step episodes, bounds +-7.5 m, R = 16; AS undefined
   hexapod:
     config: config/experiments/hexapod_study.yaml
-    notes: MuJoCo, S = 256, 10 generations, 5 s episodes, bounds +-0.5 m, R = 4; AS undefined
+    notes: MuJoCo, S = 256, 8 generations, 5 s episodes, bounds +-0.5 m, R = 4; AS undefined

@@ -10,7 +10,7 @@
 algorithm:
   sampling_size: 128         # the paper's QD-RL budget per generation
 run:
-  generations: 50            # including the random initial one: 6,400 evaluations
+  generations: 40            # including the random initial one: 5,120 evaluations
   reevaluations: 16          # R for the corrected archive (paper: 512)
-  checkpoint_every: 50       # a final checkpoint, to re-correct the archive with other R
+  checkpoint_every: 40       # a final checkpoint, to re-correct the archive with other R
   threads: 1

@@ -15,8 +15,8 @@ generations and sampling size, and its run.json carries the fingerprint of the r
 other folder (a crash, a kill, a changed configuration) is deleted and run again. Running the same
 command again therefore only does what is missing.
 
-An `as` run on a task whose container is too large for the sampling size (eqd_run exits 2 with
-"budget cannot be met") is recorded as undefined (undefined.json), like the paper's blank entries;
+An `as` run on a task whose container is too large for the sampling size (eqd_run exits 3, its
+code for a budget that cannot be met) is recorded as undefined (undefined.json), like the paper's blank entries;
 it is not a failure. Any other failing run is reported with its log path, the campaign goes on, and
 the exit code is 1 at the end. A campaign naming an unknown preset or task is refused before any
 run (exit 2) with the known names; --skip-unavailable runs the available tasks and records the
@@ -62,7 +62,8 @@ except ImportError:  # pragma: no cover - depends on the interpreter
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
-BUDGET_MESSAGE = 'budget cannot be met'
+BUDGET_EXIT = 3  # eqd_run's exit code when the budget cannot be met (its --help, README)
+BUDGET_MESSAGE = 'budget cannot be met'  # what the optimizer node logs then (the roslaunch runner)
 CAMPAIGN_KEYS = {'name', 'description', 'runner', 'output', 'presets', 'tasks', 'seeds', 'set', 'threads',
                  'jobs', 'roslaunch', 'notes', 'backend', 'slurm'}
 TASK_KEYS = {'seeds', 'set', 'config', 'presets', 'notes'}
@@ -216,6 +217,7 @@ class Run:
         self.message = ''
         self.duration = None
         self.slot = None
+        self.runner = 'eqd_run'       # set by start()
         self.started = None           # time.time() when the runner started (or the array task was seen running)
         self.process = None
         self.log_file = None
@@ -806,6 +808,7 @@ def start(run, runner, eqd_run, threads, ros_options, slot, output, command=None
     run.started = time.time()
     run.slot = slot
     run.status = 'running'
+    run.runner = runner
     run.process = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=run.directory,
                                    start_new_session=True)
 
@@ -850,9 +853,10 @@ def finish(run, returncode):
         run.status = 'ok'
         run.message = ok_message(run)
         return
-    if BUDGET_MESSAGE in text:
+    by_eqd_run = run.runner == 'eqd_run'
+    if (by_eqd_run and returncode == BUDGET_EXIT) or (not by_eqd_run and BUDGET_MESSAGE in text):
         reason = next((re.sub(r'\x1b\[[0-9;]*m', '', l).strip() for l in text.splitlines() if BUDGET_MESSAGE in l),
-                      BUDGET_MESSAGE)
+                      'eqd_run exit %d: the budget cannot be met' % BUDGET_EXIT)
         with open(os.path.join(run.directory, 'undefined.json'), 'w') as f:
             json.dump({'fingerprint': run.fingerprint, 'reason': reason}, f, indent=1)
         run.status = 'undefined'

@@ -116,7 +116,7 @@ Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
           << " a whole cell (algorithm.depth " << config.depth << " samples) or a first evaluation (algorithm.samples "
           << config.samples << ") within one generation, which exceeds sampling_size " << config.sampling_size
           << "; raise algorithm.sampling_size";
-      throw std::invalid_argument(msg.str());
+      throw BudgetError(msg.str());
     }
     b.max_extracts = b.sampling_size - b.samples_per_offspring;
     b.offspring = b.sampling_size / b.samples_per_offspring;  // emitted; the budget decides how many are considered
@@ -136,7 +136,7 @@ Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
         << why << " with one sample each, so " << b.max_extracts << " + " << b.samples_per_offspring
         << " samples for even one offspring exceed sampling_size " << b.sampling_size
         << "; raise algorithm.sampling_size or shrink the container (cells or algorithm.depth)";
-    throw std::invalid_argument(msg.str());
+    throw BudgetError(msg.str());
   }
   b.offspring = (b.sampling_size - b.max_extracts) / b.samples_per_offspring;
   return b;

@@ -16,18 +16,22 @@ const char* kUsage =
     "usage:\n"
     "  eqd_run --task TASK --algorithm PRESET [--config FILE] [--set KEY=VALUE ...] [--seed N]\n"
     "          [--generations G] [--sampling-size S] [--reevaluations R] [--threads T] [--output DIR]\n"
-    "          [--checkpoint-every K] [--resume CHECKPOINT] [--quiet]\n"
+    "          [--checkpoint-every K] [--resume CHECKPOINT] [--quiet] [--print-config]\n"
     "  eqd_run --task TASK --evaluate G1,G2,... [--seed N] [--config FILE] [--set KEY=VALUE ...]\n"
     "\n"
     "Presets live in config/algorithms/, tasks in config/tasks/ (EXTRACT_QD_CONFIG_DIR overrides the folder).\n"
     "--set overrides any configuration key, for example --set algorithm.depth=4 --set task.fitness_noise=0.2.\n"
-    "Writes DIR/metrics.csv, DIR/summary.json and DIR/corrected_archive.csv.\n";
+    "Writes DIR/metrics.csv, DIR/summary.json and DIR/corrected_archive.csv.\n"
+    "--print-config prints the resolved configuration and its fingerprint, and runs nothing.\n"
+    "Exit codes: 0 done, 2 bad configuration or arguments, 3 the budget cannot be met (e.g. AS on a\n"
+    "container larger than the sampling size), 1 any other error.\n";
 
 struct Arguments {
   eqd::ExperimentRequest request;
   std::vector<std::string> flag_overrides;  // from --seed etc., applied after --set
   std::string evaluate;
   bool quiet = false;
+  bool print_config = false;
 };
 
 Arguments parse(int argc, char** argv) {
@@ -40,6 +44,10 @@ Arguments parse(int argc, char** argv) {
     }
     if (flag == "--quiet") {
       a.quiet = true;
+      continue;
+    }
+    if (flag == "--print-config") {
+      a.print_config = true;
       continue;
     }
     if (i + 1 >= argc) throw std::invalid_argument("option " + flag + " needs a value");
@@ -117,9 +125,29 @@ int evaluate_one(const Arguments& a) {
   return 0;
 }
 
+// FNV-1a, 64 bits: a short, stable name for a configuration (identity, not security).
+std::string short_hash(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : text) h = (h ^ c) * 1099511628211ULL;
+  char out[17];
+  std::snprintf(out, sizeof(out), "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+// The resolved configuration (every file, --set and flag merged, validated) as YAML, headed by the
+// fingerprint that checkpoints and the campaign tool use to recognise a run.
+int print_config(const eqd::Experiment& e) {
+  std::cout << "# eqd_run --print-config: the resolved configuration; fingerprint = hash of the algorithm\n"
+               "# and task sections and the seed (what a checkpoint must match)\n"
+            << "fingerprint: " << short_hash(eqd::experiment_fingerprint(e)) << "\n"
+            << eqd::canonical_yaml(e.root) << "\n";
+  return 0;
+}
+
 int run(const Arguments& a) {
   if (a.request.algorithm.empty()) throw std::invalid_argument(std::string("--algorithm is required\n") + kUsage);
   const eqd::Experiment e = eqd::compose_experiment(a.request);
+  if (a.print_config) return print_config(e);
   eqd::ExtractQD algorithm(e.algorithm, e.task->spec(), e.run.seed);
   eqd::Evaluator evaluator(e.task, e.run.threads);
   const eqd::Budget& b = algorithm.budget();
@@ -171,6 +199,9 @@ int main(int argc, char** argv) {
   try {
     const Arguments a = parse(argc, argv);
     return a.evaluate.empty() ? run(a) : evaluate_one(a);
+  } catch (const eqd::BudgetError& e) {
+    std::fprintf(stderr, "eqd_run: %s\n", e.what());
+    return 3;
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "eqd_run: %s\n", e.what());
     return 2;

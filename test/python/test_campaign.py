@@ -101,6 +101,30 @@ class CampaignTest(unittest.TestCase):
         self.assertEqual(rc, 0, stdout + stderr)
         self.assertIn('1 runs (0 finished before, 1 to run)', stdout)
 
+    def test_eqd_run_prints_its_resolved_configuration_and_has_an_exit_code_for_budgets(self):
+        import yaml
+        cmd = [self.eqd_run, '--task', 'arm_fitness_noise', '--algorithm', 'eme', '--seed', '4',
+               '--set', 'algorithm.depth=3', '--print-config']
+        proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True, timeout=60)
+        self.assertEqual(proc.returncode, 0, proc.stderr)
+        printed = yaml.safe_load(proc.stdout)
+        self.assertEqual(printed['algorithm']['depth'], 3)
+        self.assertEqual(printed['run']['seed'], 4)
+        self.assertEqual(printed['task']['name'], 'arm_fitness_noise')
+        self.assertRegex(printed['fingerprint'], r'^[0-9a-f]{16}$')
+        other = subprocess.run(cmd[:-3] + ['--print-config'], stdout=subprocess.PIPE, universal_newlines=True,
+                               timeout=60)
+        self.assertNotEqual(yaml.safe_load(other.stdout)['fingerprint'], printed['fingerprint'])
+        budget = subprocess.run([self.eqd_run, '--task', 'arm_fitness_noise', '--algorithm', 'as', '--sampling-size',
+                                 '256', '--generations', '1', '--quiet', '--output', os.path.join(self.tmp, 'b')],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True, timeout=60)
+        self.assertEqual(budget.returncode, 3, budget.stderr)
+        self.assertIn('budget cannot be met', budget.stderr)
+        bad = subprocess.run([self.eqd_run, '--task', 'arm_fitness_noise', '--algorithm', 'as', '--set',
+                              'algorithm.depth=0', '--print-config'], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             universal_newlines=True, timeout=60)
+        self.assertEqual(bad.returncode, 2, bad.stderr)
+
     def test_unknown_presets_and_tasks_are_refused_up_front(self):
         out = os.path.join(self.tmp, 'unknown')
         path = self.write_campaign('name: bad\npresets: [me, no_such_preset]\nseeds: 1\ntasks: [arm_fitness_noise]\n')

@@ -3,6 +3,7 @@
 #include <iosfwd>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -74,7 +75,14 @@ struct Budget {
   std::uint64_t offspring;  // per generation
 };
 
-// Checks the configuration against the container; throws std::invalid_argument naming the numbers.
+// A configuration whose extraction leaves no room for one offspring within the sampling size (the
+// paper's blank entries, e.g. AS on 1024 cells at S = 1024). eqd_run exits with its own code, 3.
+class BudgetError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// Checks the configuration against the container; throws BudgetError naming the numbers.
 Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity);
 
 std::shared_ptr<const DepthOrdering> make_depth_ordering(const AlgorithmConfig& config);

@@ -12,6 +12,7 @@
 // bench/run turns the JSON output into `figure <benchmark>_us <value> us` lines.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <memory>
@@ -51,8 +52,8 @@ eqd::GridGeometry geometry() {
   return eqd::GridGeometry(eqd::Bounds{eqd::Vector::Zero(2), eqd::Vector::Ones(2)}, {kSide, kSide});
 }
 
-GridContainer empty_container() {
-  return GridContainer(geometry(), kDepth, std::make_shared<eqd::FitnessRankOrdering>());
+GridContainer empty_container(std::size_t depth = kDepth) {
+  return GridContainer(geometry(), depth, std::make_shared<eqd::FitnessRankOrdering>());
 }
 
 // An individual at descriptor (x, y) whose samples are noisy around `fitness`, like a real one.
@@ -83,23 +84,23 @@ std::vector<Slot> make_candidates(std::size_t count, Rng& rng, std::uint64_t& ne
   return out;
 }
 
-// Every cell holding `kDepth` individuals (descriptor inside the cell), like a late generation.
-GridContainer full_container(std::uint64_t& next_id) {
+// Every cell holding `depth` individuals (descriptor inside the cell), like a late generation.
+GridContainer full_container(std::uint64_t& next_id, std::size_t depth = kDepth) {
   Rng rng(kSeedFullGrid);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::uniform_real_distribution<double> fitness(-1.0, 0.0);
   std::vector<Slot> all;
-  all.reserve(static_cast<std::size_t>(kSide * kSide) * kDepth);
+  all.reserve(static_cast<std::size_t>(kSide * kSide) * depth);
   for (int i = 0; i < kSide; ++i) {
     for (int j = 0; j < kSide; ++j) {
-      for (std::size_t k = 0; k < kDepth; ++k) {
+      for (std::size_t k = 0; k < depth; ++k) {
         const double x = (i + unit(rng)) / kSide;
         const double y = (j + unit(rng)) / kSide;
         all.push_back(make_individual(next_id++, x, y, fitness(rng), kElitesSamples, rng));
       }
     }
   }
-  GridContainer container = empty_container();
+  GridContainer container = empty_container(depth);
   Rng insert_rng(kSeedContainerRng);
   container.insert(std::move(all), insert_rng);
   if (container.size() != container.capacity()) throw std::logic_error("full_container: grid is not full");
@@ -140,6 +141,30 @@ void insert_1024_into_full_1024x8(benchmark::State& state) {
     for (eqd::InsertStatus s : summary.status) ++counts[static_cast<int>(s)];
   }
   report_status(state, counts[0], counts[1], counts[2], counts[3]);
+}
+
+// (a') The same at depth 1 (MAP-Elites' container, as sferes2's grid): 1024 candidates into a full
+// 32 x 32 grid; the figure to read is ns_per_solution.
+void insert_1024_into_full_1024x1(benchmark::State& state) {
+  std::uint64_t next_id = 1;
+  GridContainer container = full_container(next_id, 1);
+  Rng candidate_rng(kSeedCandidates);
+  Rng container_rng(kSeedContainerRng);
+  std::size_t counts[4] = {0, 0, 0, 0};
+  double seconds = 0.0;
+  for (auto _ : state) {
+    std::vector<Slot> batch = make_candidates(kBatch, candidate_rng, next_id);
+    const auto t0 = Clock::now();
+    eqd::InsertSummary summary = container.insert(std::move(batch), container_rng);
+    const auto t1 = Clock::now();
+    state.SetIterationTime(seconds_between(t0, t1));
+    seconds += seconds_between(t0, t1);
+    benchmark::DoNotOptimize(summary.status.data());
+    for (eqd::InsertStatus s : summary.status) ++counts[static_cast<int>(s)];
+  }
+  report_status(state, counts[0], counts[1], counts[2], counts[3]);
+  state.counters["ns_per_solution"] =
+      1e9 * seconds / static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1) * kBatch);
 }
 
 // (a) 1024 candidates into a freshly constructed empty grid (like generation 0). The empty
@@ -252,6 +277,7 @@ void whole_extract_and_reinsert_full_1024x8(benchmark::State& state) {
 
 BENCHMARK(insert_1024_into_full_1024x8)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(insert_1024_into_empty_1024x8)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(insert_1024_into_full_1024x1)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(eme_extract_256_from_full_1024x8)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(eme_extract_256_and_reinsert_full_1024x8)->Unit(benchmark::kMicrosecond);
 BENCHMARK(eme_generation_container_step_1024x8)->UseManualTime()->Unit(benchmark::kMicrosecond);

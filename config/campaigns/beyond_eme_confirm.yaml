@@ -25,4 +25,4 @@ tasks:
   walker:
     config: config/experiments/walker_study.yaml
     seeds: [1, 2, 3, 4, 5]
-    notes: the robot study's walker budget (S = 1024, 20 generations, 250-step episodes, R = 16)
+    notes: the robot study's walker budget (S = 1024, 12 generations, 250-step episodes, R = 16)

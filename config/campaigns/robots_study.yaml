@@ -23,7 +23,7 @@ tasks:
   walker:
     config: config/experiments/walker_study.yaml
     presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated, eme_gated_uncertainty]
-    notes: S = 1024, 20 generations, 250-step episodes, R = 16
+    notes: S = 1024, 12 generations, 250-step episodes, R = 16
   ant:
     config: config/experiments/ant_study.yaml
     notes: S = 256, 15 generations, 250-step episodes, bounds +-7.5 m, R = 16; AS undefined

@@ -15,13 +15,14 @@ jobs: 2
 threads: 1
 presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated, eme_gated_uncertainty]
 seeds: [10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
-set:
-  algorithm.sampling_size: 1024
-  run.generations: 1000
+# The arm budget is set per task: a campaign-wide `set` would come after the walker's overlay.
 tasks:
-  arm_fitness_noise: {}
-  arm_descriptor_noise: {}
-  arm_descriptor_noise_005: {}
+  arm_fitness_noise:
+    set: {algorithm.sampling_size: 1024, run.generations: 1000}
+  arm_descriptor_noise:
+    set: {algorithm.sampling_size: 1024, run.generations: 1000}
+  arm_descriptor_noise_005:
+    set: {algorithm.sampling_size: 1024, run.generations: 1000}
   walker:
     config: config/experiments/walker_study.yaml
     seeds: [1, 2, 3, 4, 5]

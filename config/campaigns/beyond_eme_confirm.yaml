@@ -26,4 +26,5 @@ tasks:
   walker:
     config: config/experiments/walker_study.yaml
     seeds: [1, 2, 3, 4, 5]
-    notes: the robot study's walker budget (S = 1024, 12 generations, 250-step episodes, R = 16)
+    presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated]
+    notes: the robot study's walker budget (S = 1024, 8 generations, 250-step episodes, R = 16); EME-Gated-Uncertainty, refuted on the arm, is not run

@@ -1,5 +1,5 @@
 # The robot part of the paper's main study (docs/report_robots/): ME, ME-Sampling, AS, Deep-Grid,
-# Adapt-ME (sequential, as the paper ran it) and EME, plus the beyond-EME candidates on the walker,
+# Adapt-ME (sequential, as the paper ran it) and EME, plus the beyond-EME candidate EME-Gated on the walker,
 # 5 seeds, at the largest budgets that fit a few hours on this 2-core machine. Each overlay
 # (config/experiments/<task>_study.yaml) gives its budget, its departures from the task
 # definitions and the cost it was chosen from. The paper's full budget (S = 1024, 10 seeds, 2000
@@ -12,7 +12,7 @@
 name: robots_study
 description: >-
   Extract-QD paper, main study on the robots at reduced budgets: ME, ME-Sampling, AS, Deep-Grid,
-  Adapt-ME, EME (and EME-Gated, EME-Gated-Uncertainty on the walker), 5 seeds.
+  Adapt-ME, EME (and EME-Gated on the walker), 5 seeds.
 runner: eqd_run
 output: output/campaigns/robots_study
 jobs: 2
@@ -22,11 +22,11 @@ seeds: 5
 tasks:
   walker:
     config: config/experiments/walker_study.yaml
-    presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated, eme_gated_uncertainty]
-    notes: S = 1024, 12 generations, 250-step episodes, R = 16
+    presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated]
+    notes: S = 1024, 8 generations, 250-step episodes, R = 16
   ant:
     config: config/experiments/ant_study.yaml
-    notes: S = 256, 15 generations, 250-step episodes, bounds +-7.5 m, R = 16; AS undefined
+    notes: S = 256, 12 generations, 250-step episodes, bounds +-7.5 m, R = 16; AS undefined
   hexapod:
     config: config/experiments/hexapod_study.yaml
-    notes: MuJoCo, S = 256, 8 generations, 5 s episodes, bounds +-0.5 m, R = 4; AS undefined
+    notes: MuJoCo, S = 256, 6 generations, 5 s episodes, bounds +-0.5 m, R = 2; AS undefined

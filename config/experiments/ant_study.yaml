@@ -10,6 +10,6 @@ task:
 algorithm:
   sampling_size: 256         # the paper: 1024
 run:
-  generations: 15            # 3,840 evaluations per run
+  generations: 12            # 3,072 evaluations per run
   reevaluations: 16
   threads: 1

@@ -3,7 +3,7 @@
 # (docs/tasks.md) at a quarter of the spatial scale: 5 s episodes (250 controller steps, 10 gait
 # periods) instead of 20 s, descriptor bounds [-0.5, 0.5] m instead of [-2, 2] m and descriptor
 # noise 0.0125 m instead of 0.05 m, so noise and cells keep the authors' ratio (0.4 cell). About
-# 0.12 s per rollout (one core, load 5): S = 256, 8 generations and R = 4 (the fitness noise is
+# 0.12-0.17 s per rollout (one core, load 5): S = 256, 6 generations and R = 2 (the fitness noise is
 # negligible against a sum of 250 terms and there is no reset noise) fit 5 seeds in about an hour.
 task:
   simulator: mujoco
@@ -13,6 +13,6 @@ task:
 algorithm:
   sampling_size: 256         # the paper: 1024
 run:
-  generations: 8             # 2,048 evaluations per run
-  reevaluations: 4
+  generations: 6             # 1,536 evaluations per run
+  reevaluations: 2
   threads: 1

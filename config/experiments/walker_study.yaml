@@ -6,12 +6,12 @@
 #   eqd_run --task walker --algorithm eme --config config/experiments/walker_study.yaml
 # Measured: 4.8 ms per rollout of a random controller at 250 steps (random walkers fall early;
 # surviving ones cost up to 6x that), one core, load average 5; an ME run of 20 generations took
-# 10-16 min of wall time with two runs sharing the loaded cores, hence 12 generations.
+# 10-16 min of wall time with two runs sharing the loaded cores, a 12-generation one 10 min, hence 8.
 task:
   episode_length: 250        # control steps of 0.008 s (authors' main.py: 1000)
 algorithm:
   sampling_size: 1024        # the paper's S: AS is defined (256 cells x depth 2 = 512 extracts)
 run:
-  generations: 12            # 12,288 evaluations per run (the paper: ~2000 generations)
+  generations: 8             # 8,192 evaluations per run (the paper: ~2000 generations)
   reevaluations: 16          # R for the corrected archive (the paper: 512)
   threads: 1

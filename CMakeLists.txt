@@ -16,6 +16,7 @@ find_package(mujoco REQUIRED)   # Debian's libmujoco-dev (needs libqhull-dev to 
 find_package(Bullet REQUIRED)   # Debian's libbullet-dev: btMultiBody, no URDF importer
 find_package(urdfdom REQUIRED)  # URDF parsing for the Bullet and MuJoCo robots
 find_package(Torch REQUIRED)    # Debian's libtorch-dev: the TD3 networks of the `pga` variation (src/pg/)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # Debian's libssl-dev: SHA-256 checksums, HMAC-SHA256 signing
 
 add_message_files(FILES
   EvaluationJob.msg EvaluationRequest.msg JobResult.msg EvaluationResults.msg Trajectory.msg
@@ -47,18 +48,26 @@ add_library(extract_qd_core
   src/core/metrics.cpp
   src/core/checkpoint.cpp
   src/core/dispatcher.cpp
+  src/core/digest.cpp
   src/core/policy_gradient.cpp
   ${EQD_TASK_SOURCES}
   ${EQD_PG_SOURCES}
   src/runner/thread_pool.cpp
   src/runner/experiment.cpp
+  src/runner/limits.cpp
+  src/runner/debug_task.cpp
+  src/runner/farm_messages.cpp
+  src/runner/worker_health.cpp
+  src/runner/distributed_run.cpp
+  src/runner/distributed_receive.cpp
+  src/runner/distributed_settle.cpp
   src/runner/outputs.cpp
   src/runner/archive_image.cpp
 )
 target_include_directories(extract_qd_core PUBLIC include)
 target_include_directories(extract_qd_core SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(extract_qd_core PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads
-  PRIVATE mujoco::mujoco ${BULLET_LIBRARIES} ${urdfdom_LIBRARIES} torch)
+  PRIVATE mujoco::mujoco ${BULLET_LIBRARIES} ${urdfdom_LIBRARIES} torch OpenSSL::Crypto)
 target_compile_options(extract_qd_core PRIVATE ${EQD_WARNINGS})
 target_compile_definitions(extract_qd_core PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
   EXTRACT_QD_SOURCE_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")

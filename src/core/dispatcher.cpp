@@ -17,7 +17,10 @@ void Dispatcher::heartbeat(const std::string& worker, double now) { last_seen_[w
 void Dispatcher::pause(double seconds) {
   if (!(seconds > 0.0)) return;
   for (auto& [worker, seen] : last_seen_) seen += seconds;
-  for (auto& [id, batch] : batches_) batch.deadline += seconds;
+  for (auto& [id, batch] : batches_) {
+    batch.deadline += seconds;
+    batch.sent += seconds;
+  }
 }
 
 std::vector<std::string> Dispatcher::live_workers(double now) const {
@@ -35,14 +38,52 @@ void Dispatcher::submit(const std::vector<std::uint64_t>& job_ids) {
   }
 }
 
+void Dispatcher::submit_copy(std::uint64_t job_id, const std::vector<std::string>& avoid) {
+  if (!attempts_.count(job_id)) throw std::logic_error("copy of job " + std::to_string(job_id) + ", which is not outstanding");
+  copies_.push_back(Copy{job_id, avoid});
+}
+
+void Dispatcher::resend(std::uint64_t job_id, const std::string& not_to) {
+  if (!attempts_.count(job_id)) return;
+  queue_.push_back(job_id);
+  requeue_.insert(job_id);
+  last_worker_[job_id] = not_to;
+}
+
 void Dispatcher::completed(std::uint64_t job_id) {
   attempts_.erase(job_id);
   last_worker_.erase(job_id);
 }
 
-std::vector<Assignment> Dispatcher::poll(double now) {
+void Dispatcher::reopen(std::uint64_t job_id) { attempts_.emplace(job_id, 0); }
+
+Assignment Dispatcher::send_to(const std::string& worker, const std::vector<std::uint64_t>& job_ids, double now) {
+  Assignment a{worker, next_batch_id_++, job_ids, true};
+  batches_[a.batch_id] = Batch{worker, now, now + config_.result_timeout_s, true, a.job_ids};
+  return a;
+}
+
+void Dispatcher::answered(std::uint64_t batch_id) { batches_.erase(batch_id); }
+
+void Dispatcher::set_deadline(std::uint64_t batch_id, double deadline) {
+  const auto it = batches_.find(batch_id);
+  if (it == batches_.end()) return;
+  it->second.deadline = std::min(deadline, it->second.sent + config_.result_timeout_s);
+}
+
+std::vector<std::string> Dispatcher::workers_holding(std::uint64_t job_id) const {
+  std::vector<std::string> out;
+  for (const auto& [id, batch] : batches_)
+    if (std::find(batch.job_ids.begin(), batch.job_ids.end(), job_id) != batch.job_ids.end()) out.push_back(batch.worker);
+  return out;
+}
+
+std::vector<Assignment> Dispatcher::poll(double now) { return poll(now, live_workers(now)); }
+
+std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::string>& eligible) {
   const std::vector<std::string> live = live_workers(now);
-  // Late batches and batches of dead workers give their unanswered jobs back to the queue.
+  // Late batches and batches of dead workers give their unanswered jobs back to the queue;
+  // copies are reported only.
   for (auto it = batches_.begin(); it != batches_.end();) {
     Batch& b = it->second;
     b.job_ids.erase(std::remove_if(b.job_ids.begin(), b.job_ids.end(),
@@ -52,13 +93,16 @@ std::vector<Assignment> Dispatcher::poll(double now) {
     if (b.job_ids.empty()) {
       it = batches_.erase(it);
     } else if (dead || now >= b.deadline) {
-      for (std::uint64_t id : b.job_ids) {
-        if (attempts_[id] >= config_.max_attempts) {
-          exhausted_.push_back(id);
-          completed(id);
-        } else {
-          queue_.push_back(id);
-          requeue_.insert(id);
+      late_.push_back(LateBatch{it->first, b.worker, dead, b.copy, b.job_ids});
+      if (!b.copy) {
+        for (std::uint64_t id : b.job_ids) {
+          if (attempts_[id] >= config_.max_attempts) {
+            exhausted_.push_back(id);
+            completed(id);
+          } else {
+            queue_.push_back(id);
+            requeue_.insert(id);
+          }
         }
       }
       it = batches_.erase(it);
@@ -66,36 +110,85 @@ std::vector<Assignment> Dispatcher::poll(double now) {
       ++it;
     }
   }
-  std::vector<Assignment> out;
-  if (queue_.empty() || live.empty()) return out;
-  std::sort(queue_.begin(), queue_.end());
-  queue_.erase(std::unique(queue_.begin(), queue_.end()), queue_.end());
+  // New work only for eligible workers that are alive.
+  std::vector<std::string> targets;
+  for (const std::string& w : eligible)
+    if (std::binary_search(live.begin(), live.end(), w)) targets.push_back(w);
+  std::sort(targets.begin(), targets.end());
+  targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
 
-  const std::size_t batches = std::min(queue_.size(), live.size() * config_.chunks_per_worker);
-  const std::size_t per_batch = (queue_.size() + batches - 1) / batches;
-  std::size_t worker_index = 0;
-  for (std::size_t begin = 0; begin < queue_.size(); begin += per_batch) {
-    const std::size_t end = std::min(queue_.size(), begin + per_batch);
-    std::string worker = live[worker_index++ % live.size()];
-    // A resent chunk goes to another worker than last time when there is one.
-    if (live.size() > 1 && requeue_.count(queue_[begin]) && last_worker_[queue_[begin]] == worker)
-      worker = live[worker_index++ % live.size()];
-    Assignment a{worker, next_batch_id_++, {queue_.begin() + static_cast<long>(begin), queue_.begin() + static_cast<long>(end)}};
-    for (std::uint64_t id : a.job_ids) {
-      if (requeue_.erase(id)) ++resent_;
-      ++attempts_[id];
-      last_worker_[id] = worker;
+  std::vector<Assignment> out;
+  if (targets.empty()) return out;
+  std::map<std::string, std::size_t> load;  // jobs given to each target by this poll
+  queue_.erase(std::remove_if(queue_.begin(), queue_.end(), [&](std::uint64_t id) { return !attempts_.count(id); }),
+               queue_.end());
+  if (!queue_.empty()) {
+    std::sort(queue_.begin(), queue_.end());
+    queue_.erase(std::unique(queue_.begin(), queue_.end()), queue_.end());
+    const std::size_t batches = std::min(queue_.size(), targets.size() * config_.chunks_per_worker);
+    const std::size_t per_batch = (queue_.size() + batches - 1) / batches;
+    std::size_t worker_index = 0;
+    for (std::size_t begin = 0; begin < queue_.size(); begin += per_batch) {
+      const std::size_t end = std::min(queue_.size(), begin + per_batch);
+      std::string worker = targets[worker_index++ % targets.size()];
+      // A resent chunk goes to another worker than last time when there is one.
+      if (targets.size() > 1 && requeue_.count(queue_[begin]) && last_worker_[queue_[begin]] == worker)
+        worker = targets[worker_index++ % targets.size()];
+      Assignment a{worker, next_batch_id_++,
+                   {queue_.begin() + static_cast<long>(begin), queue_.begin() + static_cast<long>(end)}, false};
+      for (std::uint64_t id : a.job_ids) {
+        if (requeue_.erase(id)) ++resent_;
+        ++attempts_[id];
+        last_worker_[id] = worker;
+      }
+      load[worker] += a.job_ids.size();
+      batches_[a.batch_id] = Batch{worker, now, now + config_.result_timeout_s, false, a.job_ids};
+      out.push_back(std::move(a));
     }
-    batches_[a.batch_id] = Batch{worker, now + config_.result_timeout_s, a.job_ids};
-    out.push_back(std::move(a));
+    queue_.clear();
   }
-  queue_.clear();
+  if (!copies_.empty()) {
+    std::sort(copies_.begin(), copies_.end(), [](const Copy& a, const Copy& b) { return a.job_id < b.job_id; });
+    std::map<std::string, std::vector<std::uint64_t>> by_worker;
+    for (const Copy& c : copies_) {
+      if (!attempts_.count(c.job_id)) continue;
+      const std::string* best = nullptr;
+      for (const std::string& w : targets) {
+        if (std::find(c.avoid.begin(), c.avoid.end(), w) != c.avoid.end()) continue;
+        if (!best || load[w] < load[*best]) best = &w;
+      }
+      if (!best) {
+        unplaced_.push_back(c.job_id);
+        continue;
+      }
+      ++load[*best];
+      by_worker[*best].push_back(c.job_id);
+    }
+    copies_.clear();
+    for (auto& [worker, ids] : by_worker) {
+      Assignment a{worker, next_batch_id_++, std::move(ids), true};
+      batches_[a.batch_id] = Batch{worker, now, now + config_.result_timeout_s, true, a.job_ids};
+      out.push_back(std::move(a));
+    }
+  }
   return out;
 }
 
 std::vector<std::uint64_t> Dispatcher::take_exhausted() {
   std::vector<std::uint64_t> out;
   out.swap(exhausted_);
+  return out;
+}
+
+std::vector<LateBatch> Dispatcher::take_late() {
+  std::vector<LateBatch> out;
+  out.swap(late_);
+  return out;
+}
+
+std::vector<std::uint64_t> Dispatcher::take_unplaced_copies() {
+  std::vector<std::uint64_t> out;
+  out.swap(unplaced_);
   return out;
 }
 

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "extract_qd/runner/limits.hpp"
+
 #ifndef EXTRACT_QD_SOURCE_CONFIG_DIR
 #define EXTRACT_QD_SOURCE_CONFIG_DIR "config"
 #endif
@@ -68,7 +70,12 @@ Experiment experiment_from_tree(YAML::Node root) {
   e.root = root;
   e.algorithm = AlgorithmConfig::from_yaml(root["algorithm"], "algorithm");
   e.run = RunConfig::from_yaml(root["run"], "run");
-  e.task = make_task(root["task"], "task");
+  // Refuse what cannot fit before anything is allocated: the task's own sizes first, then what
+  // the run would hold (the archive, a generation, the corrected archive).
+  const ResourceLimits limits = machine_limits();
+  check_raw_limits(root, limits);
+  e.task = make_experiment_task(root["task"], "task");
+  check_experiment_limits(e, limits);
   // Refuse an impossible budget now, before any work.
   const GridGeometry geometry(e.task->spec().descriptor, e.task->spec().cells_per_dimension);
   plan_budget(e.algorithm, geometry.num_cells() * e.algorithm.depth);

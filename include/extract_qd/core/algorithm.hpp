@@ -101,6 +101,10 @@ class ExtractQD {
   std::vector<TellOutcome> tell(const std::vector<EvaluationResult>& results);
   std::vector<TellOutcome> tell(std::vector<EvaluationResult>&& results);  // moves accepted samples in
 
+  // What tell() would decide about this result now, without telling it (the distributed run
+  // checks each answer on arrival and tells a round's results once they are all settled).
+  TellOutcome check(const EvaluationResult& result) const { return validate(result); }
+
   bool generation_open() const { return open_; }         // a generation is under way
   bool awaiting_results() const { return round_open_; }  // the open round has unanswered jobs
   std::vector<const Job*> pending_jobs() const;

@@ -16,11 +16,14 @@ struct CheckpointHistory {
 
 // `fingerprint` identifies the configuration (algorithm + task sections); a checkpoint only
 // loads into a run with the same fingerprint. Writes to path.tmp then renames, so a crash
-// mid-write never leaves a truncated checkpoint under `path`.
+// mid-write never leaves a truncated checkpoint under `path`. The file ends with the SHA-256 of
+// every byte before it (format 6).
 void save_checkpoint(const std::string& path, const ExtractQD& algorithm, const CheckpointHistory& history,
                      const std::string& fingerprint);
-// `algorithm` must be freshly constructed from the same configuration. Throws std::runtime_error
-// on a damaged file and std::invalid_argument on a configuration mismatch.
+// `algorithm` must be freshly constructed from the same configuration. The checksum is verified
+// before anything is read, so any damaged byte throws std::runtime_error "... is damaged: ..."
+// (and leaves `algorithm` untouched); an intact file of another configuration or format version
+// throws std::invalid_argument.
 void load_checkpoint(const std::string& path, ExtractQD& algorithm, CheckpointHistory& history,
                      const std::string& fingerprint);
 

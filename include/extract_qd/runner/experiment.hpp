@@ -39,8 +39,15 @@ Experiment compose_experiment(const ExperimentRequest& request);
 std::string experiment_fingerprint(const Experiment& experiment);
 std::string checkpoint_path(const Experiment& experiment);  // OUTPUT/checkpoint.eqd
 
-// Validates an already merged tree (used by the ROS nodes on rosparam contents too).
+// Validates an already merged tree (used by the ROS nodes on rosparam contents too). Resource
+// limits (limits.hpp) are checked before the task and the optimiser allocate anything.
 Experiment experiment_from_tree(YAML::Node root);
+
+// The task of a `task` section, as every process of a run builds it (eqd_run, the nodes,
+// eqd_replay). Besides the task's own keys it takes one test hook: `debug_mujoco_error_above: X`
+// makes every evaluation of a genotype whose gene 0 exceeds X raise a MuJoCo error (mju_error)
+// inside the rollout, as a genotype that breaks the simulator would (MuJoCo tasks only).
+std::unique_ptr<Task> make_experiment_task(const YAML::Node& section, const std::string& prefix = "task");
 
 // Evaluates jobs in parallel with one task worker per thread.
 class Evaluator {

@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "extract_qd/tasks/hexapod/hexapod.hpp"
+#include "extract_qd/tasks/mujoco/error_guard.hpp"
 
 namespace eqd {
 namespace {
@@ -78,7 +79,7 @@ class MujocoSimulator final : public HexapodSimulator {
     if (!data_) throw std::runtime_error("mujoco: mj_makeData failed");
   }
 
-  HexapodOutcome rollout(const double* genes) override {
+  HexapodOutcome rollout(const double* genes) override try {  // a MuJoCo error fails this rollout only
     HexapodOutcome out;
     const mjModel* m = model_.get();
     mjData* d = data_.get();
@@ -110,6 +111,11 @@ class MujocoSimulator final : public HexapodSimulator {
     out.z = d->qpos[2];
     out.yaw = std::atan2(forward.y(), forward.x());
     return out;
+  } catch (const mujoco_guard::MujocoError& e) {
+    HexapodOutcome failed;
+    failed.ok = false;
+    failed.error = e.what();
+    return failed;
   }
 
   std::vector<Pose> kinematics(const Pose& root, const std::vector<double>& q) override {

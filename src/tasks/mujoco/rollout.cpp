@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "extract_qd/core/random.hpp"
+#include "extract_qd/tasks/mujoco/error_guard.hpp"
 #include "extract_qd/tasks/mujoco/locomotion.hpp"
 #include "mujoco_support.hpp"
 
@@ -92,8 +93,8 @@ EvaluationResult LocomotionWorker::evaluate(std::uint64_t job_id, const Vector& 
   if (record_transitions_) r.trajectories.resize(samples);
   for (std::uint32_t s = 0; s < samples; ++s) {
     // Sample s draws only from (noise_seed, s): the same on any worker, thread or process.
-    const std::string why = rollout(derive_seed(noise_seed, s), r.fitness[s], r.descriptors.data() + s * dim,
-                                    rollouts_[s], record_transitions_ ? &r.trajectories[s] : nullptr);
+    std::string why;  // a MuJoCo error (mju_error) fails this job only: error_guard.hpp
+    if (std::string e = mujoco_guard::run([&] { why = rollout(derive_seed(noise_seed, s), r.fitness[s], r.descriptors.data() + s * dim, rollouts_[s], record_transitions_ ? &r.trajectories[s] : nullptr); }); !e.empty()) why = e;
     if (!why.empty()) {
       r.ok = false;
       r.error = name + " sample " + std::to_string(s) + ": " + why;

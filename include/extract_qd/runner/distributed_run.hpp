@@ -1,0 +1,202 @@
+#pragma once
+// A distributed run, ROS-free: the algorithm (ExtractQD), the dispatcher, worker health, audits,
+// signing, corrections through the workers, and the one validation path every result takes,
+// live and in bag replay. Time is passed in, so every policy is tested without roscore.
+//
+// A result counts only if its run, batch and worker match a batch sent to that worker and still
+// open, its tag is valid (when a key is set), its status is OK or FAILED and its contents fit the
+// job. Valid answers are filed per job; a job settles when one answer value has the support it
+// needs (bit-identical samples from distinct workers): 1, or 2 when the job is audited, when its
+// answers disagree in a strict farm (audits on), or for a failure while failures are confirmed.
+// The algorithm is told a round's results when every job of the round has settled, in job-id
+// order, so a liar caught during the round leaves no trace in it. See README "Farm".
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "extract_qd/core/dispatcher.hpp"
+#include "extract_qd/runner/experiment.hpp"
+#include "extract_qd/runner/farm_messages.hpp"
+#include "extract_qd/runner/worker_health.hpp"
+
+namespace eqd {
+
+struct FarmConfig {
+  DispatchConfig dispatch;
+  HealthConfig health;
+  double audit_fraction = 0.0;  // share of the algorithm's jobs also sent to a second worker
+  // Throws std::invalid_argument naming `prefix` + the key.
+  void validate(const std::string& prefix) const;
+  // The settings a replay needs to decide as the live run did, as YAML text, and back.
+  std::string to_yaml() const;
+  static FarmConfig from_yaml(const std::string& text);
+};
+
+// A decision the live run took from the clock rather than from a message; recorded so that a
+// replay takes it at the same point.
+struct FarmDecision {
+  enum class Kind : std::uint8_t { kGiveUp = 0, kWaive = 1 };
+  Kind kind = Kind::kGiveUp;
+  std::uint64_t job_id = 0;
+  std::string reason;
+};
+
+// What receive() did with one message.
+struct ReceiveReport {
+  std::size_t accepted = 0;  // answers filed (they count once their job settles)
+  std::size_t rejected = 0;
+  std::string message_rejection;  // non-empty when the whole message was refused, with the reason
+};
+
+struct FarmStats {
+  std::uint64_t rejected_results = 0;
+  std::uint64_t resent_jobs = 0;
+  std::uint64_t late_batches = 0;
+  std::uint64_t live_workers = 0;         // live and neither quarantined nor banned
+  std::uint64_t quarantined_workers = 0;  // live, quarantined
+  std::uint64_t banned_workers = 0;
+  std::uint64_t audited_jobs = 0;         // audited jobs settled
+  std::uint64_t audit_mismatches = 0;     // jobs whose answers disagreed
+  std::uint64_t copy_evaluations = 0;     // samples sent as copies (audits, second opinions, probes)
+  std::uint64_t unsigned_rejected = 0;    // messages refused for a missing or bad tag
+};
+
+class DistributedRun {
+ public:
+  enum class Mode { kLive, kReplay };
+  struct Correction;
+  struct Answer {
+    std::string worker;
+    EvaluationResult result;
+  };
+
+  // `experiment` must outlive the run. Throws std::invalid_argument for bad settings.
+  DistributedRun(const Experiment& experiment, FarmConfig config, MessageKey key, std::string run_id,
+                 Mode mode = Mode::kLive, Logger log = {});
+  ~DistributedRun();
+
+  // Optional: a clock to measure the optimiser's own long computations (asking a round, telling
+  // one: policy-gradient training) so that they count against no worker's deadline.
+  void set_clock(std::function<double()> clock) { clock_ = std::move(clock); }
+
+  const ExtractQD& algorithm() const { return *algorithm_; }
+  ExtractQD& mutable_algorithm() { return *algorithm_; }
+  const std::string& run_id() const { return run_id_; }
+  const FarmConfig& config() const { return config_; }
+  const WorkerHealth& health() const { return health_; }
+
+  void heartbeat(const Heartbeat& heartbeat, double now);
+  ReceiveReport receive(ResultBatch batch, double now);
+  // Live: opens rounds when due, starts the final correction, sends, resends, audits, probes, gives
+  // up on hopeless jobs. Returns the batches to publish (signed when a key is set).
+  std::vector<RequestBatch> step(double now);
+  // The optimiser was busy for `seconds` outside the run's own calls.
+  void pause(double seconds);
+
+  // Workers that may get work now (live, not quarantined or banned, out of back-off).
+  std::vector<std::string> eligible_workers(double now) const;
+  std::vector<std::string> live_workers(double now) const { return dispatcher_.live_workers(now); }
+  FarmStats stats(double now) const;
+
+  // Re-evaluations of the current top layer through the workers (R samples each).
+  std::shared_ptr<const Correction> start_correction(std::uint64_t reevaluations);
+  bool finished(const Correction& correction) const;
+  CorrectedArchive corrected(const Correction& correction) const;
+
+  // The run is over: every generation closed and the final correction (ground truth, or R
+  // re-evaluations through the workers) done.
+  bool done() const { return done_; }
+  const CorrectedArchive& final_correction() const { return final_; }
+
+  // Decisions taken from the clock since the last call, to record for a replay.
+  std::vector<FarmDecision> take_decisions();
+
+  // Replay: a request the live run sent (checked against the replayed algorithm's jobs; a
+  // round is opened when its first request arrives), and a decision it took.
+  void record_sent(const RequestBatch& request);
+  void apply(const FarmDecision& decision);
+  // Replay: generations the bag may still close (stops before asking beyond the run).
+  bool round_open() const;
+
+ private:
+  struct Entry;
+  struct Group;
+  struct SentBatch;
+
+  // validation (distributed_validate.cpp)
+  std::string check_contents(const Entry& entry, const EvaluationResult& result) const;
+  void reject(ReceiveReport& report, const std::string& worker, const std::string& reason, const std::string& detail,
+              std::map<std::string, std::size_t>& by_reason, std::size_t& shown);
+
+  // the ledger (distributed_settle.cpp)
+  void open_round();
+  void add_answer(Entry& entry, Answer answer, double now);
+  void evaluate(Entry& entry, double now);
+  void settle(Entry& entry, std::size_t answer_index);
+  void settle_failed(Entry& entry, const std::string& why);
+  void unsettle(Entry& entry);
+  void waive(Entry& entry, const std::string& why);
+  void flush(double now);  // pending bans, then finished groups
+  void finish_group(Group& group, double now);
+  void request_copies(Entry& entry);
+  void ban(const std::string& worker, const std::string& why, double now);
+  std::size_t need(const Entry& entry, bool value_ok, std::size_t classes) const;
+
+  // dispatching (distributed_run.cpp)
+  std::vector<RequestBatch> publish(const std::vector<Assignment>& assignments, double now, BatchPurpose purpose);
+  const Job* job_of(std::uint64_t id) const;
+  void update_deadlines();
+  void handle_late(double now);
+  void handle_unplaced(double now);
+  void handle_exhausted(double now);
+  std::vector<RequestBatch> send_probes(double now);
+  void timed(const std::function<void()>& work);
+  bool audited(std::uint64_t job_id) const;
+  void log(LogLevel level, const std::string& text) const {
+    if (log_) log_(level, text);
+  }
+  void log_throttled(LogLevel level, const std::string& key, double now, double period, const std::string& text);
+
+  const Experiment& experiment_;
+  FarmConfig config_;
+  MessageKey key_;
+  std::string run_id_;
+  Mode mode_;
+  Logger log_;
+  std::function<double()> clock_;
+  std::unique_ptr<ExtractQD> algorithm_;
+  Dispatcher dispatcher_;
+  WorkerHealth health_;
+
+  std::unordered_map<std::uint64_t, std::unique_ptr<Entry>> entries_;  // unsettled or held jobs of open groups
+  std::vector<std::unique_ptr<Group>> groups_;                         // open rounds and corrections
+  std::map<std::uint64_t, SentBatch> batches_;                         // sent batches, recent closed ones too
+  std::set<std::uint64_t> open_batches_;                               // ... not closed yet
+  std::deque<std::uint64_t> closed_batches_;                           // ... closed, oldest first
+  std::uint64_t highest_batch_ = 0;
+  std::vector<std::shared_ptr<Correction>> corrections_;
+  std::shared_ptr<Correction> final_run_correction_;
+  std::uint64_t next_correction_tag_ = 1;
+  bool done_ = false;
+  CorrectedArchive final_;
+  std::vector<FarmDecision> decisions_;
+  struct PendingBan {
+    std::string worker;
+    std::string why;
+  };
+  std::vector<PendingBan> pending_bans_;
+  std::set<std::uint64_t> copy_retry_;       // copies to ask for again (no worker could take them)
+  std::set<std::uint64_t> replay_ignored_;   // replay: batches of correction jobs only
+  std::map<std::string, double> heartbeat_stamps_;
+  std::map<std::string, double> throttle_;
+  std::map<std::string, std::uint64_t> applied_unverified_;  // worker -> its answers applied alone in closed rounds
+  FarmStats counters_;
+};
+
+}  // namespace eqd

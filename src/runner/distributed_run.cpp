@@ -1,0 +1,430 @@
+// DistributedRun: construction, heartbeats, the step (rounds, dispatching, deadlines, late
+// batches, probes), corrections and statistics. Receiving and validating results is in
+// distributed_receive.cpp, settling jobs in distributed_settle.cpp.
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+
+#include "distributed_run_internal.hpp"
+#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/random.hpp"
+
+namespace eqd {
+
+namespace {
+constexpr std::uint64_t kAuditStream = 0x4155444954534545ULL;  // "AUDITSEE": apart from every other stream
+
+std::string secs(double s) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.2f s", s);
+  return buffer;
+}
+}  // namespace
+
+void FarmConfig::validate(const std::string& prefix) const {
+  if (!(dispatch.worker_timeout_s > 0) || !std::isfinite(dispatch.worker_timeout_s))
+    throw std::invalid_argument("parameter '" + prefix + "worker_timeout' must be > 0");
+  if (!(dispatch.result_timeout_s > 0) || !std::isfinite(dispatch.result_timeout_s))
+    throw std::invalid_argument("parameter '" + prefix + "result_timeout' must be > 0");
+  if (dispatch.chunks_per_worker < 1) throw std::invalid_argument("parameter '" + prefix + "chunks_per_worker' must be >= 1");
+  if (dispatch.max_attempts < 1) throw std::invalid_argument("parameter '" + prefix + "max_attempts' must be >= 1");
+  if (!(audit_fraction >= 0.0 && audit_fraction <= 1.0))
+    throw std::invalid_argument("parameter '" + prefix + "audit_fraction' must lie in [0, 1]");
+  health.validate(prefix);
+}
+
+std::string FarmConfig::to_yaml() const {
+  YAML::Node n(YAML::NodeType::Map);
+  n["audit_fraction"] = audit_fraction;
+  n["health"] = health.enabled;
+  n["confirm_failures"] = health.confirm_failures;
+  n["max_attempts"] = dispatch.max_attempts;
+  return YAML::Dump(n);
+}
+
+FarmConfig FarmConfig::from_yaml(const std::string& text) {
+  FarmConfig c;
+  YAML::Node n;
+  try {
+    n = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(std::string("farm_config is not YAML: ") + e.what());
+  }
+  ConfigReader r(n, "farm_config");
+  c.audit_fraction = r.real_in("audit_fraction", 0.0, 0.0, 1.0);
+  c.health.enabled = r.boolean("health", true);
+  c.health.confirm_failures = r.boolean("confirm_failures", true);
+  c.dispatch.max_attempts = r.count("max_attempts", c.dispatch.max_attempts, 1);
+  return c;
+}
+
+DistributedRun::DistributedRun(const Experiment& experiment, FarmConfig config, MessageKey key, std::string run_id,
+                               Mode mode, Logger log)
+    : experiment_(experiment),
+      config_(std::move(config)),
+      key_(std::move(key)),
+      run_id_(std::move(run_id)),
+      mode_(mode),
+      log_(std::move(log)),
+      algorithm_(std::make_unique<ExtractQD>(experiment.algorithm, experiment.task->spec(), experiment.run.seed)),
+      dispatcher_(config_.dispatch),
+      health_(config_.health, log_) {
+  config_.validate("~");
+  if (run_id_.empty()) throw std::invalid_argument("DistributedRun: empty run id");
+}
+
+DistributedRun::~DistributedRun() = default;
+
+bool DistributedRun::audited(std::uint64_t job_id) const {
+  if (!(config_.audit_fraction > 0.0) || is_correction_job(job_id)) return false;
+  const std::uint64_t draw = derive_seed(experiment_.run.seed ^ kAuditStream, job_id);
+  return static_cast<double>(draw >> 11) * 0x1.0p-53 < config_.audit_fraction;
+}
+
+void DistributedRun::log_throttled(LogLevel level, const std::string& key, double now, double period,
+                                   const std::string& text) {
+  const auto it = throttle_.find(key);
+  if (it != throttle_.end() && now - it->second < period) return;
+  throttle_[key] = now;
+  log(level, text);
+}
+
+void DistributedRun::timed(const std::function<void()>& work) {
+  if (!clock_) {
+    work();
+    return;
+  }
+  const double begin = clock_();
+  work();
+  pause(clock_() - begin);
+}
+
+void DistributedRun::pause(double seconds) {
+  if (!(seconds > 0.0)) return;
+  dispatcher_.pause(seconds);
+  health_.pause(seconds);
+  for (auto& [id, b] : batches_) b.sent += seconds;
+}
+
+void DistributedRun::heartbeat(const Heartbeat& hb, double now) {
+  const std::string& task = experiment_.task->spec().name;
+  if (hb.task != task) {
+    log_throttled(LogLevel::kWarn, "task " + hb.worker, now, 10.0,
+                  "ignoring worker " + hb.worker + ": it runs task '" + hb.task + "', this run needs '" + task + "'");
+    return;
+  }
+  if (key_.enabled()) {
+    if (!key_.verify(hb)) {
+      ++counters_.unsigned_rejected;
+      log_throttled(LogLevel::kWarn, "unsigned " + hb.worker, now, 10.0,
+                    "ignoring worker " + hb.worker + ": its heartbeat " +
+                        (hb.signature.empty() ? "is unsigned" : "has a tag that does not verify") +
+                        " and this run requires the shared key (~key_file): it gets no work");
+      return;
+    }
+    auto [it, fresh] = heartbeat_stamps_.emplace(hb.worker, hb.stamp);
+    if (!fresh) {
+      if (hb.stamp < it->second) return;  // an old heartbeat sent again
+      it->second = hb.stamp;
+    }
+  }
+  if (!health_.find(hb.worker))
+    log(LogLevel::kInfo, "worker " + hb.worker + " joined (" + std::to_string(hb.threads) + " evaluation threads)");
+  health_.record(hb.worker);
+  dispatcher_.heartbeat(hb.worker, now);
+}
+
+std::vector<std::string> DistributedRun::eligible_workers(double now) const {
+  std::vector<std::string> out;
+  for (const std::string& w : dispatcher_.live_workers(now))
+    if (health_.may_receive(w, now)) out.push_back(w);
+  return out;
+}
+
+FarmStats DistributedRun::stats(double now) const {
+  FarmStats s = counters_;
+  s.resent_jobs = dispatcher_.resent_jobs();
+  s.live_workers = 0;
+  s.quarantined_workers = 0;
+  for (const std::string& w : dispatcher_.live_workers(now)) {
+    if (health_.banned(w)) continue;
+    if (health_.quarantined(w)) {
+      ++s.quarantined_workers;
+    } else {
+      ++s.live_workers;
+    }
+  }
+  s.banned_workers = health_.in_state(WorkerState::kBanned).size();
+  return s;
+}
+
+bool DistributedRun::round_open() const {
+  for (const auto& g : groups_)
+    if (g->round) return true;
+  return false;
+}
+
+void DistributedRun::open_round() {
+  const std::vector<Job>* jobs = nullptr;
+  timed([&] { jobs = &algorithm_->ask(); });
+  auto group = std::make_unique<Group>();
+  group->round = true;
+  std::vector<std::uint64_t> ids;
+  for (const Job& job : *jobs) {
+    auto e = std::make_unique<Entry>();
+    e->job_id = job.id;
+    e->group = group.get();
+    e->audited = audited(job.id);
+    group->job_ids.push_back(job.id);
+    ids.push_back(job.id);
+    entries_[job.id] = std::move(e);
+  }
+  group->unsettled = ids.size();
+  groups_.push_back(std::move(group));
+  if (mode_ == Mode::kLive) dispatcher_.submit(ids);
+}
+
+std::shared_ptr<const DistributedRun::Correction> DistributedRun::start_correction(std::uint64_t reevaluations) {
+  auto c = std::make_shared<Correction>();
+  c->tag = next_correction_tag_++;
+  c->reevaluations = reevaluations;
+  c->entries = top_layer_entries(algorithm_->container());
+  c->jobs = corrected_archive_jobs(algorithm_->container(), reevaluations, experiment_.run.seed);
+  auto group = std::make_unique<Group>();
+  group->round = false;
+  group->correction = c;
+  std::vector<std::uint64_t> ids;
+  for (std::size_t i = 0; i < c->jobs.size(); ++i) {
+    c->jobs[i].id = correction_job_id(c->tag, i);
+    auto e = std::make_unique<Entry>();
+    e->job_id = c->jobs[i].id;
+    e->group = group.get();
+    e->index = i;
+    group->job_ids.push_back(e->job_id);
+    ids.push_back(e->job_id);
+    entries_[e->job_id] = std::move(e);
+  }
+  c->results.resize(c->jobs.size());
+  group->unsettled = ids.size();
+  c->finished = ids.empty();
+  corrections_.push_back(c);
+  if (!ids.empty()) {
+    groups_.push_back(std::move(group));
+    if (mode_ == Mode::kLive) dispatcher_.submit(ids);
+  }
+  return c;
+}
+
+bool DistributedRun::finished(const Correction& c) const { return c.finished; }
+
+CorrectedArchive DistributedRun::corrected(const Correction& c) const {
+  return correct_entries(c.entries, algorithm_->container().geometry(), *experiment_.task, &c.results);
+}
+
+const Job* DistributedRun::job_of(std::uint64_t id) const {
+  if (!is_correction_job(id)) return algorithm_->find_job(id);
+  const std::uint64_t tag = (id & ~kCorrectionBit) >> 40;
+  const std::size_t index = static_cast<std::size_t>((id & ((1ULL << 40) - 1)) - 1);
+  for (const auto& c : corrections_)
+    if (c->tag == tag && index < c->jobs.size()) return &c->jobs[index];
+  return nullptr;
+}
+
+std::vector<FarmDecision> DistributedRun::take_decisions() {
+  std::vector<FarmDecision> out;
+  out.swap(decisions_);
+  return out;
+}
+
+std::vector<RequestBatch> DistributedRun::publish(const std::vector<Assignment>& assignments, double now,
+                                                  BatchPurpose purpose) {
+  std::vector<RequestBatch> out;
+  for (const Assignment& a : assignments) {
+    const BatchPurpose p = purpose == BatchPurpose::kProbe ? purpose : (a.copy ? BatchPurpose::kCopy : BatchPurpose::kWork);
+    RequestBatch r;
+    r.run_id = run_id_;
+    r.worker = a.worker;
+    r.batch_id = a.batch_id;
+    r.generation = algorithm_->generation();
+    r.task = experiment_.task->spec().name;
+    r.purpose = p;
+    SentBatch sb;
+    sb.worker = a.worker;
+    sb.sent = now;
+    sb.purpose = p;
+    for (std::uint64_t id : a.job_ids) {
+      const Job* job = job_of(id);
+      const auto it = entries_.find(id);
+      if (it != entries_.end() && p == BatchPurpose::kCopy && it->second->queued_copies > 0) {
+        --it->second->queued_copies;
+        ++it->second->copies_sent;
+      }
+      if (!job || it == entries_.end()) continue;
+      if (p != BatchPurpose::kProbe) {
+        it->second->holders.insert(a.worker);
+        it->second->asked.insert(a.worker);
+      }
+      if (p != BatchPurpose::kWork) counters_.copy_evaluations += job->samples;
+      r.jobs.push_back(*job);
+      sb.job_ids.push_back(id);
+    }
+    highest_batch_ = std::max(highest_batch_, a.batch_id);
+    if (r.jobs.empty()) {
+      dispatcher_.answered(a.batch_id);
+      continue;
+    }
+    health_.sent(a.worker, r.jobs.size());
+    batches_[a.batch_id] = std::move(sb);
+    open_batches_.insert(a.batch_id);
+    key_.sign(r);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+void DistributedRun::update_deadlines() {
+  if (!config_.health.enabled) return;
+  std::map<std::string, std::size_t> ahead;
+  for (std::uint64_t id : open_batches_) {
+    const SentBatch& b = batches_.at(id);
+    if (b.late || b.answered) continue;
+    std::size_t& n = ahead[b.worker];
+    n += b.job_ids.size();
+    dispatcher_.set_deadline(id, health_.deadline(b.worker, b.sent, n));
+  }
+}
+
+void DistributedRun::handle_late(double now) {
+  for (const LateBatch& lb : dispatcher_.take_late()) {
+    const auto it = batches_.find(lb.batch_id);
+    if (it == batches_.end() || it->second.answered) continue;
+    SentBatch& b = it->second;
+    b.late = true;
+    for (std::uint64_t id : b.job_ids) {
+      const auto e = entries_.find(id);
+      if (e != entries_.end()) e->second->holders.erase(b.worker);
+    }
+    if (!lb.worker_dead) {
+      ++health_.record(b.worker).late;
+      ++counters_.late_batches;
+      const std::string why = "batch " + std::to_string(lb.batch_id) + " (" + std::to_string(b.job_ids.size()) +
+                              " jobs) unanswered after " + secs(now - b.sent);
+      if (b.purpose == BatchPurpose::kProbe) {
+        health_.probe_failed(b.worker, why, now);
+      } else {
+        health_.fault(b.worker, "missed a deadline: " + why, now);
+      }
+    }
+    if (b.purpose == BatchPurpose::kCopy)
+      for (std::uint64_t id : lb.job_ids) {
+        const auto e = entries_.find(id);
+        if (e != entries_.end()) evaluate(*e->second, now);
+      }
+  }
+}
+
+void DistributedRun::handle_exhausted(double now) {
+  for (std::uint64_t id : dispatcher_.take_exhausted()) {
+    const auto it = entries_.find(id);
+    if (it == entries_.end() || it->second->settled) continue;
+    Entry& e = *it->second;
+    e.primary_exhausted = true;
+    if (!e.holders.empty()) continue;  // a copy is still out: its answer decides
+    const std::string why = "no valid answer from any worker after " + std::to_string(config_.dispatch.max_attempts) +
+                            " attempts";
+    log(LogLevel::kError, "job " + std::to_string(id) + " got " + why + "; counted as a failed evaluation");
+    decisions_.push_back({FarmDecision::Kind::kGiveUp, id, why});
+    settle_failed(e, why);
+  }
+}
+
+std::vector<RequestBatch> DistributedRun::send_probes(double now) {
+  std::vector<RequestBatch> out;
+  const std::vector<std::string> live = dispatcher_.live_workers(now);
+  for (const std::string& w : health_.in_state(WorkerState::kQuarantined)) {
+    if (!std::binary_search(live.begin(), live.end(), w) || !health_.probe_due(w, now)) continue;
+    // One job other workers hold: the probe costs the run nothing, its answer counts for nothing.
+    const Entry* pick = nullptr;
+    for (const auto& g : groups_) {
+      for (std::uint64_t id : g->job_ids) {
+        const auto e = entries_.find(id);
+        if (e != entries_.end() && !e->second->settled && !e->second->holders.empty() && !e->second->holders.count(w)) {
+          pick = e->second.get();
+          break;
+        }
+      }
+      if (pick) break;
+    }
+    if (!pick) continue;
+    health_.probe_sent(w, now);
+    auto batch = publish({dispatcher_.send_to(w, {pick->job_id}, now)}, now, BatchPurpose::kProbe);
+    for (auto& r : batch) out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::vector<RequestBatch> DistributedRun::step(double now) {
+  std::vector<RequestBatch> out;
+  if (mode_ != Mode::kLive) return out;
+  const std::uint64_t total = experiment_.run.generations;
+  if (!round_open() && (algorithm_->generation_open() || algorithm_->generation() < total)) open_round();
+  if (algorithm_->generation() >= total && !final_run_correction_ && !done_) {
+    if (experiment_.task->has_ground_truth()) {
+      final_ = correct_archive(algorithm_->container(), *experiment_.task, nullptr);
+      done_ = true;
+    } else {
+      final_run_correction_ = std::const_pointer_cast<Correction>(start_correction(experiment_.run.reevaluations));
+      if (final_run_correction_->finished) {
+        final_ = corrected(*final_run_correction_);
+        done_ = true;
+      }
+    }
+  }
+  // Deadlines first (late batches and dead workers), so a worker that just faulted is not
+  // handed new work in this same step.
+  update_deadlines();
+  dispatcher_.poll(now, {});
+  handle_late(now);
+  handle_exhausted(now);
+  std::vector<std::string> eligible = eligible_workers(now);
+  if (eligible.empty()) {
+    // Everyone live is quarantined: use them anyway rather than stall (never a banned one).
+    for (const std::string& w : dispatcher_.live_workers(now))
+      if (!health_.banned(w)) eligible.push_back(w);
+    if (!eligible.empty() && (dispatcher_.queued() > 0))
+      log_throttled(LogLevel::kWarn, "all quarantined", now, 30.0,
+                    "every live worker is quarantined; sending work to them anyway");
+  }
+  std::vector<RequestBatch> sent = publish(dispatcher_.poll(now, eligible), now, BatchPurpose::kWork);
+  // Audited jobs just sent once: their second copy goes to another worker now.
+  bool copies = false;
+  for (const RequestBatch& r : sent) {
+    if (r.purpose != BatchPurpose::kWork) continue;
+    for (const Job& j : r.jobs) {
+      const auto e = entries_.find(j.id);
+      if (e == entries_.end() || !e->second->audited) continue;
+      request_copies(*e->second);
+      copies = copies || e->second->queued_copies > 0;
+    }
+  }
+  for (std::uint64_t id : copy_retry_) {
+    const auto e = entries_.find(id);
+    if (e != entries_.end()) evaluate(*e->second, now);
+  }
+  copy_retry_.clear();
+  if (copies || dispatcher_.queued() > 0) {
+    std::vector<RequestBatch> more = publish(dispatcher_.poll(now, eligible), now, BatchPurpose::kWork);
+    for (auto& r : more) sent.push_back(std::move(r));
+  }
+  handle_unplaced(now);
+  for (auto& r : sent) out.push_back(std::move(r));
+  for (auto& r : send_probes(now)) out.push_back(std::move(r));
+  flush(now);
+  return out;
+}
+
+}  // namespace eqd

@@ -1,0 +1,312 @@
+// DistributedRun's ledger: answers per job, agreement, copies, liars, failures nobody else saw,
+// and telling the algorithm a round's results once every job of it has settled.
+#include <algorithm>
+#include <cstring>
+
+#include "distributed_run_internal.hpp"
+
+namespace eqd {
+
+namespace {
+
+template <typename T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+// Classes of equal answers: rep[c] is the first answer of class c, klass[i] the class of answer i.
+void classify(const std::vector<DistributedRun::Answer>& answers, std::vector<std::size_t>& rep,
+              std::vector<std::size_t>& klass, std::vector<std::size_t>& support) {
+  rep.clear();
+  support.clear();
+  klass.assign(answers.size(), 0);
+  for (std::size_t i = 0; i < answers.size(); ++i) {
+    std::size_t c = 0;
+    while (c < rep.size() && !same_value(answers[rep[c]].result, answers[i].result)) ++c;
+    if (c == rep.size()) {
+      rep.push_back(i);
+      support.push_back(0);
+    }
+    klass[i] = c;
+    ++support[c];
+  }
+}
+
+}  // namespace
+
+bool same_value(const EvaluationResult& a, const EvaluationResult& b) {
+  if (a.ok != b.ok) return false;
+  if (!a.ok) return true;
+  if (!same_bits(a.fitness, b.fitness) || !same_bits(a.descriptors, b.descriptors)) return false;
+  if (a.trajectories.size() != b.trajectories.size()) return false;
+  for (std::size_t i = 0; i < a.trajectories.size(); ++i) {
+    const Trajectory& x = a.trajectories[i];
+    const Trajectory& y = b.trajectories[i];
+    if (x.steps != y.steps || x.terminated != y.terminated || !same_bits(x.observations, y.observations) ||
+        !same_bits(x.actions, y.actions) || !same_bits(x.rewards, y.rewards))
+      return false;
+  }
+  return true;
+}
+
+std::size_t DistributedRun::need(const Entry& e, bool value_ok, std::size_t classes) const {
+  const bool strict = config_.audit_fraction > 0.0;
+  if (e.audited) return 2;
+  if (classes > 1 && strict) return 2;  // disagreement in an audited farm: a majority decides
+  if (!value_ok && config_.health.enabled && config_.health.confirm_failures) return 2;
+  return 1;
+}
+
+void DistributedRun::add_answer(Entry& e, Answer answer, double now) {
+  e.answers.push_back(std::move(answer));
+  e.judged.push_back(false);
+  evaluate(e, now);
+}
+
+void DistributedRun::settle(Entry& e, std::size_t index) {
+  if (!e.settled) {
+    e.settled = true;
+    --e.group->unsettled;
+  }
+  e.value = index;
+  e.failed = false;
+  if (mode_ == Mode::kLive) dispatcher_.completed(e.job_id);
+}
+
+void DistributedRun::settle_failed(Entry& e, const std::string& why) {
+  if (!e.settled) {
+    e.settled = true;
+    --e.group->unsettled;
+  }
+  e.value = Entry::kNone;
+  e.failed = true;
+  e.failure = why;
+  if (mode_ == Mode::kLive) dispatcher_.completed(e.job_id);
+}
+
+void DistributedRun::unsettle(Entry& e) {
+  if (!e.settled) return;
+  e.settled = false;
+  ++e.group->unsettled;
+  e.value = Entry::kNone;
+  e.failed = false;
+  if (mode_ == Mode::kLive) dispatcher_.reopen(e.job_id);
+}
+
+void DistributedRun::waive(Entry& e, const std::string& why) {
+  decisions_.push_back({FarmDecision::Kind::kWaive, e.job_id, why});
+  apply(decisions_.back());
+}
+
+void DistributedRun::apply(const FarmDecision& d) {
+  const auto it = entries_.find(d.job_id);
+  if (it == entries_.end() || it->second->settled) return;
+  Entry& e = *it->second;
+  if (d.kind == FarmDecision::Kind::kGiveUp || e.answers.empty()) {
+    settle_failed(e, d.reason);
+  } else {
+    std::vector<std::size_t> rep, klass, support;
+    classify(e.answers, rep, klass, support);
+    if (rep.size() == 1) {
+      settle(e, rep[0]);
+    } else {
+      settle_failed(e, "its answers disagree and " + d.reason);
+    }
+  }
+  if (mode_ == Mode::kReplay) flush(0.0);
+}
+
+void DistributedRun::evaluate(Entry& e, double now) {
+  std::vector<std::size_t> rep, klass, support;
+  classify(e.answers, rep, klass, support);
+  const std::size_t k = rep.size();
+  if (k > 1 && !e.conflict) {
+    e.conflict = true;
+    ++counters_.audit_mismatches;
+    std::string who;
+    for (std::size_t c = 0; c < k; ++c) who += (c ? " vs " : "") + e.answers[rep[c]].worker;
+    log(LogLevel::kWarn, "answers for job " + std::to_string(e.job_id) + " disagree (" + who + ")" +
+                             (mode_ == Mode::kLive ? "; another worker settles it" : ""));
+  }
+  std::size_t chosen = Entry::kNone;
+  for (std::size_t c = 0; c < k && chosen == Entry::kNone; ++c)
+    if (support[c] >= need(e, e.answers[rep[c]].result.ok, k)) chosen = c;
+  if (chosen == Entry::kNone) {
+    if (e.settled && !e.failed) unsettle(e);
+    request_copies(e);
+    return;
+  }
+  if (!e.settled || e.failed || klass[e.value] != chosen) settle(e, rep[chosen]);
+  const bool value_ok = e.answers[rep[chosen]].result.ok;
+  for (std::size_t i = 0; i < e.answers.size(); ++i) {
+    if (klass[i] == chosen || e.judged[i]) continue;
+    e.judged[i] = true;
+    const std::string& w = e.answers[i].worker;
+    const std::string job = "job " + std::to_string(e.job_id);
+    if (value_ok && !e.answers[i].result.ok) {
+      ++health_.record(w).false_failures;
+      health_.fault(w, "reported " + job + " as failed (" + e.answers[i].result.error + ") but " +
+                           e.answers[rep[chosen]].worker + " evaluated it", now);
+    } else if (support[chosen] >= 2) {
+      std::string majority;
+      for (std::size_t j = 0; j < e.answers.size(); ++j)
+        if (klass[j] == chosen) majority += (majority.empty() ? "" : " and ") + e.answers[j].worker;
+      pending_bans_.push_back({w, std::string("its answer to ") + job + (value_ok ? " differs from the bit-identical samples of "
+                                                                                  : " contradicts the failure seen by ") +
+                                      majority});
+    }
+  }
+}
+
+void DistributedRun::request_copies(Entry& e) {
+  if (mode_ != Mode::kLive || e.settled) return;
+  std::size_t wanted = 0;
+  if (e.answers.empty()) {
+    // The primary is queued or out; an audited job adds its copy once the primary is out.
+    if (!e.audited || e.holders.empty()) return;
+    wanted = e.holders.size() + e.queued_copies >= 2 ? 0 : 1;
+  } else {
+    std::vector<std::size_t> rep, klass, support;
+    classify(e.answers, rep, klass, support);
+    std::size_t best = 0;
+    for (std::size_t c = 1; c < rep.size(); ++c)
+      if (support[c] > support[best]) best = c;
+    const std::size_t n = need(e, e.answers[rep[best]].result.ok, rep.size());
+    const std::size_t have = support[best] + e.holders.size() + e.queued_copies;
+    wanted = n > have ? 1 : 0;
+  }
+  if (wanted == 0) return;
+  if (e.copies_sent + e.queued_copies >= config_.dispatch.max_attempts) {
+    waive(e, "no agreement after " + std::to_string(e.copies_sent) + " extra copies");
+    return;
+  }
+  std::vector<std::string> avoid(e.asked.begin(), e.asked.end());
+  for (const std::string& w : health_.in_state(WorkerState::kBanned)) avoid.push_back(w);
+  dispatcher_.submit_copy(e.job_id, avoid);
+  ++e.queued_copies;
+}
+
+void DistributedRun::handle_unplaced(double now) {
+  const std::vector<std::string> live = dispatcher_.live_workers(now);
+  for (std::uint64_t id : dispatcher_.take_unplaced_copies()) {
+    const auto it = entries_.find(id);
+    if (it == entries_.end()) continue;
+    Entry& e = *it->second;
+    if (e.queued_copies > 0) --e.queued_copies;
+    if (e.settled) continue;
+    // Wait for a sound worker that has not seen the job (it may be backing off); else decide now.
+    bool worth_waiting = false;
+    for (const std::string& w : live)
+      if (!health_.banned(w) && !health_.quarantined(w) && !e.asked.count(w)) worth_waiting = true;
+    if (worth_waiting) {
+      copy_retry_.insert(id);
+    } else {
+      waive(e, std::string("no other worker can ") + (e.audited ? "audit" : "confirm") + " it");
+    }
+  }
+}
+
+void DistributedRun::ban(const std::string& worker, const std::string& why, double now) {
+  if (health_.banned(worker)) return;
+  health_.ban(worker, why);
+  std::size_t discarded = 0, resent = 0;
+  std::vector<Entry*> touched;
+  for (auto& [id, e] : entries_) {
+    e->holders.erase(worker);
+    for (std::size_t i = 0; i < e->answers.size(); ++i) {
+      if (e->answers[i].worker != worker) continue;
+      e->answers.erase(e->answers.begin() + static_cast<long>(i));
+      e->judged.erase(e->judged.begin() + static_cast<long>(i));
+      ++discarded;
+      if (!e->failed) unsettle(*e);
+      touched.push_back(e.get());
+      break;
+    }
+  }
+  for (Entry* e : touched) {
+    if (e->answers.empty() && e->holders.empty()) {
+      if (mode_ == Mode::kLive) dispatcher_.resend(e->job_id, worker);
+      ++resent;
+    } else {
+      evaluate(*e, now);
+    }
+  }
+  const auto applied = applied_unverified_.find(worker);
+  const std::uint64_t earlier = applied == applied_unverified_.end() ? 0 : applied->second;
+  log(LogLevel::kWarn, "banned worker " + worker + ": " + why + ". Its " + std::to_string(discarded) +
+                           " answers in open rounds are discarded (" + std::to_string(resent) + " jobs sent again); " +
+                           (earlier == 0 ? std::string("none of its answers was applied unchecked before")
+                                         : std::to_string(earlier) + " of its unaudited answers were applied in earlier "
+                                                                     "rounds before it was caught"));
+}
+
+void DistributedRun::flush(double now) {
+  while (!pending_bans_.empty()) {
+    const PendingBan b = pending_bans_.front();
+    pending_bans_.erase(pending_bans_.begin());
+    ban(b.worker, b.why, now);
+  }
+  for (std::size_t g = 0; g < groups_.size();) {
+    if (groups_[g]->unsettled == 0) {
+      finish_group(*groups_[g], now);
+      groups_.erase(groups_.begin() + static_cast<long>(g));
+    } else {
+      ++g;
+    }
+  }
+}
+
+void DistributedRun::finish_group(Group& g, double) {
+  std::vector<EvaluationResult> results;
+  results.reserve(g.job_ids.size());
+  for (std::uint64_t id : g.job_ids) {
+    Entry& e = *entries_.at(id);
+    EvaluationResult r;
+    if (e.failed) {
+      r.job_id = id;
+      r.ok = false;
+      r.error = e.failure;
+    } else {
+      r = std::move(e.answers[e.value].result);
+      if (e.answers.size() == 1 && !e.audited) ++applied_unverified_[e.answers[e.value].worker];
+    }
+    if (e.audited) ++counters_.audited_jobs;
+    results.push_back(std::move(r));
+  }
+  if (g.round) {
+    std::vector<TellOutcome> outcomes;
+    timed([&] { outcomes = algorithm_->tell(std::move(results)); });
+    for (const TellOutcome& o : outcomes)
+      if (o.rejected())
+        throw std::logic_error("the algorithm rejected a result the distributed run had checked: job " +
+                               std::to_string(o.job_id) + ": " + o.reason);
+  } else {
+    Correction& c = *g.correction;
+    for (std::size_t k = 0; k < g.job_ids.size(); ++k) c.results[entries_.at(g.job_ids[k])->index] = std::move(results[k]);
+    c.finished = true;
+    if (final_run_correction_.get() == &c) {
+      final_ = corrected(c);
+      done_ = true;
+    }
+  }
+  for (std::uint64_t id : g.job_ids) entries_.erase(id);
+  // Batches left with no open job close: an answer to them now only tells how fast the worker was.
+  for (auto it = open_batches_.begin(); it != open_batches_.end();) {
+    SentBatch& b = batches_.at(*it);
+    if (std::any_of(b.job_ids.begin(), b.job_ids.end(), [&](std::uint64_t id) { return entries_.count(id) > 0; })) {
+      ++it;
+      continue;
+    }
+    b.closed = true;
+    if (mode_ == Mode::kLive && !b.answered) dispatcher_.answered(*it);
+    closed_batches_.push_back(*it);
+    it = open_batches_.erase(it);
+  }
+  // Keep the most recent closed batches only (older ones answer "no longer open").
+  while (closed_batches_.size() > 4096) {
+    batches_.erase(closed_batches_.front());
+    closed_batches_.pop_front();
+  }
+}
+
+}  // namespace eqd

@@ -48,7 +48,7 @@ Digest hash_prefix(std::istream& in, std::uint64_t size, std::uint64_t patch_at 
   in.clear();
   in.seekg(0);
   Sha256Stream hash;
-  std::vector<char> chunk(1 << 20);
+  std::vector<char> chunk(static_cast<std::size_t>(std::min<std::uint64_t>(size, 1 << 20)));
   for (std::uint64_t done = 0; done < size;) {
     const auto n = static_cast<std::size_t>(std::min<std::uint64_t>(chunk.size(), size - done));
     if (!in.read(chunk.data(), static_cast<std::streamsize>(n))) throw std::runtime_error("read error");

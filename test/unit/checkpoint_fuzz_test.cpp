@@ -73,11 +73,12 @@ TEST_F(CheckpointFuzz, EveryFlippedBytePositionIsRefusedAsDamaged) {
   const std::string damaged = (dir_ / "damaged.eqd").string();
   const std::string fingerprint = experiment_fingerprint(experiment_);
   std::size_t refused = 0;
+  // A refused checkpoint must leave the optimiser untouched, so one fresh optimiser serves all.
+  ExtractQD b(experiment_.algorithm, experiment_.task->spec(), experiment_.run.seed);
   for (std::size_t pos = 0; pos < data_.size(); ++pos) {
     std::string copy = data_;
     copy[pos] = static_cast<char>(copy[pos] ^ (1 << (pos % 8)));  // one bit, a different one per position
     spit(damaged, copy);
-    ExtractQD b(experiment_.algorithm, experiment_.task->spec(), experiment_.run.seed);
     CheckpointHistory h;
     try {
       load_checkpoint(damaged, b, h, fingerprint);
@@ -93,6 +94,7 @@ TEST_F(CheckpointFuzz, EveryFlippedBytePositionIsRefusedAsDamaged) {
     if (::testing::Test::HasFailure()) break;  // one readable failure, not thousands
   }
   EXPECT_EQ(refused, data_.size());
+  RecordProperty("checkpoint_bytes", static_cast<int>(data_.size()));
 }
 
 TEST_F(CheckpointFuzz, TruncatedAndExtendedFilesAreDamaged) {

@@ -1,0 +1,319 @@
+// DistributedRun without ROS: each farm policy on a simulated farm, and every disturbed run ends
+// with the archive of the undisturbed in-process run, byte for byte.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include "farm_harness.hpp"
+
+namespace eqd {
+namespace {
+
+using test::Behaviour;
+using test::Farm;
+
+Experiment arm(std::uint64_t generations = 12, const std::string& algorithm = "eme") {
+  return compose_experiment({"arm_fitness_noise", algorithm, "",
+                             {"run.seed=3", "run.generations=" + std::to_string(generations),
+                              "algorithm.sampling_size=128", "run.output=/tmp/eqd_farm_unused"}});
+}
+
+std::string reference_archive(const Experiment& e) {
+  ExtractQD a(e.algorithm, e.task->spec(), e.run.seed);
+  Evaluator evaluator(e.task, 1);
+  run_in_process(e, a, evaluator);
+  return test::archive_text(a.container());
+}
+
+FarmConfig farm_config(double audit = 0.0) {
+  FarmConfig c;
+  c.dispatch.worker_timeout_s = 1.0;
+  c.dispatch.result_timeout_s = 30.0;
+  c.health.deadline_ceiling_s = 30.0;
+  c.health.deadline_floor_s = 1.0;
+  c.audit_fraction = audit;
+  return c;
+}
+
+const WorkerRecord& record(const Farm& farm, const std::string& worker) {
+  const WorkerRecord* r = farm.run->health().find(worker);
+  if (!r) throw std::runtime_error("no record of " + worker);
+  return *r;
+}
+
+TEST(DistributedRun, AnHonestFarmGivesTheInProcessArchive) {
+  const Experiment e = arm();
+  Farm farm(e, farm_config());
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/b", Behaviour::kHonest);
+  farm.add("/c", Behaviour::kHonest, 0.003);
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  const FarmStats s = farm.run->stats(farm.now);
+  EXPECT_EQ(s.rejected_results, 0u);
+  EXPECT_EQ(s.late_batches, 0u);
+  EXPECT_EQ(s.live_workers, 3u);
+  EXPECT_EQ(s.quarantined_workers, 0u);
+}
+
+TEST(DistributedRun, ASilentWorkerCostsAFewDeadlinesInAllNotOnePerGeneration) {
+  const Experiment e = arm(150);
+  Farm calm(e, farm_config());
+  calm.add("/a", Behaviour::kHonest);
+  calm.add("/b", Behaviour::kHonest);
+  const double undisturbed = calm.run_to_end();
+
+  Farm farm(e, farm_config());
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/b", Behaviour::kHonest);
+  farm.add("/silent", Behaviour::kSilent);
+  const double disturbed = farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  const WorkerRecord& s = record(farm, "/silent");
+  if (std::getenv("EQD_FARM_LOG"))
+    for (const auto& l : farm.log) std::printf("%s\n", l.c_str());
+  std::printf("undisturbed %.3f s, disturbed %.3f s\n", undisturbed, disturbed);
+  EXPECT_EQ(s.state, WorkerState::kQuarantined);
+  EXPECT_TRUE(farm.logged("quarantined worker /silent")) << "no warning naming the silent worker";
+  EXPECT_EQ(farm.run->stats(farm.now).quarantined_workers, 1u);
+  EXPECT_EQ(farm.run->stats(farm.now).live_workers, 2u);
+  // 3 faults at the 1 s floor, then probes only (copies: they delay nothing). Without health
+  // tracking every generation would wait for the silent worker's batches.
+  EXPECT_LT(disturbed - undisturbed, 4.0 * 1.0) << "undisturbed " << undisturbed << " s, with the silent worker "
+                                                << disturbed << " s";
+  EXPECT_GT(s.probes, 0u);
+}
+
+TEST(DistributedRun, ASlowHonestWorkerKeepsWorkingUnderAdaptiveDeadlines) {
+  const Experiment e = arm(20);
+  FarmConfig c = farm_config();
+  c.health.deadline_floor_s = 0.05;  // tight: only the adapted deadline saves the slow worker
+  Farm farm(e, c);
+  farm.add("/a", Behaviour::kHonest, 0.0005);
+  farm.add("/b", Behaviour::kHonest, 0.0005);
+  farm.add("/slow", Behaviour::kHonest, 0.004);  // 8 times slower
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  const WorkerRecord& s = record(farm, "/slow");
+  EXPECT_EQ(s.state, WorkerState::kActive) << s.reason;
+  EXPECT_LE(s.late, 2u) << "its deadline did not adapt to its speed";
+  EXPECT_GT(s.results_accepted, 0u);
+  EXPECT_GT(s.per_job_s, 4 * record(farm, "/a").per_job_s);
+}
+
+TEST(DistributedRun, AWorkerThatKeepsSendingMalformedResultsIsQuarantined) {
+  const Experiment e = arm(100);
+  Farm farm(e, farm_config());
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/b", Behaviour::kHonest);
+  farm.add("/broken", Behaviour::kMalformed);
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  const WorkerRecord& r = record(farm, "/broken");
+  EXPECT_EQ(r.state, WorkerState::kQuarantined);
+  EXPECT_GE(r.rejected, 3u);
+  EXPECT_TRUE(farm.logged("quarantined worker /broken"));
+  EXPECT_TRUE(farm.logged("(non_finite)"));
+  EXPECT_GT(farm.run->stats(farm.now).rejected_results, 0u);
+}
+
+TEST(DistributedRun, AWorkerThatFailsWhatOthersEvaluateIsQuarantinedAndDropsNothing) {
+  const Experiment e = arm(100);
+  Farm farm(e, farm_config());
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/b", Behaviour::kHonest);
+  farm.add("/failing", Behaviour::kFailing);
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  // Without the second opinion its failures would drop offspring and change the archive.
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  const WorkerRecord& r = record(farm, "/failing");
+  EXPECT_EQ(r.state, WorkerState::kQuarantined);
+  EXPECT_GE(r.false_failures, 3u);
+  EXPECT_TRUE(farm.logged("reported job"));
+}
+
+TEST(DistributedRun, ALiarIsCaughtByAuditsAndLeavesNoTraceInTheArchive) {
+  const Experiment e = arm();
+  Farm farm(e, farm_config(0.2));
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/b", Behaviour::kHonest);
+  farm.add("/liar", Behaviour::kLiar);
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  EXPECT_EQ(record(farm, "/liar").state, WorkerState::kBanned);
+  EXPECT_TRUE(farm.logged("banned worker /liar"));
+  const FarmStats s = farm.run->stats(farm.now);
+  EXPECT_GE(s.audit_mismatches, 1u);
+  EXPECT_GT(s.audited_jobs, 0u);
+  EXPECT_EQ(s.banned_workers, 1u);
+  // Audits do not count against the budget: the same evaluations as the in-process run.
+  ExtractQD ref(e.algorithm, e.task->spec(), e.run.seed);
+  Evaluator ev(e.task, 1);
+  run_in_process(e, ref, ev);
+  EXPECT_EQ(farm.run->algorithm().evaluations(), ref.evaluations());
+  EXPECT_GT(s.copy_evaluations, 0u);
+}
+
+TEST(DistributedRun, WithoutAuditsTheSameLiarChangesTheArchive) {
+  // The test above can fail: here nothing checks the liar, and its fitness 0.5 enters.
+  const Experiment e = arm();
+  Farm farm(e, farm_config(0.0));
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/liar", Behaviour::kLiar);
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_NE(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+}
+
+TEST(DistributedRun, ResultsCountOnlyFromTheWorkerAndBatchTheyWereSentTo) {
+  const Experiment e = arm(6);
+  Farm farm(e, farm_config());
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/b", Behaviour::kHonest);
+  // Answer each of /a's batches first, as /rogue (another worker), under /a's name but for a
+  // batch never sent, and for a foreign run: fitness 0.5, which would enter the archive.
+  std::size_t forged = 0;
+  while (!farm.run->done() && farm.now < 120) {
+    const std::size_t before = farm.recorded.size();
+    farm.tick(0.005);
+    for (std::size_t i = before; i < farm.recorded.size(); ++i) {
+      const auto& rec = farm.recorded[i];
+      if (rec.kind != Farm::Recorded::kRequest || rec.request.worker != "/a") continue;
+      ResultBatch fake;
+      fake.run_id = rec.request.run_id;
+      fake.batch_id = rec.request.batch_id;
+      for (const Job& j : rec.request.jobs) {
+        ReceivedResult rr;
+        rr.result.job_id = j.id;
+        rr.result.fitness.assign(j.samples, 0.5);
+        rr.result.descriptors.assign(j.samples * 2, 0.5);
+        fake.results.push_back(rr);
+      }
+      ResultBatch other_worker = fake, unknown_batch = fake, foreign = fake;
+      other_worker.worker = "/rogue";
+      unknown_batch.worker = "/a";
+      unknown_batch.batch_id += 1000000;
+      foreign.worker = "/a";
+      foreign.run_id = "run-other";
+      for (ResultBatch* b : {&other_worker, &unknown_batch, &foreign}) {
+        forged += b->results.size();
+        farm.run->receive(*b, farm.now);
+      }
+    }
+  }
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  EXPECT_GT(forged, 0u);
+  EXPECT_GE(farm.run->stats(farm.now).rejected_results, forged);
+  EXPECT_TRUE(farm.logged("(wrong_worker)"));
+  EXPECT_TRUE(farm.logged("(unknown_batch)"));
+  EXPECT_TRUE(farm.logged("(foreign_run)"));
+}
+
+TEST(DistributedRun, WithAKeyUnsignedAndWronglySignedTrafficIsRefused) {
+  const Experiment e = arm(6);
+  const MessageKey key = MessageKey::from_secret("0123456789abcdef-shared");
+  const MessageKey wrong = MessageKey::from_secret("fedcba9876543210-other");
+  Farm farm(e, farm_config(), key);
+  farm.add("/a", Behaviour::kHonest, 0.001, key);
+  farm.add("/b", Behaviour::kHonest, 0.001, key);
+  farm.add("/nokey", Behaviour::kUnsigned);
+  farm.add("/wrongkey", Behaviour::kLiar, 0.001, wrong);
+  std::size_t forged = 0;
+  while (!farm.run->done() && farm.now < 120) {
+    const std::size_t before = farm.recorded.size();
+    farm.tick(0.005);
+    for (std::size_t i = before; i < farm.recorded.size(); ++i) {
+      const auto& rec = farm.recorded[i];
+      if (rec.kind != Farm::Recorded::kRequest) continue;
+      EXPECT_TRUE(key.verify(rec.request)) << "an unsigned request";
+      // /a's answer, forged before /a's own: unsigned, then signed with the wrong key.
+      ResultBatch fake;
+      fake.run_id = rec.request.run_id;
+      fake.worker = rec.request.worker;
+      fake.batch_id = rec.request.batch_id;
+      for (const Job& j : rec.request.jobs) {
+        ReceivedResult rr;
+        rr.result.job_id = j.id;
+        rr.result.fitness.assign(j.samples, 0.5);
+        rr.result.descriptors.assign(j.samples * 2, 0.5);
+        fake.results.push_back(rr);
+      }
+      forged += 2 * fake.results.size();
+      farm.run->receive(fake, farm.now);
+      wrong.sign(fake);
+      farm.run->receive(fake, farm.now);
+    }
+  }
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  EXPECT_EQ(farm.requests_to.count("/nokey"), 0u) << "a worker without the key got work";
+  EXPECT_EQ(farm.requests_to.count("/wrongkey"), 0u) << "a worker with another key got work";
+  EXPECT_GE(farm.run->stats(farm.now).unsigned_rejected, 2u);
+  EXPECT_TRUE(farm.logged("(unsigned)"));
+  EXPECT_TRUE(farm.logged("(bad_signature)"));
+  EXPECT_TRUE(farm.logged("ignoring worker /nokey"));
+  EXPECT_GT(forged, 0u);
+}
+
+TEST(DistributedRun, AReplayOfTheTrafficTakesTheLiveDecisions) {
+  // A disturbed live run (unknown statuses, malformed results, false failures, a liar under
+  // audit), then its traffic fed in the same order to a replaying run: the same archive.
+  const Experiment e = arm(8);
+  const FarmConfig config = farm_config(0.25);
+  Farm farm(e, config);
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/b", Behaviour::kHonest);
+  farm.add("/status", Behaviour::kBadStatus);
+  farm.add("/failing", Behaviour::kFailing);
+  farm.add("/liar", Behaviour::kLiar);
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  const std::string live = test::archive_text(farm.run->algorithm().container());
+  EXPECT_EQ(live, reference_archive(e));
+
+  DistributedRun replay(e, FarmConfig::from_yaml(config.to_yaml()), {}, "run-test", DistributedRun::Mode::kReplay);
+  for (auto& rec : farm.recorded) {
+    if (rec.kind == Farm::Recorded::kRequest) replay.record_sent(rec.request);
+    if (rec.kind == Farm::Recorded::kResults) replay.receive(rec.results, 0.0);
+    if (rec.kind == Farm::Recorded::kDecision) replay.apply(rec.decision);
+  }
+  EXPECT_EQ(replay.algorithm().generation(), e.run.generations);
+  EXPECT_EQ(test::archive_text(replay.algorithm().container()), live);
+  EXPECT_EQ(replay.health().find("/liar")->state, WorkerState::kBanned);
+}
+
+TEST(DistributedRun, BadSettingsAreRefusedWithTheirKey) {
+  const Experiment e = arm(2);
+  auto refused = [&](FarmConfig c, const std::string& key) {
+    try {
+      DistributedRun run(e, c, {}, "r");
+      ADD_FAILURE() << "accepted a bad " << key;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find(key), std::string::npos) << error.what();
+    }
+  };
+  FarmConfig c = farm_config();
+  c.audit_fraction = 1.5;
+  refused(c, "audit_fraction");
+  c = farm_config();
+  c.health.max_faults = 0;
+  refused(c, "max_faults");
+  c = farm_config();
+  c.health.deadline_floor_s = 0;
+  refused(c, "deadline_floor");
+  c = farm_config();
+  c.dispatch.max_attempts = 0;
+  refused(c, "max_attempts");
+  EXPECT_THROW(DistributedRun(e, farm_config(), {}, ""), std::invalid_argument);
+  EXPECT_THROW(MessageKey::from_file("/nonexistent/key", "~key_file"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace eqd

@@ -20,7 +20,7 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # Debian's libssl-dev: SHA-256
 
 add_message_files(FILES
   EvaluationJob.msg EvaluationRequest.msg JobResult.msg EvaluationResults.msg Trajectory.msg
-  WorkerStatus.msg GenerationStats.msg Elite.msg)
+  WorkerStatus.msg GenerationStats.msg Elite.msg FarmDecision.msg)
 add_service_files(FILES GetArchive.srv GetCorrectedArchive.srv SaveCheckpoint.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
@@ -61,6 +61,7 @@ add_library(extract_qd_core
   src/runner/distributed_run.cpp
   src/runner/distributed_receive.cpp
   src/runner/distributed_settle.cpp
+  src/runner/run_status.cpp
   src/runner/outputs.cpp
   src/runner/archive_image.cpp
 )
@@ -77,7 +78,8 @@ target_link_libraries(eqd_run extract_qd_core)
 target_compile_options(eqd_run PRIVATE ${EQD_WARNINGS})
 
 # ROS adapter layer: conversions and nodes. Only these targets see ROS headers.
-add_library(extract_qd_ros src/ros/conversions.cpp src/ros/optimizer_node.cpp)
+add_library(extract_qd_ros src/ros/conversions.cpp src/ros/optimizer_node.cpp src/ros/optimizer_services.cpp
+  src/ros/master_watch.cpp)
 target_include_directories(extract_qd_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(extract_qd_ros PUBLIC extract_qd_core ${catkin_LIBRARIES})
 target_compile_options(extract_qd_ros PRIVATE ${EQD_WARNINGS})

@@ -82,6 +82,117 @@ EvaluationResult from_msg(extract_qd::JobResult&& msg) {
 
 EvaluationResult from_msg(const extract_qd::JobResult& msg) { return from_msg(extract_qd::JobResult(msg)); }
 
+namespace {
+std::string bytes(const std::vector<std::uint8_t>& v) { return std::string(v.begin(), v.end()); }
+std::vector<std::uint8_t> bytes(const std::string& s) { return std::vector<std::uint8_t>(s.begin(), s.end()); }
+}  // namespace
+
+RequestBatch from_msg(const extract_qd::EvaluationRequest& msg) {
+  RequestBatch r;
+  r.run_id = msg.run_id;
+  r.worker = msg.worker_id;
+  r.batch_id = msg.batch_id;
+  r.generation = msg.generation;
+  r.task = msg.task;
+  r.purpose = static_cast<BatchPurpose>(msg.purpose);
+  r.jobs.reserve(msg.jobs.size());
+  for (const auto& j : msg.jobs) r.jobs.push_back(from_msg(j));
+  r.signature = bytes(msg.signature);
+  return r;
+}
+
+extract_qd::EvaluationRequest to_msg(const RequestBatch& r) {
+  extract_qd::EvaluationRequest msg;
+  msg.run_id = r.run_id;
+  msg.worker_id = r.worker;
+  msg.batch_id = r.batch_id;
+  msg.generation = r.generation;
+  msg.task = r.task;
+  msg.purpose = static_cast<std::uint8_t>(r.purpose);
+  msg.jobs.reserve(r.jobs.size());
+  for (const Job& j : r.jobs) msg.jobs.push_back(to_msg(j));
+  msg.signature = bytes(r.signature);
+  return msg;
+}
+
+ResultBatch from_msg(extract_qd::EvaluationResults&& msg) {
+  ResultBatch b;
+  b.run_id = std::move(msg.run_id);
+  b.worker = std::move(msg.worker_id);
+  b.batch_id = msg.batch_id;
+  b.compute_time_s = msg.compute_time;
+  b.results.reserve(msg.results.size());
+  for (auto& m : msg.results) {
+    const std::uint8_t status = m.status;
+    std::string error = m.error;
+    ReceivedResult rr;
+    rr.status = status;
+    rr.result = from_msg(std::move(m));
+    rr.result.error = std::move(error);  // as sent: the tag covers it
+    b.results.push_back(std::move(rr));
+  }
+  b.signature = bytes(msg.signature);
+  return b;
+}
+
+ResultBatch from_msg(const extract_qd::EvaluationResults& msg) { return from_msg(extract_qd::EvaluationResults(msg)); }
+
+extract_qd::EvaluationResults to_msg(ResultBatch&& b) {
+  extract_qd::EvaluationResults msg;
+  msg.run_id = std::move(b.run_id);
+  msg.worker_id = std::move(b.worker);
+  msg.batch_id = b.batch_id;
+  msg.compute_time = b.compute_time_s;
+  msg.results.reserve(b.results.size());
+  for (ReceivedResult& rr : b.results) {
+    extract_qd::JobResult m = to_msg(std::move(rr.result));
+    m.status = rr.status;
+    msg.results.push_back(std::move(m));
+  }
+  msg.signature = bytes(b.signature);
+  return msg;
+}
+
+Heartbeat from_msg(const extract_qd::WorkerStatus& msg) {
+  Heartbeat h;
+  h.worker = msg.worker_id;
+  h.task = msg.task;
+  h.stamp = msg.stamp.toSec();
+  h.threads = msg.threads;
+  h.jobs_done = msg.jobs_done;
+  h.batches_pending = msg.batches_pending;
+  h.signature = bytes(msg.signature);
+  return h;
+}
+
+extract_qd::WorkerStatus to_msg(const Heartbeat& h) {
+  extract_qd::WorkerStatus msg;
+  msg.stamp.fromSec(h.stamp);
+  msg.worker_id = h.worker;
+  msg.task = h.task;
+  msg.threads = h.threads;
+  msg.jobs_done = h.jobs_done;
+  msg.batches_pending = h.batches_pending;
+  msg.signature = bytes(h.signature);
+  return msg;
+}
+
+FarmDecision from_msg(const extract_qd::FarmDecision& msg) {
+  FarmDecision d;
+  d.kind = static_cast<FarmDecision::Kind>(msg.kind);
+  d.job_id = msg.job_id;
+  d.reason = msg.reason;
+  return d;
+}
+
+extract_qd::FarmDecision to_msg(const FarmDecision& d) {
+  extract_qd::FarmDecision msg;
+  msg.kind = static_cast<std::uint8_t>(d.kind);
+  msg.job_id = d.job_id;
+  msg.reason = d.reason;
+  return msg;
+}
+
 extract_qd::Elite to_msg(const Individual& who, std::size_t cell, std::size_t depth_rank) {
   extract_qd::Elite msg;
   msg.cell = static_cast<std::uint32_t>(cell);

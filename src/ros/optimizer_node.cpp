@@ -1,15 +1,19 @@
+// The optimiser node: parameters, topics and the main loop. The run itself (algorithm, workers,
+// validation, audits) is a DistributedRun; services, checkpoints and outputs are in
+// optimizer_services.cpp.
 #include "extract_qd/ros/optimizer_node.hpp"
 
 #include <std_msgs/String.h>
-#include <cstdio>
 #include <unistd.h>
 
 #include <extract_qd/EvaluationRequest.h>
+#include <extract_qd/FarmDecision.h>
 
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "extract_qd/ros/conversions.hpp"
@@ -19,15 +23,6 @@ namespace eqd {
 namespace conv = ros_conversions;
 
 namespace {
-
-// Correction jobs live in their own id space: top bit set, then a 23-bit request tag.
-constexpr std::uint64_t kCorrectionBit = 1ULL << 63;
-std::uint64_t correction_job_id(std::uint64_t tag, std::size_t index) {
-  return kCorrectionBit | (tag << 40) | static_cast<std::uint64_t>(index + 1);
-}
-bool is_correction_job(std::uint64_t id) { return (id & kCorrectionBit) != 0; }
-std::uint64_t correction_tag(std::uint64_t id) { return (id & ~kCorrectionBit) >> 40; }
-std::size_t correction_index(std::uint64_t id) { return static_cast<std::size_t>((id & ((1ULL << 40) - 1)) - 1); }
 
 Experiment experiment_from_params(const ros::NodeHandle& private_nh) {
   YAML::Node root(YAML::NodeType::Map);
@@ -52,37 +47,69 @@ T param(const ros::NodeHandle& nh, const std::string& key, T fallback) {
   return value;
 }
 
-DispatchConfig dispatch_config(const ros::NodeHandle& nh) {
-  DispatchConfig c;
-  c.worker_timeout_s = param(nh, "worker_timeout", c.worker_timeout_s);
-  c.result_timeout_s = param(nh, "result_timeout", c.result_timeout_s);
-  const int chunks = param(nh, "chunks_per_worker", static_cast<int>(c.chunks_per_worker));
-  const int attempts = param(nh, "max_attempts", static_cast<int>(c.max_attempts));
-  if (chunks < 1) throw std::invalid_argument("parameter '" + nh.resolveName("chunks_per_worker") + "' must be >= 1");
-  if (attempts < 1) throw std::invalid_argument("parameter '" + nh.resolveName("max_attempts") + "' must be >= 1");
-  if (!(c.worker_timeout_s > 0)) throw std::invalid_argument("parameter '" + nh.resolveName("worker_timeout") + "' must be > 0");
-  if (!(c.result_timeout_s > 0)) throw std::invalid_argument("parameter '" + nh.resolveName("result_timeout") + "' must be > 0");
-  c.chunks_per_worker = static_cast<std::uint64_t>(chunks);
-  c.max_attempts = static_cast<std::uint64_t>(attempts);
+std::uint64_t positive(const ros::NodeHandle& nh, const std::string& key, int fallback) {
+  const int v = param(nh, key, fallback);
+  if (v < 1) throw std::invalid_argument("parameter '" + nh.resolveName(key) + "' must be >= 1");
+  return static_cast<std::uint64_t>(v);
+}
+
+FarmConfig farm_config(const ros::NodeHandle& nh) {
+  FarmConfig c;
+  DispatchConfig& d = c.dispatch;
+  d.worker_timeout_s = param(nh, "worker_timeout", d.worker_timeout_s);
+  d.result_timeout_s = param(nh, "result_timeout", d.result_timeout_s);
+  d.chunks_per_worker = positive(nh, "chunks_per_worker", static_cast<int>(d.chunks_per_worker));
+  d.max_attempts = positive(nh, "max_attempts", static_cast<int>(d.max_attempts));
+  HealthConfig& h = c.health;
+  h.enabled = param(nh, "health", h.enabled);
+  h.max_faults = positive(nh, "max_faults", static_cast<int>(h.max_faults));
+  h.backoff_s = param(nh, "backoff", h.backoff_s);
+  h.backoff_max_s = param(nh, "backoff_max", h.backoff_max_s);
+  h.deadline_floor_s = param(nh, "deadline_floor", h.deadline_floor_s);
+  h.deadline_factor = param(nh, "deadline_factor", h.deadline_factor);
+  h.deadline_ceiling_s = d.result_timeout_s;
+  h.probe_interval_s = param(nh, "probe_interval", h.probe_interval_s);
+  h.probe_interval_max_s = param(nh, "probe_interval_max", std::max(h.probe_interval_max_s, h.probe_interval_s));
+  h.confirm_failures = param(nh, "confirm_failures", h.confirm_failures);
+  c.audit_fraction = param(nh, "audit_fraction", c.audit_fraction);
+  c.validate(nh.resolveName("") + "/");
   return c;
+}
+
+MessageKey key_from_params(const ros::NodeHandle& nh) {
+  const std::string path = param<std::string>(nh, "key_file", "");
+  if (path.empty()) return {};
+  return MessageKey::from_file(path, nh.resolveName("key_file"));
 }
 
 }  // namespace
 
 OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
-    : nh_(nh),
-      private_nh_(private_nh),
-      experiment_(experiment_from_params(private_nh)),
-      dispatcher_(dispatch_config(private_nh)) {
-  algorithm_ = std::make_unique<ExtractQD>(experiment_.algorithm, experiment_.task->spec(), experiment_.run.seed);
-  const int min_workers = param(private_nh_, "min_workers", 1);
-  if (min_workers < 1) throw std::invalid_argument("parameter '" + private_nh_.resolveName("min_workers") + "' must be >= 1");
-  min_workers_ = static_cast<std::uint64_t>(min_workers);
+    : nh_(nh), private_nh_(private_nh), experiment_(experiment_from_params(private_nh)) {
+  // status.json first: a script watching the output folder sees the run as started at once.
+  write_run_status(experiment_.run.output,
+                   {"running", 0, "", 0, experiment_.run.generations, "optimizer_node " + ros::this_node::getName()});
+  const FarmConfig farm = farm_config(private_nh_);
+  MessageKey key = key_from_params(private_nh_);
+  signed_ = key.enabled();
+  if (signed_) {
+    const std::string warning = key_file_warning(param<std::string>(private_nh_, "key_file", ""));
+    if (!warning.empty()) ROS_WARN("optimizer: %s", warning.c_str());
+  }
+  std::ostringstream id;
+  id << "run-" << getpid() << "-" << std::chrono::steady_clock::now().time_since_epoch().count();
+  run_id_ = id.str();
+  run_ = std::make_unique<DistributedRun>(experiment_, farm, std::move(key), run_id_, DistributedRun::Mode::kLive,
+                                          [this](LogLevel level, const std::string& text) { farm_log(level, text); });
+  run_->set_clock([this] { return now(); });
+  min_workers_ = positive(private_nh_, "min_workers", 1);
   startup_timeout_s_ = param(private_nh_, "startup_timeout", startup_timeout_s_);
   correction_timeout_s_ = param(private_nh_, "correction_timeout", correction_timeout_s_);
   exit_when_done_ = param(private_nh_, "exit_when_done", exit_when_done_);
   exit_delay_s_ = param(private_nh_, "exit_delay", exit_delay_s_);
   wait_for_recorder_ = param(private_nh_, "wait_for_recorder", wait_for_recorder_);
+  const double master_period = param(private_nh_, "master_check_period", 1.0);
+  if (!(master_period >= 0.0)) throw std::invalid_argument("parameter '" + private_nh_.resolveName("master_check_period") + "' must be >= 0");
   const int image_every = param(private_nh_, "image_every", 10);
   const int image_scale = param(private_nh_, "image_scale", 0);
   if (image_every < 0) throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_every") + "' must be >= 0");
@@ -93,16 +120,15 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   if (image_options_.encoding != "rgb8" && image_options_.encoding != "mono8")
     throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_encoding") + "' must be rgb8 or mono8, not '" +
                                 image_options_.encoding + "'");
-  output_ = resume_if_requested(experiment_, *algorithm_);
-  seen_generation_ = algorithm_->generation();
-  std::ostringstream id;
-  id << "run-" << getpid() << "-" << std::chrono::steady_clock::now().time_since_epoch().count();
-  run_id_ = id.str();
+  output_ = resume_if_requested(experiment_, run_->mutable_algorithm());
+  resumed_rejected_ = output_.rejected_results;
+  seen_generation_ = run_->algorithm().generation();
 
   // Deep queues: a recorder that lags briefly must not lose requests.
   requests_pub_ = nh_.advertise<extract_qd::EvaluationRequest>("evaluation_requests", 4096);
   stats_pub_ = nh_.advertise<extract_qd::GenerationStats>("generation_stats", 1000);
   config_pub_ = nh_.advertise<std_msgs::String>("experiment_config", 1, /*latch=*/true);
+  farm_pub_ = nh_.advertise<std_msgs::String>("farm_config", 1, /*latch=*/true);
   // Latched: a viewer that opens mid-run gets the latest archive at once.
   if (image_every_ > 0) image_pub_ = nh_.advertise<sensor_msgs::Image>("archive_image", 4, /*latch=*/true);
 
@@ -119,10 +145,26 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   archive_srv_ = nh_.advertiseService("get_archive", &OptimizerNode::on_get_archive, this);
   corrected_srv_ = nh_.advertiseService("get_corrected_archive", &OptimizerNode::on_get_corrected_archive, this);
   checkpoint_srv_ = nh_.advertiseService("save_checkpoint", &OptimizerNode::on_save_checkpoint, this);
+  if (master_period > 0.0)
+    master_watch_ = std::make_unique<MasterWatch>(
+        std::vector<MasterWatch::Subscription>{
+            {results_sub_.getTopic(), ros::message_traits::datatype<extract_qd::EvaluationResults>()},
+            {status_sub_.getTopic(), ros::message_traits::datatype<extract_qd::WorkerStatus>()}},
+        std::vector<std::string>{archive_srv_.getService(), corrected_srv_.getService(), checkpoint_srv_.getService()},
+        master_period, [](bool warning, const std::string& text) {
+          if (warning) {
+            ROS_WARN("optimizer: %s", text.c_str());
+          } else {
+            ROS_INFO("optimizer: %s", text.c_str());
+          }
+        });
 
   std_msgs::String config;
   config.data = YAML::Dump(experiment_.root);
   config_pub_.publish(config);
+  std_msgs::String farm_text;
+  farm_text.data = farm.to_yaml() + (signed_ ? "signed: true\n" : "signed: false\n");
+  farm_pub_.publish(farm_text);
   const std::string bag_path = param(private_nh_, "record_bag", std::string());
   if (!bag_path.empty()) {
     const std::filesystem::path folder = std::filesystem::path(bag_path).parent_path();
@@ -131,9 +173,10 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     bag_->open(bag_path, rosbag::bagmode::Write);  // throws rosbag::BagException: the node stops, saying why
     bag_->setCompression(rosbag::compression::LZ4);
     record("experiment_config", config);
-    ROS_INFO("optimizer: recording requests, results and stats to %s", bag_path.c_str());
+    record("farm_config", farm_text);
+    ROS_INFO("optimizer: recording requests, results, decisions and stats to %s", bag_path.c_str());
   }
-  const Budget& b = algorithm_->budget();
+  const Budget& b = run_->algorithm().budget();
   ROS_INFO("optimizer: %s on %s, seed %llu, %llu generations; per generation %llu offspring x %llu samples + up to "
            "%llu extracted elites; output %s",
            experiment_.algorithm.name.c_str(), experiment_.task->spec().name.c_str(),
@@ -141,233 +184,104 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
            static_cast<unsigned long long>(experiment_.run.generations),
            static_cast<unsigned long long>(b.offspring), static_cast<unsigned long long>(b.samples_per_offspring),
            static_cast<unsigned long long>(b.max_extracts), experiment_.run.output.c_str());
+  ROS_INFO("optimizer: workers: health tracking %s (quarantine after %llu faults, deadlines %.1f-%.0f s), audits %.0f%%, "
+           "%s",
+           farm.health.enabled ? "on" : "off", static_cast<unsigned long long>(farm.health.max_faults),
+           farm.health.deadline_floor_s, farm.health.deadline_ceiling_s, 100.0 * farm.audit_fraction,
+           signed_ ? "signed traffic (shared key)" : "unsigned traffic (no ~key_file)");
   if (!experiment_.run.resume_from.empty())
     ROS_INFO("optimizer: resumed from %s at generation %llu", experiment_.run.resume_from.c_str(),
-             static_cast<unsigned long long>(algorithm_->generation()));
+             static_cast<unsigned long long>(run_->algorithm().generation()));
 }
 
 double OptimizerNode::now() const { return ros::WallTime::now().toSec(); }
 
+void OptimizerNode::farm_log(LogLevel level, const std::string& text) const {
+  switch (level) {
+    case LogLevel::kDebug: ROS_DEBUG("optimizer: %s", text.c_str()); break;
+    case LogLevel::kInfo: ROS_INFO("optimizer: %s", text.c_str()); break;
+    case LogLevel::kWarn: ROS_WARN("optimizer: %s", text.c_str()); break;
+    case LogLevel::kError: ROS_ERROR("optimizer: %s", text.c_str()); break;
+  }
+}
+
 void OptimizerNode::on_worker_status(const extract_qd::WorkerStatus::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
-  if (msg->task != experiment_.task->spec().name) {
-    ROS_WARN_THROTTLE(10.0, "optimizer: ignoring worker %s: it runs task '%s', this run needs '%s'",
-                      msg->worker_id.c_str(), msg->task.c_str(), experiment_.task->spec().name.c_str());
-    return;
-  }
-  dispatcher_.heartbeat(msg->worker_id, now());
+  run_->heartbeat(conv::from_msg(*msg), now());
 }
 
 void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   record("evaluation_results", *msg);  // everything received, valid or not: replay validates it again
   const double begin = now();
-  struct Busy {
-    double& total;
-    double begin;
-    const OptimizerNode& node;
-    ~Busy() { total += node.now() - begin; }
-  } busy{busy_s_, begin, *this};
-  if (msg->run_id != run_id_) {
-    output_.rejected_results += msg->results.size();
-    ROS_WARN_THROTTLE(5.0, "optimizer: rejected %zu results from worker '%s' for run '%s' (this run is '%s')",
-                      msg->results.size(), msg->worker_id.c_str(), msg->run_id.c_str(), run_id_.c_str());
-    return;
-  }
-  std::vector<EvaluationResult> for_algorithm;
-  for (const auto& r : msg->results) {
-    if (r.status != extract_qd::JobResult::STATUS_OK && r.status != extract_qd::JobResult::STATUS_FAILED) {
-      ++output_.rejected_results;  // malformed: the job stays open and will be sent again
-      ROS_WARN("optimizer: rejected result from %s (bad_status): job %llu has unknown status %u",
-               msg->worker_id.c_str(), static_cast<unsigned long long>(r.job_id), static_cast<unsigned>(r.status));
-      continue;
-    }
-    EvaluationResult result = conv::from_msg(r);
-    if (is_correction_job(result.job_id)) {
-      handle_correction_result(result);
-    } else {
-      for_algorithm.push_back(std::move(result));
-    }
-  }
-  if (!for_algorithm.empty()) {
-    const double before_tell = now();
-    const std::vector<TellOutcome> outcomes = algorithm_->tell(std::move(for_algorithm));
-    dispatcher_.pause(now() - before_tell);  // closing a generation may train a critic for seconds
-    for (const TellOutcome& o : outcomes) {
-      if (!o.rejected()) {
-        dispatcher_.completed(o.job_id);
-        if (o.status == TellStatus::kEvaluationFailed)
-          ROS_WARN("optimizer: job %llu failed on worker %s: %s", static_cast<unsigned long long>(o.job_id),
-                   msg->worker_id.c_str(), o.reason.c_str());
-        continue;
-      }
-      ++output_.rejected_results;
-      // A resent job answered twice is expected; anything else is worth a warning.
-      if (o.status == TellStatus::kDuplicate || o.status == TellStatus::kStale) {
-        ROS_DEBUG("optimizer: late duplicate from %s: %s", msg->worker_id.c_str(), o.reason.c_str());
-      } else {
-        ROS_WARN("optimizer: rejected result from %s (%s): %s", msg->worker_id.c_str(), to_string(o.status),
-                 o.reason.c_str());
-      }
-    }
-  }
-  step();
+  run_->receive(conv::from_msg(*msg), begin);
+  record_decisions();
+  busy_s_ += now() - begin;
+  changed_.notify_all();  // a correction may have finished
 }
 
-void OptimizerNode::handle_correction_result(const EvaluationResult& result) {
-  const std::uint64_t tag = correction_tag(result.job_id);
-  for (auto& c : corrections_) {
-    if (c->tag != tag) continue;
-    const std::size_t index = correction_index(result.job_id);
-    if (index >= c->jobs.size() || c->answered[index]) {
-      ++output_.rejected_results;
-      ROS_DEBUG("optimizer: re-evaluation result for job %llu is unknown or a duplicate",
-                static_cast<unsigned long long>(result.job_id));
-      return;
-    }
-    const std::size_t dim = experiment_.task->spec().descriptor.dimension();
-    bool valid = !result.ok || (result.fitness.size() == c->reevaluations &&
-                                result.descriptors.size() == c->reevaluations * dim);
-    for (double v : result.fitness) valid = valid && std::isfinite(v);
-    for (double v : result.descriptors) valid = valid && std::isfinite(v);
-    if (!valid) {
-      ++output_.rejected_results;
-      ROS_WARN("optimizer: rejected malformed re-evaluation result for job %llu",
-               static_cast<unsigned long long>(result.job_id));
-      return;
-    }
-    c->results[index] = result;
-    c->answered[index] = true;
-    dispatcher_.completed(result.job_id);
-    if (--c->remaining == 0) {
-      c->finished = true;
-      changed_.notify_all();
-    }
-    return;
+void OptimizerNode::publish(std::vector<RequestBatch> requests) {
+  for (RequestBatch& r : requests) {
+    const extract_qd::EvaluationRequest msg = conv::to_msg(r);
+    requests_pub_.publish(msg);
+    record("evaluation_requests", msg);
   }
-  ++output_.rejected_results;
-  ROS_WARN("optimizer: rejected re-evaluation result for job %llu: no such correction (over or never issued)",
-           static_cast<unsigned long long>(result.job_id));
 }
 
-std::shared_ptr<OptimizerNode::Correction> OptimizerNode::start_correction(std::uint64_t reevaluations) {
-  auto c = std::make_shared<Correction>();
-  c->tag = next_correction_tag_++;
-  c->reevaluations = reevaluations;
-  c->entries = top_layer_entries(algorithm_->container());
-  c->jobs = corrected_archive_jobs(algorithm_->container(), reevaluations, experiment_.run.seed);
-  std::vector<std::uint64_t> ids;
-  for (std::size_t i = 0; i < c->jobs.size(); ++i) {
-    c->jobs[i].id = correction_job_id(c->tag, i);
-    ids.push_back(c->jobs[i].id);
-  }
-  c->results.resize(c->jobs.size());
-  c->answered.assign(c->jobs.size(), false);
-  c->remaining = c->jobs.size();
-  c->finished = c->jobs.empty();
-  corrections_.push_back(c);
-  dispatcher_.submit(ids);
-  return c;
-}
-
-CorrectedArchive OptimizerNode::finish_correction(const Correction& c) const {
-  return correct_entries(c.entries, algorithm_->container().geometry(), *experiment_.task, &c.results);
-}
-
-void OptimizerNode::send(const std::vector<Assignment>& assignments) {
-  for (const Assignment& a : assignments) {
-    extract_qd::EvaluationRequest request;
-    request.run_id = run_id_;
-    request.worker_id = a.worker;
-    request.batch_id = a.batch_id;
-    request.generation = algorithm_->generation();
-    request.task = experiment_.task->spec().name;
-    request.jobs.reserve(a.job_ids.size());
-    for (std::uint64_t id : a.job_ids) {
-      if (is_correction_job(id)) {
-        for (const auto& c : corrections_) {
-          if (c->tag == correction_tag(id)) request.jobs.push_back(conv::to_msg(c->jobs[correction_index(id)]));
-        }
-      } else {
-        if (const Job* job = algorithm_->find_job(id)) request.jobs.push_back(conv::to_msg(*job));
-      }
-    }
-    requests_pub_.publish(request);
-    record("evaluation_requests", request);
-  }
+void OptimizerNode::record_decisions() {
+  for (const FarmDecision& d : run_->take_decisions()) record("evaluation_decisions", conv::to_msg(d));
 }
 
 void OptimizerNode::step() {
-  double t = now();
+  const double t = now();
   if (!started_) {
-    const auto live = dispatcher_.live_workers(t);
-    if (live.size() < min_workers_) return;
+    const auto eligible = run_->eligible_workers(t);
+    if (eligible.size() < min_workers_) return;
     // A recorder must hear everything from the first request on: every worker plus the recorder
     // on requests and config, the recorder on stats (workers wait for it on their results).
-    if (wait_for_recorder_ && (requests_pub_.getNumSubscribers() < live.size() + 1 ||
-                               config_pub_.getNumSubscribers() < live.size() + 1 || stats_pub_.getNumSubscribers() < 1)) {
+    if (wait_for_recorder_ && (requests_pub_.getNumSubscribers() < eligible.size() + 1 ||
+                               config_pub_.getNumSubscribers() < eligible.size() + 1 ||
+                               stats_pub_.getNumSubscribers() < 1)) {
       ROS_INFO_THROTTLE(5.0, "optimizer: waiting for the recorder to subscribe");
       return;
     }
     started_ = true;
     start_time_ = t - (output_.elapsed_s.empty() ? 0.0 : output_.elapsed_s.back());
-    ROS_INFO("optimizer: %zu workers live, starting", live.size());
+    generation_start_ = t;
+    ROS_INFO("optimizer: %zu workers live, starting", eligible.size());
   }
-  if (algorithm_->generation() != seen_generation_) after_generation_closed();
-  // The next round: a new generation's first, or the sequential Adapt-ME's next one.
-  if (!algorithm_->awaiting_results() &&
-      (algorithm_->generation_open() || algorithm_->generation() < experiment_.run.generations)) {
-    if (!algorithm_->generation_open()) generation_start_ = t;
-    std::vector<std::uint64_t> ids;
-    for (const Job& job : algorithm_->ask()) ids.push_back(job.id);
-    dispatcher_.submit(ids);
-    const double asked = now();
-    dispatcher_.pause(asked - t);  // policy-gradient children can take seconds to make
-    t = asked;
-  }
-  if (algorithm_->generation() >= experiment_.run.generations && !final_correction_ && !done_) {
-    if (experiment_.task->has_ground_truth()) {
-      finish_run(correct_archive(algorithm_->container(), *experiment_.task, nullptr));
-    } else {
-      final_correction_ = start_correction(experiment_.run.reevaluations);
-    }
-  }
-  send(dispatcher_.poll(t));
-  for (std::uint64_t id : dispatcher_.take_exhausted()) {
-    ROS_ERROR("optimizer: job %llu got no valid answer after %llu attempts; counted as a failed evaluation",
-              static_cast<unsigned long long>(id), static_cast<unsigned long long>(dispatcher_.config().max_attempts));
-    EvaluationResult failed;
-    failed.job_id = id;
-    failed.ok = false;
-    failed.error = "no valid answer from any worker";
-    if (is_correction_job(id)) {
-      handle_correction_result(failed);
-    } else {
-      algorithm_->tell({failed});
-    }
-  }
-  if (algorithm_->generation() != seen_generation_) after_generation_closed();
-  if (final_correction_ && final_correction_->finished && !done_) finish_run(finish_correction(*final_correction_));
-  // Forget finished corrections nobody waits for any more.
-  corrections_.erase(std::remove_if(corrections_.begin(), corrections_.end(),
-                                    [](const auto& c) { return c->finished && c.use_count() == 1; }),
-                     corrections_.end());
+  const bool was_open = run_->algorithm().generation_open();
+  publish(run_->step(t));
+  record_decisions();
+  if (!was_open && run_->algorithm().generation_open()) generation_start_ = t;
+  if (run_->algorithm().generation() != seen_generation_) after_generation_closed();
+  if (run_->done() && !done_) finish_run();
+  changed_.notify_all();
 }
 
 void OptimizerNode::after_generation_closed() {
-  seen_generation_ = algorithm_->generation();
+  seen_generation_ = run_->algorithm().generation();
   const double t = now();
-  const GenerationMetrics& m = algorithm_->last_metrics();
+  const GenerationMetrics& m = run_->algorithm().last_metrics();
   output_.history.push_back(m);
   output_.elapsed_s.push_back(t - start_time_);
+  const FarmStats farm = run_->stats(t);
+  output_.rejected_results = resumed_rejected_ + farm.rejected_results;
   extract_qd::GenerationStats stats = conv::to_msg(m);
   stats.rejected_results = output_.rejected_results;
-  stats.resent_jobs = dispatcher_.resent_jobs();
-  stats.live_workers = static_cast<std::uint32_t>(dispatcher_.live_workers(t).size());
+  stats.resent_jobs = farm.resent_jobs;
+  stats.live_workers = static_cast<std::uint32_t>(farm.live_workers);
+  stats.quarantined_workers = static_cast<std::uint32_t>(farm.quarantined_workers);
+  stats.banned_workers = static_cast<std::uint32_t>(farm.banned_workers);
+  stats.late_batches = farm.late_batches;
+  stats.audited_jobs = farm.audited_jobs;
+  stats.audit_mismatches = farm.audit_mismatches;
+  stats.copy_evaluations = farm.copy_evaluations;
   stats.elapsed = t - start_time_;
   stats.generation_time = t - generation_start_;
-  if (const PolicyGradientLearner* learner = algorithm_->learner()) {
-    stats.critic_loss = algorithm_->last_training().last_critic_loss;
+  generation_start_ = t;
+  if (const PolicyGradientLearner* learner = run_->algorithm().learner()) {
+    stats.critic_loss = run_->algorithm().last_training().last_critic_loss;
     stats.replay_transitions = learner->buffer_size();
   }
   stats_pub_.publish(stats);
@@ -378,13 +292,18 @@ void OptimizerNode::after_generation_closed() {
     const double rate = stats.elapsed > 0 ? static_cast<double>(m.evaluations) / stats.elapsed : 0.0;
     const double left = stats.elapsed / static_cast<double>(seen_generation_) * static_cast<double>(total - seen_generation_);
     char learner[96] = "";
-    if (algorithm_->learner())
+    if (run_->algorithm().learner())
       std::snprintf(learner, sizeof(learner), "  critic loss %.3g (%llu transitions)", stats.critic_loss,
                     static_cast<unsigned long long>(stats.replay_transitions));
-    ROS_INFO("gen %llu/%llu  evals %llu  QD %.2f  cov %.1f%%  samples %.1f  %.0f evals/s  workers %u  ETA %.0fs%s",
+    char farm_text[96] = "";
+    if (farm.quarantined_workers + farm.banned_workers > 0)
+      std::snprintf(farm_text, sizeof(farm_text), " (+%llu quarantined, %llu banned)",
+                    static_cast<unsigned long long>(farm.quarantined_workers),
+                    static_cast<unsigned long long>(farm.banned_workers));
+    ROS_INFO("gen %llu/%llu  evals %llu  QD %.2f  cov %.1f%%  samples %.1f  %.0f evals/s  workers %u%s  ETA %.0fs%s",
              static_cast<unsigned long long>(seen_generation_), static_cast<unsigned long long>(total),
              static_cast<unsigned long long>(m.evaluations), m.illusory_qd_score, 100.0 * m.coverage,
-             m.average_samples, rate, stats.live_workers, left, learner);
+             m.average_samples, rate, stats.live_workers, farm_text, left, learner);
   }
   // Rendered only for a listener, except the last one, which stays latched for late viewers.
   if (image_every_ > 0 && ((seen_generation_ % image_every_ == 0 && image_pub_.getNumSubscribers() > 0) ||
@@ -399,122 +318,13 @@ void OptimizerNode::after_generation_closed() {
   }
 }
 
-void OptimizerNode::publish_archive_image() {
-  try {
-    sensor_msgs::Image image = conv::to_msg(render_archive_image(algorithm_->container(), image_options_));
-    image.header.stamp = ros::Time::now();
-    image.header.frame_id = "archive";
-    image.header.seq = static_cast<std::uint32_t>(seen_generation_);
-    image_pub_.publish(image);
-  } catch (const std::exception& e) {
-    ROS_ERROR_THROTTLE(60.0, "optimizer: archive image not published: %s", e.what());
-  }
-}
-
-void OptimizerNode::write_checkpoint(const std::string& path) {
-  try {
-    const std::filesystem::path folder = std::filesystem::path(path).parent_path();
-    if (!folder.empty()) std::filesystem::create_directories(folder);
-    save_checkpoint(path, *algorithm_, CheckpointHistory{output_.history, output_.elapsed_s, output_.rejected_results},
-                    experiment_fingerprint(experiment_));
-    last_checkpoint_message_ = "";
-  } catch (const std::exception& e) {
-    last_checkpoint_message_ = e.what();
-    ROS_ERROR("optimizer: checkpoint failed: %s", e.what());
-  }
-}
-
-void OptimizerNode::finish_run(const CorrectedArchive& corrected) {
-  done_ = true;
-  output_.corrected = corrected;
-  output_.optimisation_s = output_.elapsed_s.empty() ? 0.0 : output_.elapsed_s.back();
-  output_.correction_s = (now() - start_time_) - output_.optimisation_s;
-  output_.optimizer_busy_s = busy_s_;
-  if (bag_) bag_->close();  // complete before the outputs appear, so summary.json means the bag is final
-  bag_.reset();
-  try {
-    write_outputs(experiment_.run.output, experiment_, *algorithm_, output_);
-  } catch (const std::exception& e) {
-    ROS_ERROR("optimizer: could not write outputs: %s", e.what());
-  }
-  ROS_INFO("optimizer: done. corrected QD-score %.4f (coverage %.1f%%, max fitness %.4f; illusory QD-score %.4f); "
-           "%llu results rejected, %llu jobs resent; wrote %s/summary.json",
-           corrected.qd_score, 100.0 * corrected.coverage, corrected.max_fitness,
-           output_.history.empty() ? 0.0 : output_.history.back().illusory_qd_score,
-           static_cast<unsigned long long>(output_.rejected_results),
-           static_cast<unsigned long long>(dispatcher_.resent_jobs()), experiment_.run.output.c_str());
-  changed_.notify_all();
-}
-
-bool OptimizerNode::on_get_archive(extract_qd::GetArchive::Request& req, extract_qd::GetArchive::Response& res) {
-  std::lock_guard<std::mutex> lock(mutex_);
-  const GridContainer& c = algorithm_->container();
-  res.generation = algorithm_->generation();
-  res.cells = static_cast<std::uint32_t>(c.geometry().num_cells());
-  res.depth = static_cast<std::uint32_t>(c.depth());
-  res.filled_cells = static_cast<std::uint32_t>(c.filled_cells());
-  res.qd_score = illusory_metrics(c, experiment_.task->spec().fitness_offset).illusory_qd_score;
-  for (std::size_t cell = 0; cell < c.cells().size(); ++cell) {
-    const auto& members = c.cells()[cell];
-    const std::size_t n = req.full_depth ? members.size() : std::min<std::size_t>(1, members.size());
-    for (std::size_t rank = 0; rank < n; ++rank) res.elites.push_back(conv::to_msg(*members[rank], cell, rank));
-  }
-  return true;
-}
-
-bool OptimizerNode::on_get_corrected_archive(extract_qd::GetCorrectedArchive::Request& req,
-                                             extract_qd::GetCorrectedArchive::Response& res) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  CorrectedArchive corrected;
-  const std::uint64_t r = req.reevaluations > 0 ? req.reevaluations : experiment_.run.reevaluations;
-  if (experiment_.task->has_ground_truth() && !req.force_reevaluation) {
-    corrected = correct_archive(algorithm_->container(), *experiment_.task, nullptr);
-    res.method = "ground_truth";
-  } else {
-    // Re-evaluate the top layer as it is now, through the simulators; the archive may move on
-    // meanwhile, so the correction is of the elites that were sent.
-    std::shared_ptr<Correction> c = start_correction(r);
-    const bool finished = changed_.wait_for(lock, std::chrono::duration<double>(correction_timeout_s_),
-                                            [&] { return c->finished || !ros::ok(); });
-    if (!finished || !c->finished) {
-      res.success = false;
-      res.message = "re-evaluations did not complete within correction_timeout (" +
-                    std::to_string(correction_timeout_s_) + " s)";
-      return true;
-    }
-    corrected = finish_correction(*c);
-    res.method = std::to_string(r) + "_reevaluations";
-  }
-  res.success = true;
-  res.corrected_qd_score = corrected.qd_score;
-  res.coverage = corrected.coverage;
-  res.max_fitness = corrected.max_fitness;
-  for (const CorrectedElite& e : corrected.elites) res.elites.push_back(conv::to_msg(e));
-  return true;
-}
-
-bool OptimizerNode::on_save_checkpoint(extract_qd::SaveCheckpoint::Request& req,
-                                       extract_qd::SaveCheckpoint::Response& res) {
-  std::unique_lock<std::mutex> lock(mutex_);
-  const std::string path = req.path.empty() ? checkpoint_path(experiment_) : req.path;
-  if (algorithm_->generation_open()) {
-    checkpoint_requests_.push_back(path);
-    changed_.wait(lock, [&] { return checkpoint_requests_.empty() || !ros::ok(); });
-  } else {
-    write_checkpoint(path);
-  }
-  res.success = last_checkpoint_message_.empty();
-  res.message = last_checkpoint_message_;
-  res.path = path;
-  res.generation = algorithm_->generation();
-  return true;
-}
-
 int OptimizerNode::run() {
   ros::AsyncSpinner service_spinner(1);  // global queue: services
   service_spinner.start();
   const double begin = now();
   bool warned = false;
+  int code = 0;
+  std::string why;
   while (ros::ok()) {
     work_queue_.callAvailable(ros::WallDuration(0.01));
     std::lock_guard<std::mutex> lock(mutex_);
@@ -522,22 +332,36 @@ int OptimizerNode::run() {
     step();
     busy_s_ += now() - step_begin;
     if (!started_ && now() - begin > startup_timeout_s_) {
-      ROS_FATAL("optimizer: fewer than %llu simulator workers for task %s appeared within startup_timeout (%.0f s)",
-                static_cast<unsigned long long>(min_workers_), experiment_.task->spec().name.c_str(), startup_timeout_s_);
-      return 1;
+      char text[256];
+      std::snprintf(text, sizeof(text), "fewer than %llu simulator workers for task %s appeared within startup_timeout (%.0f s)",
+                    static_cast<unsigned long long>(min_workers_), experiment_.task->spec().name.c_str(),
+                    startup_timeout_s_);
+      ROS_FATAL("optimizer: %s", text);
+      code = 1;
+      why = text;
+      break;
     }
-    if (started_ && !done_ && dispatcher_.live_workers(now()).empty()) {
-      if (!warned) ROS_WARN("optimizer: no live simulator worker; waiting for one");
+    if (started_ && !done_ && run_->eligible_workers(now()).empty()) {
+      if (!warned) ROS_WARN("optimizer: no live simulator worker in service; waiting for one");
       warned = true;
     } else {
       warned = false;
     }
     if (done_ && exit_when_done_) break;
   }
+  if (!done_ && code == 0) {
+    code = 1;
+    why = "interrupted (ROS shut down: SIGINT, rosnode kill or roslaunch) at generation " +
+          std::to_string(run_->algorithm().generation());
+  }
+  if (code != 0)
+    write_run_status(experiment_.run.output, {"failed", code, why, run_->algorithm().generation(),
+                                              experiment_.run.generations, "optimizer_node " + ros::this_node::getName()});
   // Give recorders time to drain the last results and stats before roslaunch tears down.
   if (done_ && exit_when_done_) ros::WallDuration(exit_delay_s_).sleep();
   service_spinner.stop();
-  return 0;
+  master_watch_.reset();
+  return code;
 }
 
 }  // namespace eqd

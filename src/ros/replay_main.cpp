@@ -1,67 +1,63 @@
-// eqd_replay: rebuilds a run's archive from a rosbag of its evaluation traffic, with the
-// configuration the bag itself recorded on experiment_config.
+// eqd_replay: rebuilds a run's archive from the optimizer's bag of its traffic, with the
+// configuration the bag itself recorded (experiment_config, farm_config). Every request, result
+// and decision goes through the same DistributedRun as in the live run, in the order the live
+// optimizer handled it, so results are validated exactly as they were live.
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <std_msgs/String.h>
 
 #include <extract_qd/EvaluationRequest.h>
 #include <extract_qd/EvaluationResults.h>
+#include <extract_qd/FarmDecision.h>
 
 #include <cstdio>
-#include <deque>
 #include <filesystem>
-#include <functional>
+#include <map>
+#include <set>
 #include <string>
-#include <unordered_map>
 
 #include "extract_qd/ros/conversions.hpp"
 #include "extract_qd/runner/experiment.hpp"
 
 namespace {
 
+namespace conv = eqd::ros_conversions;
+
 const char* kUsage =
-    "usage: eqd_replay BAG [--output DIR] [--threads T] [--partial]\n"
-    "Replays the results recorded in BAG into a fresh optimiser built from the bag's experiment_config,\n"
-    "and writes metrics.csv, summary.json, corrected_archive.csv and archive.csv into DIR\n"
-    "(default: BAG's folder/replay). A bag holding fewer generations than its run is refused unless\n"
-    "--partial is given (then the generations it holds are replayed).\n";
+    "usage: eqd_replay BAG [--output DIR] [--threads T] [--partial] [--key-file FILE]\n"
+    "Replays the requests, results and decisions recorded in BAG (by the optimizer's ~record_bag) into a fresh\n"
+    "optimiser built from the bag's experiment_config and farm_config, validating every result as the live run\n"
+    "did, and writes metrics.csv, summary.json, corrected_archive.csv and archive.csv into DIR (default: BAG's\n"
+    "folder/replay). A bag holding fewer generations than its run is refused unless --partial is given (then the\n"
+    "generations it holds are replayed). A run with a shared key (~key_file) needs the same key: --key-file.\n";
 
 bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
-struct RequestedJob {
-  std::size_t genotype_hash;
-  std::uint32_t samples;
-  std::uint64_t noise_seed;
-};
-
-std::size_t hash_genotype(const std::vector<double>& g) {
-  std::size_t h = g.size();
-  for (double v : g) h = h * 1000003u ^ std::hash<double>{}(v);
-  return h;
+std::string first_string(rosbag::Bag& bag, const std::string& topic_tail) {
+  rosbag::View all(bag);
+  for (const rosbag::ConnectionInfo* c : all.getConnections()) {
+    if (!ends_with(c->topic, topic_tail)) continue;
+    rosbag::View view(bag, rosbag::TopicQuery(c->topic));
+    for (const rosbag::MessageInstance& m : view)
+      if (auto s = m.instantiate<std_msgs::String>()) return s->data;
+  }
+  return {};
 }
 
-int replay(const std::string& bag_path, std::string output, const std::string& threads, bool partial) {
+int replay(const std::string& bag_path, std::string output, const std::string& threads, bool partial,
+           const std::string& key_file) {
   rosbag::Bag bag;
   bag.open(bag_path, rosbag::bagmode::Read);
 
-  std::string config_text;
-  {
-    rosbag::View all(bag);
-    for (const rosbag::ConnectionInfo* c : all.getConnections()) {
-      if (!ends_with(c->topic, "experiment_config")) continue;
-      rosbag::View config_view(bag, rosbag::TopicQuery(c->topic));
-      for (const rosbag::MessageInstance& m : config_view) {
-        if (auto s = m.instantiate<std_msgs::String>()) {
-          config_text = s->data;
-          break;
-        }
-      }
-    }
-  }
+  const std::string config_text = first_string(bag, "experiment_config");
   if (config_text.empty())
     throw std::runtime_error("bag '" + bag_path + "' has no experiment_config message: record it with the run");
+  const std::string farm_text = first_string(bag, "farm_config");
+  if (farm_text.empty())
+    throw std::runtime_error("bag '" + bag_path + "' has no farm_config message: it was not recorded by the optimizer's "
+                             "~record_bag (or by an older version)");
   YAML::Node root = YAML::Load(config_text);
   if (output.empty()) output = (std::filesystem::path(bag_path).parent_path() / "replay").string();
   root["run"]["output"] = output;
@@ -69,117 +65,90 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
   root["run"]["checkpoint_every"] = 0;
   if (!threads.empty()) root["run"]["threads"] = threads;
   const eqd::Experiment e = eqd::experiment_from_tree(root);
-  eqd::ExtractQD algorithm(e.algorithm, e.task->spec(), e.run.seed);
+  const eqd::FarmConfig farm = eqd::FarmConfig::from_yaml(farm_text);
+  const bool was_signed = YAML::Load(farm_text)["signed"] && YAML::Load(farm_text)["signed"].as<bool>();
+  eqd::MessageKey key;
+  if (was_signed) {
+    if (key_file.empty())
+      throw std::invalid_argument("the run's traffic was signed with a shared key: pass its key file with --key-file");
+    key = eqd::MessageKey::from_file(key_file, "--key-file");
+  }
 
   std::vector<std::string> topics;
   {
     rosbag::View all(bag);
     for (const rosbag::ConnectionInfo* c : all.getConnections())
-      if (ends_with(c->topic, "evaluation_results") || ends_with(c->topic, "evaluation_requests"))
+      if (ends_with(c->topic, "evaluation_results") || ends_with(c->topic, "evaluation_requests") ||
+          ends_with(c->topic, "evaluation_decisions"))
         topics.push_back(c->topic);
   }
   rosbag::View traffic(bag, rosbag::TopicQuery(topics));
-  auto it = traffic.begin();
-  std::unordered_map<std::uint64_t, RequestedJob> requested;
-  eqd::RunOutput out;
   std::string run_id;
+  for (const rosbag::MessageInstance& m : traffic) {
+    if (auto req = m.instantiate<extract_qd::EvaluationRequest>()) {
+      run_id = req->run_id;
+      break;
+    }
+  }
+  if (run_id.empty()) throw std::runtime_error("bag '" + bag_path + "' holds no evaluation request (truncated or damaged)");
 
-  // The recorder orders messages by arrival over several connections, so a result can precede
-  // its request and a fast worker's answers for generation g+1 can precede a slow worker's for g.
-  // Results therefore wait in a backlog until their generation is open.
-  std::deque<eqd::EvaluationResult> backlog;
-  std::unordered_map<std::uint64_t, RequestedJob> asked;  // issued by the replay, request not yet seen
-  auto check = [&](std::uint64_t id, const RequestedJob& mine) {
-    const auto r = requested.find(id);
-    if (r == requested.end()) return false;
-    if (r->second.genotype_hash != mine.genotype_hash || r->second.samples != mine.samples ||
-        r->second.noise_seed != mine.noise_seed)
-      throw std::runtime_error("job " + std::to_string(id) +
-                               " differs from the recorded request: the bag does not match its configuration");
-    requested.erase(r);
-    return true;
+  eqd::DistributedRun run(e, farm, key, run_id, eqd::DistributedRun::Mode::kReplay);
+  eqd::RunOutput out;
+  std::set<std::uint64_t> requested;                          // batch ids seen in requests
+  std::map<std::uint64_t, std::vector<eqd::ResultBatch>> deferred;  // results that came before their request
+  auto note_generations = [&] {
+    while (out.history.size() < run.algorithm().generation()) {
+      out.history.push_back(run.algorithm().last_metrics());
+      out.elapsed_s.push_back(0.0);
+    }
   };
-  // Reads messages up to and including the next results message; false at the end of the bag.
-  auto pull = [&]() {
-    for (; it != traffic.end();) {
-      const rosbag::MessageInstance m = *it;  // a copy: ++it invalidates references
-      ++it;
-      if (auto req = m.instantiate<extract_qd::EvaluationRequest>()) {
-        if (run_id.empty()) run_id = req->run_id;
-        if (req->run_id != run_id) continue;
-        for (const auto& j : req->jobs)
-          requested.emplace(j.id, RequestedJob{hash_genotype(j.genotype), j.samples, j.noise_seed});
+  for (const rosbag::MessageInstance& m : traffic) {
+    if (auto req = m.instantiate<extract_qd::EvaluationRequest>()) {
+      if (req->run_id != run_id) continue;  // another run's traffic
+      run.record_sent(conv::from_msg(*req));
+      requested.insert(req->batch_id);
+      const auto d = deferred.find(req->batch_id);
+      if (d != deferred.end()) {
+        for (auto& b : d->second) run.receive(std::move(b), 0.0);
+        deferred.erase(d);
+      }
+    } else if (auto res = m.instantiate<extract_qd::EvaluationResults>()) {
+      eqd::ResultBatch b = conv::from_msg(*res);
+      // An external recorder may store a result before its request: wait for the request.
+      if (b.run_id == run_id && !requested.count(b.batch_id) && b.batch_id > (requested.empty() ? 0 : *requested.rbegin())) {
+        deferred[b.batch_id].push_back(std::move(b));
         continue;
       }
-      auto res = m.instantiate<extract_qd::EvaluationResults>();
-      if (!res) throw std::runtime_error("message of unexpected type " + m.getDataType() + " on " + m.getTopic());
-      if (run_id.empty()) run_id = res->run_id;
-      if (res->run_id != run_id) continue;  // another run's traffic
-      for (const auto& r : res->results)
-        if (!(r.job_id >> 63)) backlog.push_back(eqd::ros_conversions::from_msg(r));  // skip correction jobs
-      return true;
+      run.receive(std::move(b), 0.0);
+    } else if (auto decision = m.instantiate<extract_qd::FarmDecision>()) {
+      run.apply(conv::from_msg(*decision));
+    } else {
+      throw std::runtime_error("message of unexpected type " + m.getDataType() + " on " + m.getTopic());
     }
-    return false;
-  };
-  auto backlog_has_issuable = [&](std::uint64_t from) {
-    for (const auto& r : backlog)
-      if (r.job_id >= from) return true;
-    return false;
-  };
-
-  while (algorithm.generation() < e.run.generations) {
-    const std::uint64_t horizon = algorithm.next_job_id();
-    while (!backlog_has_issuable(horizon) && pull()) {
-    }
-    if (!backlog_has_issuable(horizon)) {
-      if (!algorithm.generation_open()) break;  // the bag ends at a generation boundary
-      throw std::runtime_error("bag ends inside generation " + std::to_string(algorithm.generation()) +
-                               " between two rounds (the bag is truncated or damaged)");
-    }
-    const std::vector<eqd::Job>& jobs = algorithm.ask();  // one round
-    while (algorithm.awaiting_results()) {
-      std::vector<eqd::EvaluationResult> feed;
-      std::deque<eqd::EvaluationResult> later;
-      for (auto& r : backlog) {
-        if (r.job_id < horizon) continue;  // late duplicate of a closed round
-        if (r.job_id < algorithm.next_job_id()) feed.push_back(std::move(r));
-        else later.push_back(std::move(r));
-      }
-      backlog.swap(later);
-      for (const auto& o : algorithm.tell(feed)) out.rejected_results += o.rejected() ? 1 : 0;
-      if (algorithm.awaiting_results() && !pull())
-        throw std::runtime_error("bag ends inside generation " + std::to_string(algorithm.generation()) + ": " +
-                                 std::to_string(algorithm.pending_jobs().size()) +
-                                 " jobs have no valid result (the bag is truncated or damaged)");
-    }
-    for (const eqd::Job& job : jobs) {
-      const std::vector<double> g(job.genotype.data(), job.genotype.data() + job.genotype.size());
-      const RequestedJob mine{hash_genotype(g), job.samples, job.noise_seed};
-      if (!check(job.id, mine)) asked.emplace(job.id, mine);
-    }
-    if (algorithm.generation_open()) continue;  // the sequential Adapt-ME's next round
-    out.history.push_back(algorithm.last_metrics());
-    out.elapsed_s.push_back(0.0);
+    note_generations();
   }
-  while (!asked.empty() && pull()) {
-  }
-  for (const auto& [id, mine] : asked)
-    if (!check(id, mine))
-      throw std::runtime_error("job " + std::to_string(id) +
-                               " was answered but its request is not in the bag (the bag is truncated or damaged)");
-  if (algorithm.generation() < e.run.generations) {
-    const std::string what = "the bag holds " + std::to_string(algorithm.generation()) + " of the run's " +
+  for (auto& [id, batches] : deferred)
+    for (auto& b : batches) run.receive(std::move(b), 0.0);
+  note_generations();
+  if (run.algorithm().generation_open())
+    throw std::runtime_error("bag ends inside generation " + std::to_string(run.algorithm().generation()) + ": " +
+                             std::to_string(run.algorithm().pending_jobs().size()) +
+                             " jobs of its open round have no settled result (the bag is truncated or damaged)");
+  if (run.algorithm().generation() < e.run.generations) {
+    const std::string what = "the bag holds " + std::to_string(run.algorithm().generation()) + " of the run's " +
                              std::to_string(e.run.generations) + " generations";
     if (!partial) throw std::runtime_error(what + " (the bag is truncated or damaged; --partial replays them anyway)");
     std::fprintf(stderr, "eqd_replay: %s; replaying them (--partial)\n", what.c_str());
   }
+  out.rejected_results = run.stats(0.0).rejected_results;
   eqd::Evaluator evaluator(e.task, e.run.threads);
-  out.corrected = eqd::correct_in_process(e, algorithm.container(), evaluator);
-  eqd::write_outputs(output, e, algorithm, out);
-  std::printf("replayed %llu generations (%llu evaluations) from %s: corrected QD-score %.4f; wrote %s/archive.csv\n",
-              static_cast<unsigned long long>(algorithm.generation()),
-              static_cast<unsigned long long>(algorithm.evaluations()), bag_path.c_str(), out.corrected.qd_score,
-              output.c_str());
+  out.corrected = eqd::correct_in_process(e, run.algorithm().container(), evaluator);
+  eqd::write_outputs(output, e, run.algorithm(), out);
+  std::printf("replayed %llu generations (%llu evaluations) from %s: corrected QD-score %.4f; %llu results rejected "
+              "as live; wrote %s/archive.csv\n",
+              static_cast<unsigned long long>(run.algorithm().generation()),
+              static_cast<unsigned long long>(run.algorithm().evaluations()), bag_path.c_str(), out.corrected.qd_score,
+              static_cast<unsigned long long>(out.rejected_results), output.c_str());
   return 0;
 }
 
@@ -189,6 +158,7 @@ int main(int argc, char** argv) {
   std::string bag;
   std::string output;
   std::string threads;
+  std::string key_file;
   bool partial = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -201,6 +171,8 @@ int main(int argc, char** argv) {
       partial = true;
     } else if (a == "--threads" && i + 1 < argc) {
       threads = argv[++i];
+    } else if (a == "--key-file" && i + 1 < argc) {
+      key_file = argv[++i];
     } else if (bag.empty() && a.rfind("--", 0) != 0) {
       bag = a;
     } else {
@@ -213,11 +185,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    return replay(bag, output, threads, partial);
+    return replay(bag, output, threads, partial, key_file);
   } catch (const rosbag::BagException& e) {
     std::fprintf(stderr, "eqd_replay: cannot read bag '%s': %s (a bag cut short by a crash may be repaired with `rosbag reindex`)\n", bag.c_str(), e.what());
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "eqd_replay: bad configuration in bag '%s': %s\n", bag.c_str(), e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "eqd_replay: bag '%s' is damaged: %s\n", bag.c_str(), e.what());
   }

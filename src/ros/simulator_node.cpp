@@ -1,6 +1,6 @@
 // Simulator worker: evaluates the batches addressed to it, announces itself by heartbeat.
 // The task comes from the optimiser's latched `experiment_config`, so a worker on another
-// machine needs nothing but the master's address.
+// machine needs nothing but the master's address (and, for a signed run, the key file).
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 
@@ -10,21 +10,29 @@
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <mutex>
 #include <thread>
 
 #include "extract_qd/ros/conversions.hpp"
+#include "extract_qd/ros/master_watch.hpp"
 #include "extract_qd/runner/experiment.hpp"
+#include "extract_qd/runner/limits.hpp"
 
 namespace {
+
+namespace conv = eqd::ros_conversions;
 
 class SimulatorNode {
  public:
   SimulatorNode(ros::NodeHandle nh, ros::NodeHandle private_nh) : nh_(nh), name_(ros::this_node::getName()) {
     int threads = 1;
     private_nh.param("threads", threads, 1);
-    if (threads < 0) throw std::invalid_argument("parameter '" + private_nh.resolveName("threads") + "' must be >= 0");
+    const eqd::ResourceLimits limits = eqd::machine_limits();
+    if (threads < 0 || static_cast<std::uint64_t>(threads) > limits.max_threads)
+      throw std::invalid_argument("parameter '" + private_nh.resolveName("threads") + "' = " + std::to_string(threads) +
+                                  " must lie in [0, " + std::to_string(limits.max_threads) + "] (0: one per core)");
     threads_ = eqd::resolve_thread_count(static_cast<std::size_t>(threads));
     double rate = 2.0;
     private_nh.param("heartbeat_rate", rate, 2.0);
@@ -35,6 +43,15 @@ class SimulatorNode {
     if (subscribers < 0)
       throw std::invalid_argument("parameter '" + private_nh.resolveName("min_result_subscribers") + "' must be >= 0");
     min_result_subscribers_ = static_cast<std::uint32_t>(subscribers);
+    std::string key_file;
+    private_nh.param<std::string>("key_file", key_file, "");
+    if (!key_file.empty()) {
+      key_ = eqd::MessageKey::from_file(key_file, private_nh.resolveName("key_file"));
+      const std::string warning = eqd::key_file_warning(key_file);
+      if (!warning.empty()) ROS_WARN("simulator %s: %s", name_.c_str(), warning.c_str());
+    }
+    double master_period = 1.0;
+    private_nh.param("master_check_period", master_period, 1.0);
     results_pub_ = nh_.advertise<extract_qd::EvaluationResults>("evaluation_results", 4096);
     status_pub_ = nh_.advertise<extract_qd::WorkerStatus>("worker_status", 10);
     config_sub_ = nh_.subscribe("experiment_config", 1, &SimulatorNode::on_config, this);
@@ -42,10 +59,24 @@ class SimulatorNode {
                                   ros::TransportHints().tcpNoDelay());
     heartbeat_ = nh_.createWallTimer(ros::WallDuration(1.0 / rate), [this](const ros::WallTimerEvent&) { beat(); });
     worker_ = std::thread([this] { work(); });
-    ROS_INFO("simulator %s: %zu evaluation threads, waiting for experiment_config", name_.c_str(), threads_);
+    if (master_period > 0.0)
+      master_watch_ = std::make_unique<eqd::MasterWatch>(
+          std::vector<eqd::MasterWatch::Subscription>{
+              {config_sub_.getTopic(), ros::message_traits::datatype<std_msgs::String>()},
+              {requests_sub_.getTopic(), ros::message_traits::datatype<extract_qd::EvaluationRequest>()}},
+          std::vector<std::string>{}, master_period, [this](bool warning, const std::string& text) {
+            if (warning) {
+              ROS_WARN("simulator %s: %s", name_.c_str(), text.c_str());
+            } else {
+              ROS_INFO("simulator %s: %s", name_.c_str(), text.c_str());
+            }
+          });
+    ROS_INFO("simulator %s: %zu evaluation threads, %s, waiting for experiment_config", name_.c_str(), threads_,
+             key_.enabled() ? "signing with the shared key" : "no key");
   }
 
   ~SimulatorNode() {
+    master_watch_.reset();
     {
       std::lock_guard<std::mutex> lock(mutex_);
       stop_ = true;
@@ -56,9 +87,14 @@ class SimulatorNode {
 
  private:
   void on_config(const std_msgs::String::ConstPtr& msg) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (task_ && msg->data == config_text_) return;  // the latched config again (a reconnection)
+    }
     try {
       const YAML::Node root = YAML::Load(msg->data);
-      std::shared_ptr<eqd::Task> task = eqd::make_task(root["task"], "task");
+      eqd::check_raw_limits(root, eqd::machine_limits());
+      std::shared_ptr<eqd::Task> task = eqd::make_experiment_task(root["task"], "task");
       if (!expected_task_.empty() && task->spec().name != expected_task_) {
         ROS_ERROR("simulator %s: the optimiser runs task '%s' but this worker was started for '%s'; not joining",
                   name_.c_str(), task->spec().name.c_str(), expected_task_.c_str());
@@ -68,6 +104,7 @@ class SimulatorNode {
       std::lock_guard<std::mutex> lock(mutex_);
       task_ = task;
       evaluator_ = evaluator;
+      config_text_ = msg->data;
       ROS_INFO("simulator %s: serving task %s", name_.c_str(), task->spec().name.c_str());
     } catch (const std::exception& e) {
       ROS_ERROR("simulator %s: cannot build the task from experiment_config: %s", name_.c_str(), e.what());
@@ -77,6 +114,13 @@ class SimulatorNode {
 
   void on_request(const extract_qd::EvaluationRequest::ConstPtr& msg) {
     if (msg->worker_id != name_) return;
+    if (key_.enabled() && !key_.verify(conv::from_msg(*msg))) {
+      ROS_WARN_THROTTLE(10.0, "simulator %s: ignoring batch %llu of run '%s': %s", name_.c_str(),
+                        static_cast<unsigned long long>(msg->batch_id), msg->run_id.c_str(),
+                        msg->signature.empty() ? "unsigned, and this worker has a key"
+                                               : "its tag does not verify with this worker's key");
+      return;
+    }
     {
       std::lock_guard<std::mutex> lock(mutex_);
       queue_.push_back(msg);
@@ -97,6 +141,11 @@ class SimulatorNode {
     }
     status.threads = static_cast<std::uint32_t>(threads_);
     status.jobs_done = jobs_done_.load();
+    if (key_.enabled()) {
+      // Signed as the optimiser will read it back.
+      const std::string tag = key_.tag(eqd::canonical_bytes(conv::from_msg(status)));
+      status.signature.assign(tag.begin(), tag.end());
+    }
     status_pub_.publish(status);
   }
 
@@ -116,13 +165,14 @@ class SimulatorNode {
         busy_ = true;
       }
       const ros::WallTime start = ros::WallTime::now();
-      extract_qd::EvaluationResults reply;
+      eqd::ResultBatch reply;
       reply.run_id = request->run_id;
-      reply.worker_id = name_;
+      reply.worker = name_;
       reply.batch_id = request->batch_id;
       std::vector<eqd::Job> jobs;
       jobs.reserve(request->jobs.size());
-      for (const auto& j : request->jobs) jobs.push_back(eqd::ros_conversions::from_msg(j));
+      for (const auto& j : request->jobs) jobs.push_back(conv::from_msg(j));
+      std::vector<eqd::EvaluationResult> results;
       if (!task || task->spec().name != request->task) {
         const std::string why = "worker " + name_ + " runs task '" + (task ? task->spec().name : "") +
                                 "', the request is for '" + request->task + "'";
@@ -131,14 +181,20 @@ class SimulatorNode {
           r.job_id = job.id;
           r.ok = false;
           r.error = why;
-          reply.results.push_back(eqd::ros_conversions::to_msg(r));
+          results.push_back(std::move(r));
         }
       } else {
-        for (eqd::EvaluationResult& r : evaluator->evaluate(jobs))
-          reply.results.push_back(eqd::ros_conversions::to_msg(std::move(r)));
+        results = evaluator->evaluate(jobs);
       }
-      reply.compute_time = (ros::WallTime::now() - start).toSec();
-      results_pub_.publish(reply);
+      for (eqd::EvaluationResult& r : results) {
+        eqd::ReceivedResult rr;
+        rr.status = r.ok ? eqd::kResultOk : eqd::kResultFailed;
+        rr.result = std::move(r);
+        reply.results.push_back(std::move(rr));
+      }
+      reply.compute_time_s = (ros::WallTime::now() - start).toSec();
+      key_.sign(reply);
+      results_pub_.publish(conv::to_msg(std::move(reply)));
       jobs_done_ += jobs.size();
       std::lock_guard<std::mutex> lock(mutex_);
       busy_ = false;
@@ -150,16 +206,19 @@ class SimulatorNode {
   std::size_t threads_ = 1;
   std::string expected_task_;
   std::uint32_t min_result_subscribers_ = 1;
+  eqd::MessageKey key_;
   ros::Publisher results_pub_;
   ros::Publisher status_pub_;
   ros::Subscriber config_sub_;
   ros::Subscriber requests_sub_;
   ros::WallTimer heartbeat_;
+  std::unique_ptr<eqd::MasterWatch> master_watch_;
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<extract_qd::EvaluationRequest::ConstPtr> queue_;
   std::shared_ptr<eqd::Task> task_;
   std::shared_ptr<eqd::Evaluator> evaluator_;
+  std::string config_text_;
   std::atomic<std::uint64_t> jobs_done_{0};
   bool busy_ = false;
   bool stop_ = false;
@@ -169,9 +228,11 @@ class SimulatorNode {
 }  // namespace
 
 int main(int argc, char** argv) {
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
   ros::init(argc, argv, "simulator");
+  ros::NodeHandle nh;  // outlives the node, so a failure can still be logged
   try {
-    SimulatorNode node{ros::NodeHandle(), ros::NodeHandle("~")};
+    SimulatorNode node{nh, ros::NodeHandle("~")};
     ros::spin();
   } catch (const std::exception& e) {
     ROS_FATAL("simulator: %s", e.what());

@@ -327,7 +327,7 @@ void DistributedRun::handle_late(double now) {
   }
 }
 
-void DistributedRun::handle_exhausted(double now) {
+void DistributedRun::handle_exhausted(double) {
   for (std::uint64_t id : dispatcher_.take_exhausted()) {
     const auto it = entries_.find(id);
     if (it == entries_.end() || it->second->settled) continue;

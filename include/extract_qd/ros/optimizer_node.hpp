@@ -1,6 +1,6 @@
 #pragma once
-// The optimiser node: owns the ExtractQD algorithm, hands jobs to simulator workers, collects
-// and validates their results, publishes stats, answers archive services and checkpoints.
+// The optimiser node: parameters, publishers, subscribers and services around a DistributedRun,
+// which owns the algorithm, the dispatching, worker health, audits and every result's validation.
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
@@ -18,8 +18,9 @@
 #include <extract_qd/SaveCheckpoint.h>
 #include <extract_qd/WorkerStatus.h>
 
-#include "extract_qd/core/dispatcher.hpp"
+#include "extract_qd/ros/master_watch.hpp"
 #include "extract_qd/runner/archive_image.hpp"
+#include "extract_qd/runner/distributed_run.hpp"
 #include "extract_qd/runner/experiment.hpp"
 
 namespace eqd {
@@ -28,21 +29,13 @@ class OptimizerNode {
  public:
   // Reads and validates every parameter; throws std::invalid_argument naming the key.
   OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh);
-  // Runs until the experiment is done (and, unless exit_when_done, until shutdown).
+  // Runs until the experiment is done (and, unless exit_when_done, until shutdown). Writes
+  // status.json beside summary.json: ok, or the failure and why.
   int run();
 
- private:
-  struct Correction {
-    std::uint64_t tag;
-    std::uint64_t reevaluations;
-    std::vector<CorrectedEntry> entries;  // the top layer when the correction started
-    std::vector<Job> jobs;                // aligned with entries
-    std::vector<EvaluationResult> results;
-    std::vector<bool> answered;
-    std::size_t remaining = 0;
-    bool finished = false;
-  };
+  const std::string& output_directory() const { return experiment_.run.output; }
 
+ private:
   void on_results(const extract_qd::EvaluationResults::ConstPtr& msg);
   void on_worker_status(const extract_qd::WorkerStatus::ConstPtr& msg);
   bool on_get_archive(extract_qd::GetArchive::Request& req, extract_qd::GetArchive::Response& res);
@@ -52,36 +45,36 @@ class OptimizerNode {
 
   // All of these run with mutex_ held.
   void step();
+  void publish(std::vector<RequestBatch> requests);
+  void record_decisions();
   void after_generation_closed();
-  void send(const std::vector<Assignment>& assignments);
-  std::shared_ptr<Correction> start_correction(std::uint64_t reevaluations);
-  void handle_correction_result(const EvaluationResult& result);
-  CorrectedArchive finish_correction(const Correction& correction) const;
   void write_checkpoint(const std::string& path);
-  // Writes a message to the run's own bag (~record_bag) under the topic's resolved name.
   template <typename Message>
   void record(const std::string& topic, const Message& msg) {
     if (bag_) bag_->write(nh_.resolveName(topic), ros::Time::now(), msg);
   }
-  void finish_run(const CorrectedArchive& corrected);
+  void finish_run();
   void publish_archive_image();
+  void write_workers_json() const;
+  void farm_log(LogLevel level, const std::string& text) const;
   double now() const;
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
   ros::CallbackQueue work_queue_;  // results and heartbeats, served by run()'s loop
   Experiment experiment_;
-  std::unique_ptr<ExtractQD> algorithm_;
-  Dispatcher dispatcher_;
   std::string run_id_;
+  std::unique_ptr<DistributedRun> run_;
   std::uint64_t min_workers_ = 1;
   double startup_timeout_s_ = 120.0;
   double correction_timeout_s_ = 3600.0;
   bool exit_when_done_ = true;
   double exit_delay_s_ = 1.0;
   bool wait_for_recorder_ = false;
-  // The optimizer records its own traffic: it sees every request it sends and every result it
-  // receives, so the bag cannot miss a message the way a lagging `rosbag record` can.
+  bool signed_ = false;
+  // The optimizer records its own traffic: it sees every request it sends, every result it
+  // receives and every decision it takes, so the bag cannot miss a message the way a lagging
+  // `rosbag record` can.
   std::unique_ptr<rosbag::Bag> bag_;
   std::uint64_t image_every_ = 10;  // generations between archive_image messages; 0 = never
   ArchiveImageOptions image_options_;
@@ -89,16 +82,19 @@ class OptimizerNode {
   ros::Publisher requests_pub_;
   ros::Publisher stats_pub_;
   ros::Publisher config_pub_;
+  ros::Publisher farm_pub_;
   ros::Publisher image_pub_;
   ros::Subscriber results_sub_;
   ros::Subscriber status_sub_;
   ros::ServiceServer archive_srv_;
   ros::ServiceServer corrected_srv_;
   ros::ServiceServer checkpoint_srv_;
+  std::unique_ptr<MasterWatch> master_watch_;
 
   std::mutex mutex_;
   std::condition_variable changed_;
   RunOutput output_;
+  std::uint64_t resumed_rejected_ = 0;
   bool started_ = false;
   bool done_ = false;
   double start_time_ = 0.0;
@@ -106,9 +102,6 @@ class OptimizerNode {
   double last_log_ = -1e9;
   double busy_s_ = 0.0;  // time spent in result handling and step(), i.e. the optimizer's own work
   std::uint64_t seen_generation_ = 0;
-  std::uint64_t next_correction_tag_ = 1;
-  std::vector<std::shared_ptr<Correction>> corrections_;
-  std::shared_ptr<Correction> final_correction_;
   std::vector<std::string> checkpoint_requests_;
   std::string last_checkpoint_message_;
 };

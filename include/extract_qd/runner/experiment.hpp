@@ -105,6 +105,19 @@ RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Eva
 // Saves a checkpoint of `algorithm` and the history in `output` to checkpoint_path().
 void save_run_checkpoint(const Experiment& experiment, const ExtractQD& algorithm, const RunOutput& output);
 
+// How a run ended, written as DIR/status.json beside summary.json (atomically): "running" while
+// it runs, then "ok" or "failed" with the exit code and the reason. Returns false if it could not
+// be written.
+struct RunStatus {
+  std::string status;  // running | ok | failed
+  int exit_code = 0;   // 0 ok, 2 bad configuration, 1 anything else
+  std::string reason;
+  std::uint64_t generations_done = 0;
+  std::uint64_t generations = 0;
+  std::string program;  // who wrote it (optimizer_node)
+};
+bool write_run_status(const std::string& directory, const RunStatus& status);
+
 // Writes metrics.csv, summary.json, corrected_archive.csv and archive.csv (the illusory archive, full depth) into `directory` (created if needed).
 void write_archive_csv(const std::string& path, const GridContainer& container);
 void write_outputs(const std::string& directory, const Experiment& experiment, const ExtractQD& algorithm,

@@ -65,7 +65,8 @@ FarmConfig farm_config(const ros::NodeHandle& nh) {
   h.max_faults = positive(nh, "max_faults", static_cast<int>(h.max_faults));
   h.backoff_s = param(nh, "backoff", h.backoff_s);
   h.backoff_max_s = param(nh, "backoff_max", h.backoff_max_s);
-  h.deadline_floor_s = param(nh, "deadline_floor", h.deadline_floor_s);
+  // A result_timeout below the default floor lowers the floor with it (unless set explicitly).
+  h.deadline_floor_s = param(nh, "deadline_floor", std::min(h.deadline_floor_s, d.result_timeout_s));
   h.deadline_factor = param(nh, "deadline_factor", h.deadline_factor);
   h.deadline_ceiling_s = d.result_timeout_s;
   h.probe_interval_s = param(nh, "probe_interval", h.probe_interval_s);
@@ -163,7 +164,7 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   config.data = YAML::Dump(experiment_.root);
   config_pub_.publish(config);
   std_msgs::String farm_text;
-  farm_text.data = farm.to_yaml() + (signed_ ? "signed: true\n" : "signed: false\n");
+  farm_text.data = farm.to_yaml() + (signed_ ? "\nsigned: true\n" : "\nsigned: false\n");
   farm_pub_.publish(farm_text);
   const std::string bag_path = param(private_nh_, "record_bag", std::string());
   if (!bag_path.empty()) {

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
-"""Invalid results published on evaluation_results are rejected and counted, and the run's archive
-still equals eqd_run's.
+"""Invalid results published on evaluation_results are rejected and counted, the worker sending
+them is quarantined, and the run's archive still equals eqd_run's.
 
 The test joins the run as a fake worker, "saboteur": it sends heartbeats, so the optimizer hands it
 batches, and it answers its first batches itself, before anyone else has those jobs, with one
@@ -8,14 +8,16 @@ invalid result per job, in turn: NaN fitness, an infinite descriptor, descriptor
 dimension, the wrong sample count, transitions the job did not ask for. Each answer also carries well-formed results (high fitness:
 they would enter the archive if accepted) for ids that were never issued (0, 2^40 + k, a
 re-evaluation id of a correction that does not exist) and for jobs of a generation that has
-already closed (stale), and each batch is answered a second time, well-formed, under a foreign
-run_id. Then the saboteur goes silent: the optimizer declares it dead (worker_timeout 1 s), sends
-its jobs again (result_timeout 1.5 s) to the two real simulators, and the run completes.
+already closed: none of those was sent in that batch (not_in_batch). Each batch is answered a
+second time, well-formed, under a foreign run_id. After three malformed batches (max_faults) the
+optimizer quarantines the saboteur, which then goes silent; its jobs go to the two real
+simulators, and the run completes.
 
 Checks: rejected_results (last generation_stats and summary.json) counts at least every result
 published (all are invalid; the real workers can only add late duplicates); the optimizer's
-warnings on /rosout name the right reason for each malformed result (each job was pending, so the
-rejection is not a duplicate's); jobs were resent; archive.csv equals eqd_run's."""
+per-batch warnings on /rosout count the right reason for each malformed result (each job was
+pending, so the rejection is not a duplicate's); it warned that it quarantined the saboteur; jobs
+were resent; archive.csv equals eqd_run's."""
 import os
 import re
 import sys
@@ -110,8 +112,8 @@ class Saboteur(object):
             for i in range(len(req.jobs)):
                 self.warn(KINDS[i % len(KINDS)])
             bad += [good(0, 2), good((1 << 40) + self.batches, 2), good((1 << 63) | (4000 << 40) | 1, 16)]
-            self.warn('unknown_id', 2)  # the third goes the correction path, which counts it silently
             bad += [good(job_id, samples) for job_id, samples in stale]
+            self.warn('not_in_batch', 3 + len(stale))  # never issued, a correction's, a closed generation's
             self.stale += len(stale)
             self.results_pub.publish(EvaluationResults(run_id=req.run_id, worker_id=self.name, batch_id=req.batch_id,
                                                        compute_time=0.0, results=bad))
@@ -125,22 +127,28 @@ class Saboteur(object):
 
 
 class WarningLog(object):
-    """Counts the optimizer's 'rejected result from saboteur (REASON)' warnings on /rosout."""
-    PATTERN = re.compile(r'rejected result from (\S+) \(([a-z_]+)\)')
+    """Counts the reasons of the optimizer's per-batch 'rejected N results from saboteur in batch B:
+    reason xK, ...' warnings on /rosout, and its quarantine warning."""
+    PATTERN = re.compile(r'rejected (\d+) results from (\S+) in batch \d+: (.*)$')
 
     def __init__(self, node, worker):
         self.node, self.worker = node, worker
         self.lock = threading.Lock()
         self.counts = {}
+        self.quarantined = False
         self.sub = rospy.Subscriber('/rosout', Log, self.on_log, queue_size=100000)
 
     def on_log(self, msg):
         if msg.name != self.node:
             return
+        if 'quarantined worker %s ' % self.worker in msg.msg:
+            self.quarantined = True
         m = self.PATTERN.search(msg.msg)
-        if m and m.group(1) == self.worker:
+        if m and m.group(2) == self.worker:
             with self.lock:
-                self.counts[m.group(2)] = self.counts.get(m.group(2), 0) + 1
+                for part in m.group(3).split(', '):
+                    reason, count = part.rsplit(' x', 1)
+                    self.counts[reason] = self.counts.get(reason, 0) + int(count)
 
     def snapshot(self):
         with self.lock:
@@ -183,6 +191,7 @@ class MalformedResults(unittest.TestCase):
                       'rejected_results %d, resent_jobs %d', published, stale, foreign, warnings.snapshot(),
                       expected, final.rejected_results, final.resent_jobs)
         self.assertEqual(warnings.snapshot(), expected)
+        self.assertTrue(warnings.quarantined, 'the optimizer did not warn that it quarantined the saboteur')
         # Every result published is invalid and was sent in the first generations (the run has
         # many more), so each was counted before the last generation closed.
         self.assertGreaterEqual(final.rejected_results, published)

@@ -103,6 +103,8 @@ install(TARGETS extract_qd_core extract_qd_ros eqd_run optimizer_node simulator_
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/extract_qd/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# `rosrun extract_qd run_experiment ...`: experiment.launch with the optimizer's exit status.
+install(PROGRAMS scripts/run_experiment DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 # Benchmarks (Google Benchmark); bench/run builds and runs them.
 find_package(benchmark QUIET)

@@ -21,6 +21,8 @@
   <arg name="resume_from" default="" doc="checkpoint file to continue from"/>
   <arg name="config" default="" doc="optional YAML overlay (algorithm/task/run sections) loaded last"/>
   <arg name="image_every" default="10" doc="generations between archive_image heatmaps (0: none)"/>
+  <arg name="key_file" default="" doc="shared key file: requests, results and heartbeats signed (HMAC-SHA256); empty: unsigned"/>
+  <arg name="audit_fraction" default="0.0" doc="share of jobs also evaluated by a second worker (liars are caught and banned)"/>
 
   <node name="optimizer" pkg="extract_qd" type="optimizer_node" output="screen" required="$(arg exit_when_done)">
     <rosparam command="load" file="$(find extract_qd)/config/run_defaults.yaml"/>
@@ -38,11 +40,14 @@
     <param name="exit_when_done" type="bool" value="$(arg exit_when_done)"/>
     <param name="record_bag" type="str" value="$(arg output_dir)/evaluations.bag" if="$(arg record)"/>
     <param name="image_every" type="int" value="$(arg image_every)"/>
+    <param name="key_file" type="str" value="$(arg key_file)"/>
+    <param name="audit_fraction" type="double" value="$(arg audit_fraction)"/>
   </node>
 
   <include file="$(find extract_qd)/launch/simulators.launch" if="$(eval int(arg('workers')) > 0)">
     <arg name="count" value="$(arg workers)"/>
     <arg name="threads" value="$(arg worker_threads)"/>
+    <arg name="key_file" value="$(arg key_file)"/>
   </include>
 
 </launch>

@@ -426,10 +426,10 @@ def roslaunch_command(run, options, slot):
     with open(overlay_path, 'w') as f:
         yaml.safe_dump(overlay, f, default_flow_style=False)
     port = int(options.get('base_port', 11611)) + slot
-    cmd = ['roslaunch']
+    cmd = ['rosrun', 'extract_qd', 'run_experiment']  # roslaunch, exiting with the optimizer's status
     if options.get('own_master', True):
         cmd += ['-p', str(port)]
-    cmd += ['extract_qd', 'experiment.launch', 'task:=' + run.task, 'algorithm:=' + run.preset,
+    cmd += ['task:=' + run.task, 'algorithm:=' + run.preset,
             'seed:=%d' % run.seed, 'output_dir:=' + run.directory, 'config:=' + overlay_path,
             'workers:=%d' % int(options.get('workers', 2)),
             'worker_threads:=%d' % int(options.get('worker_threads', 1)),

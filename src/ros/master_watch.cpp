@@ -61,6 +61,8 @@ void MasterWatch::loop() {
 }
 
 bool MasterWatch::check_once() {
+  // A node shutting down unregisters itself: the master then rightly forgets it.
+  if (!ros::ok() || ros::isShuttingDown()) return false;
   const std::string me = ros::this_node::getName();
   XmlRpc::XmlRpcValue a = args({me});
   XmlRpc::XmlRpcValue pid;
@@ -78,8 +80,13 @@ bool MasterWatch::check_once() {
   const bool known = call("lookupNode", lookup_args, uri);
   if (known && now_pid == pid_) {
     unreachable_ = false;
+    strikes_ = 0;
     return true;
   }
+  // Twice in a row, so that a registration under way or a shutdown starting is not taken for a
+  // new master.
+  if (++strikes_ < 2 || !ros::ok() || ros::isShuttingDown()) return false;
+  strikes_ = 0;
   const int old_pid = pid_;
   pid_ = now_pid;
   unreachable_ = false;

@@ -44,6 +44,7 @@ class MasterWatch {
   bool stop_ = false;
   bool unreachable_ = false;
   int pid_ = -1;
+  int strikes_ = 0;
   std::atomic<std::uint64_t> registrations_{0};
   std::thread thread_;
 };

@@ -28,11 +28,14 @@ class PgaWalker(unittest.TestCase):
 
         # Every result of an optimisation job carries one trajectory per sample, 4 bytes a value.
         bag_path = os.path.join(out, 'evaluations.bag')
-        answered, trajectories, steps, config = set(), 0, 0, None
+        answered, trajectories, steps, config, records = set(), 0, 0, None, {}
         with rosbag.Bag(bag_path) as bag:
             for topic, msg, _ in bag.read_messages():
                 if topic.endswith('experiment_config'):
                     config = yaml.safe_load(msg.data)
+                if topic.endswith('evaluation_requests'):
+                    for j in msg.jobs:
+                        records[j.id] = j.record_transitions
                 if not topic.endswith('evaluation_results'):
                     continue
                 for r in msg.results:
@@ -40,7 +43,11 @@ class PgaWalker(unittest.TestCase):
                         self.assertEqual(len(r.trajectories), 0)
                         continue
                     answered.add(r.job_id)
-                    self.assertEqual(len(r.trajectories), len(r.fitness), 'job %d' % r.job_id)
+                    # Offspring carry one trajectory per sample; re-evaluated elites none (the
+                    # authors' emitter learns from its offspring only).
+                    self.assertIn(r.job_id, records, 'job %d answered before it was requested' % r.job_id)
+                    expected = len(r.fitness) if records[r.job_id] else 0
+                    self.assertEqual(len(r.trajectories), expected, 'job %d' % r.job_id)
                     for t in r.trajectories:
                         trajectories += 1
                         steps += t.steps

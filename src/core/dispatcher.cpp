@@ -50,6 +50,10 @@ void Dispatcher::resend(std::uint64_t job_id, const std::string& not_to) {
   last_worker_[job_id] = not_to;
 }
 
+void Dispatcher::requeue(std::uint64_t job_id) {
+  if (attempts_.count(job_id) && std::find(queue_.begin(), queue_.end(), job_id) == queue_.end()) queue_.push_back(job_id);
+}
+
 void Dispatcher::completed(std::uint64_t job_id) {
   attempts_.erase(job_id);
   last_worker_.erase(job_id);
@@ -150,13 +154,16 @@ std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::stri
   if (!copies_.empty()) {
     std::sort(copies_.begin(), copies_.end(), [](const Copy& a, const Copy& b) { return a.job_id < b.job_id; });
     std::map<std::string, std::vector<std::uint64_t>> by_worker;
+    std::map<std::uint64_t, std::set<std::string>> placed;  // two copies of a job never share a worker
     for (const Copy& c : copies_) {
       if (!attempts_.count(c.job_id)) continue;
       const std::string* best = nullptr;
+      std::set<std::string>& taken = placed[c.job_id];
       for (const std::string& w : targets) {
-        if (std::find(c.avoid.begin(), c.avoid.end(), w) != c.avoid.end()) continue;
+        if (taken.count(w) || std::find(c.avoid.begin(), c.avoid.end(), w) != c.avoid.end()) continue;
         if (!best || load[w] < load[*best]) best = &w;
       }
+      if (best) taken.insert(*best);
       if (!best) {
         unplaced_.push_back(c.job_id);
         continue;

@@ -152,6 +152,7 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
       continue;
     }
     ++worker.results_accepted;
+    if (rr.result.ok) ++worker.ok_answers;
     ++report.accepted;
     add_answer(e, Answer{b.worker, std::move(rr.result)}, now);
   }
@@ -183,7 +184,7 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
   // worker when there is one); copies are re-decided by the ledger.
   for (std::uint64_t id : sb.job_ids) {
     const auto e = entries_.find(id);
-    if (e == entries_.end() || e->second->settled || e->second->answered_by(b.worker)) continue;
+    if (e == entries_.end() || e->second->settled) continue;
     if (sb.purpose == BatchPurpose::kWork && e->second->answers.empty() && e->second->holders.empty()) {
       if (mode_ == Mode::kLive) dispatcher_.resend(id, b.worker);
     } else {

@@ -256,7 +256,9 @@ std::vector<RequestBatch> DistributedRun::publish(const std::vector<Assignment>&
     sb.worker = a.worker;
     sb.sent = now;
     sb.purpose = p;
+    std::set<std::uint64_t> in_batch;
     for (std::uint64_t id : a.job_ids) {
+      if (!in_batch.insert(id).second) continue;  // never the same job twice in one batch
       const Job* job = job_of(id);
       const auto it = entries_.find(id);
       if (it != entries_.end() && p == BatchPurpose::kCopy && it->second->queued_copies > 0) {
@@ -319,11 +321,12 @@ void DistributedRun::handle_late(double now) {
         health_.fault(b.worker, "missed a deadline: " + why, now);
       }
     }
-    if (b.purpose == BatchPurpose::kCopy)
-      for (std::uint64_t id : lb.job_ids) {
-        const auto e = entries_.find(id);
-        if (e != entries_.end()) evaluate(*e->second, now);
-      }
+    // A job that has answers already needs copies, not the primary resend the dispatcher makes.
+    for (std::uint64_t id : lb.job_ids) {
+      const auto e = entries_.find(id);
+      if (e != entries_.end() && (b.purpose == BatchPurpose::kCopy || !e->second->answers.empty()))
+        evaluate(*e->second, now);
+    }
   }
 }
 
@@ -416,6 +419,16 @@ std::vector<RequestBatch> DistributedRun::step(double now) {
     if (e != entries_.end()) evaluate(*e->second, now);
   }
   copy_retry_.clear();
+  // A sweep twice a second: every unsettled job with answers but nothing out for it gets the copy
+  // it needs (a safety net under the event-driven requests above).
+  if (now - last_sweep_ >= 0.5) {
+    last_sweep_ = now;
+    for (const auto& g : groups_)
+      for (std::uint64_t id : g->job_ids) {
+        Entry& e = *entries_.at(id);
+        if (!e.settled && e.holders.empty() && e.queued_copies == 0) evaluate(e, now);
+      }
+  }
   if (copies || dispatcher_.queued() > 0) {
     std::vector<RequestBatch> more = publish(dispatcher_.poll(now, eligible), now, BatchPurpose::kWork);
     for (auto& r : more) sent.push_back(std::move(r));

@@ -105,10 +105,22 @@ void DistributedRun::apply(const FarmDecision& d) {
   if (d.kind == FarmDecision::Kind::kGiveUp || e.answers.empty()) {
     settle_failed(e, d.reason);
   } else {
+    // The value with the most credible support wins; a tie between disagreeing answers fails.
     std::vector<std::size_t> rep, klass, support;
     classify(e.answers, rep, klass, support);
-    if (rep.size() == 1) {
-      settle(e, rep[0]);
+    const std::vector<std::size_t> credible = credible_support(e, klass, rep.size());
+    std::size_t best = 0;
+    bool tie = false;
+    for (std::size_t c = 1; c < rep.size(); ++c) {
+      if (credible[c] > credible[best]) {
+        best = c;
+        tie = false;
+      } else if (credible[c] == credible[best]) {
+        tie = true;
+      }
+    }
+    if (!tie) {
+      settle(e, rep[best]);
     } else {
       settle_failed(e, "its answers disagree and " + d.reason);
     }
@@ -128,9 +140,10 @@ void DistributedRun::evaluate(Entry& e, double now) {
     log(LogLevel::kWarn, "answers for job " + std::to_string(e.job_id) + " disagree (" + who + ")" +
                              (mode_ == Mode::kLive ? "; another worker settles it" : ""));
   }
+  const std::vector<std::size_t> credible = credible_support(e, klass, k);
   std::size_t chosen = Entry::kNone;
   for (std::size_t c = 0; c < k && chosen == Entry::kNone; ++c)
-    if (support[c] >= need(e, e.answers[rep[c]].result.ok, k)) chosen = c;
+    if (credible[c] >= need(e, e.answers[rep[c]].result.ok, k)) chosen = c;
   if (chosen == Entry::kNone) {
     if (e.settled && !e.failed) unsettle(e);
     request_copies(e);
@@ -158,21 +171,39 @@ void DistributedRun::evaluate(Entry& e, double now) {
   }
 }
 
+std::vector<std::size_t> DistributedRun::credible_support(const Entry& e, const std::vector<std::size_t>& klass,
+                                                          std::size_t classes) const {
+  // A failure is confirmed only by workers that have shown they can evaluate (an OK answer):
+  // two broken workers that fail everything must not confirm each other.
+  std::vector<std::size_t> credible(classes, 0);
+  for (std::size_t i = 0; i < e.answers.size(); ++i) {
+    const WorkerRecord* r = health_.find(e.answers[i].worker);
+    if (e.answers[i].result.ok || (r && r->ok_answers > 0)) ++credible[klass[i]];
+  }
+  return credible;
+}
+
 void DistributedRun::request_copies(Entry& e) {
   if (mode_ != Mode::kLive || e.settled) return;
   std::size_t wanted = 0;
   if (e.answers.empty()) {
-    // The primary is queued or out; an audited job adds its copy once the primary is out.
+    // Nothing out and nothing answered (its workers were lost, banned or answered badly): send it
+    // again. Else the primary is out; an audited job adds its copy once the primary is out.
+    if (e.holders.empty() && e.queued_copies == 0) {
+      dispatcher_.requeue(e.job_id);
+      return;
+    }
     if (!e.audited || e.holders.empty()) return;
     wanted = e.holders.size() + e.queued_copies >= 2 ? 0 : 1;
   } else {
     std::vector<std::size_t> rep, klass, support;
     classify(e.answers, rep, klass, support);
+    const std::vector<std::size_t> credible = credible_support(e, klass, rep.size());
     std::size_t best = 0;
     for (std::size_t c = 1; c < rep.size(); ++c)
-      if (support[c] > support[best]) best = c;
+      if (credible[c] > credible[best]) best = c;
     const std::size_t n = need(e, e.answers[rep[best]].result.ok, rep.size());
-    const std::size_t have = support[best] + e.holders.size() + e.queued_copies;
+    const std::size_t have = credible[best] + e.holders.size() + e.queued_copies;
     wanted = n > have ? 1 : 0;
   }
   if (wanted == 0) return;
@@ -238,6 +269,28 @@ void DistributedRun::ban(const std::string& worker, const std::string& why, doub
                            (earlier == 0 ? std::string("none of its answers was applied unchecked before")
                                          : std::to_string(earlier) + " of its unaudited answers were applied in earlier "
                                                                      "rounds before it was caught"));
+}
+
+std::string DistributedRun::describe_unsettled(std::size_t limit) const {
+  std::string out;
+  std::size_t n = 0;
+  for (const auto& g : groups_) {
+    for (std::uint64_t id : g->job_ids) {
+      const Entry& e = *entries_.at(id);
+      if (e.settled) continue;
+      if (++n > limit) continue;
+      out += "job " + std::to_string(id) + (e.audited ? " (audited)" : "") + ": answers";
+      for (const Answer& a : e.answers) out += " " + a.worker + (a.result.ok ? "=ok" : "=failed");
+      out += "; held by";
+      for (const std::string& w : e.holders) out += " " + w;
+      out += "; asked";
+      for (const std::string& w : e.asked) out += " " + w;
+      out += "; copies queued " + std::to_string(e.queued_copies) + ", sent " + std::to_string(e.copies_sent) +
+             (dispatcher_.outstanding(id) ? "; outstanding" : "; NOT outstanding") + "\n";
+    }
+  }
+  if (n > limit) out += "... " + std::to_string(n - limit) + " more\n";
+  return out;
 }
 
 void DistributedRun::flush(double now) {

@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
+
 #include "farm_harness.hpp"
 
 namespace eqd {
@@ -287,6 +289,75 @@ TEST(DistributedRun, AReplayOfTheTrafficTakesTheLiveDecisions) {
   EXPECT_EQ(replay.algorithm().generation(), e.run.generations);
   EXPECT_EQ(test::archive_text(replay.algorithm().container()), live);
   EXPECT_EQ(replay.health().find("/liar")->state, WorkerState::kBanned);
+}
+
+TEST(DistributedRun, ASilentWorkerAndALiarInOneFarm) {
+  const Experiment e = compose_experiment({"arm_fitness_noise", "eme", "",
+                                           {"run.seed=26", "run.generations=40", "run.output=/tmp/eqd_farm_unused"}});
+  FarmConfig c = farm_config(0.05);
+  c.health.deadline_floor_s = 2.0;
+  Farm farm(e, c);
+  farm.add("/silent", Behaviour::kSilent);
+  farm.add("/liar", Behaviour::kLiar);
+  farm.add("/simulator_2", Behaviour::kHonest, 0.0001);
+  farm.add("/simulator_1", Behaviour::kHonest, 0.0001);
+  farm.run_to_end(300);
+  if (!farm.run->done() || std::getenv("EQD_FARM_LOG"))
+    for (const auto& l : farm.log) std::printf("%s\n", l.c_str());
+  ASSERT_TRUE(farm.run->done()) << "stalled at generation " << farm.run->algorithm().generation() << ":\n"
+                                << farm.run->describe_unsettled();
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  EXPECT_EQ(record(farm, "/liar").state, WorkerState::kBanned);
+  EXPECT_EQ(record(farm, "/silent").state, WorkerState::kQuarantined);
+}
+
+TEST(DistributedRun, RandomFarmsAlwaysFinishWithTheHonestArchiveAndReplayToIt) {
+  // Mixed farms from a seeded generator: two honest workers at least, then any of the
+  // misbehaviours at random speeds; liars only with audits (nothing could catch them otherwise).
+  const int scenarios = std::getenv("EQD_FARM_SCENARIOS") ? std::atoi(std::getenv("EQD_FARM_SCENARIOS")) : 24;
+  const Experiment experiments[] = {arm(6), arm(4, "adapt_me"), arm(6, "deep_grid")};
+  const std::string references[] = {reference_archive(experiments[0]), reference_archive(experiments[1]),
+                                    reference_archive(experiments[2])};
+  Rng rng(2024);
+  const Behaviour bad[] = {Behaviour::kSilent, Behaviour::kMalformed, Behaviour::kFailing, Behaviour::kLiar,
+                           Behaviour::kBadStatus, Behaviour::kHonest};
+  for (int scenario = 0; scenario < scenarios; ++scenario) {
+    const Experiment& e = experiments[scenario % 3];
+    const std::string& reference = references[scenario % 3];
+    const bool audits = scenario % 2 == 0;
+    FarmConfig c = farm_config(audits ? 0.3 : 0.0);
+    c.health.deadline_floor_s = 0.2 + 0.1 * (scenario % 3);
+    c.health.backoff_s = 0.1 * (scenario % 4);
+    Farm farm(e, c, {}, 0.001 + 0.001 * (scenario % 5));
+    std::string names;
+    farm.add("/h1", Behaviour::kHonest, 0.0005 * (1 + rng() % 8));
+    farm.add("/h2", Behaviour::kHonest, 0.0005 * (1 + rng() % 8));
+    const int extra = 1 + static_cast<int>(rng() % 3);
+    int liars = 0;
+    for (int k = 0; k < extra; ++k) {
+      Behaviour b = bad[rng() % 6];
+      // One liar at most: two that tell the same lie outvote an honest worker (README, threat model).
+      if (b == Behaviour::kLiar && (!audits || liars++ > 0)) b = Behaviour::kSilent;
+      const std::string name = "/w" + std::to_string(k);
+      farm.add(name, b, 0.0005 * (1 + rng() % 8));
+      names += name + "=" + std::to_string(static_cast<int>(b)) + " ";
+    }
+    farm.run_to_end(300);
+    ASSERT_TRUE(farm.run->done()) << "scenario " << scenario << " (" << names << ") stalled at generation "
+                                  << farm.run->algorithm().generation() << ":\n" << farm.run->describe_unsettled();
+    const bool same = test::archive_text(farm.run->algorithm().container()) == reference;
+    EXPECT_TRUE(same) << "scenario " << scenario << " (" << e.algorithm.name << ", audits " << audits << ", " << names
+                      << "): another archive";
+    if (!same && std::getenv("EQD_FARM_LOG"))
+      for (const auto& l : farm.log) std::printf("%s\n", l.c_str());
+    DistributedRun replay(e, FarmConfig::from_yaml(c.to_yaml()), {}, "run-test", DistributedRun::Mode::kReplay);
+    for (auto& rec : farm.recorded) {
+      if (rec.kind == Farm::Recorded::kRequest) replay.record_sent(rec.request);
+      if (rec.kind == Farm::Recorded::kResults) replay.receive(rec.results, 0.0);
+      if (rec.kind == Farm::Recorded::kDecision) replay.apply(rec.decision);
+    }
+    EXPECT_TRUE(test::archive_text(replay.algorithm().container()) == reference) << "replay of scenario " << scenario;
+  }
 }
 
 TEST(DistributedRun, BadSettingsAreRefusedWithTheirKey) {

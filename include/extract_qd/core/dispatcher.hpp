@@ -53,6 +53,9 @@ class Dispatcher {
   // Sends an outstanding job again at the next poll, to another worker than `not_to` when there
   // is one (its answer was malformed). Counts as an attempt.
   void resend(std::uint64_t job_id, const std::string& not_to);
+  // Queues an outstanding job for the next poll unless it is queued already (no attempt counted
+  // until it is sent).
+  void requeue(std::uint64_t job_id);
   // The job has its answer (accepted, or failed by the optimiser); forget it.
   void completed(std::uint64_t job_id);
   // A completed job is open again (its answer was withdrawn): outstanding, not queued.

@@ -114,6 +114,9 @@ class DistributedRun {
   bool done() const { return done_; }
   const CorrectedArchive& final_correction() const { return final_; }
 
+  // The unsettled jobs of open rounds and corrections, what each waits for (diagnostics).
+  std::string describe_unsettled(std::size_t limit = 20) const;
+
   // Decisions taken from the clock since the last call, to record for a replay.
   std::vector<FarmDecision> take_decisions();
 
@@ -147,6 +150,8 @@ class DistributedRun {
   void request_copies(Entry& entry);
   void ban(const std::string& worker, const std::string& why, double now);
   std::size_t need(const Entry& entry, bool value_ok, std::size_t classes) const;
+  std::vector<std::size_t> credible_support(const Entry& entry, const std::vector<std::size_t>& klass,
+                                            std::size_t classes) const;
 
   // dispatching (distributed_run.cpp)
   std::vector<RequestBatch> publish(const std::vector<Assignment>& assignments, double now, BatchPurpose purpose);
@@ -184,6 +189,7 @@ class DistributedRun {
   std::shared_ptr<Correction> final_run_correction_;
   std::uint64_t next_correction_tag_ = 1;
   bool done_ = false;
+  double last_sweep_ = -1e300;
   CorrectedArchive final_;
   std::vector<FarmDecision> decisions_;
   struct PendingBan {

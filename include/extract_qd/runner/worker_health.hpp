@@ -41,6 +41,7 @@ struct WorkerRecord {
   std::uint64_t late = 0;            // batches that missed their deadline
   std::uint64_t rejected = 0;        // batches holding malformed results
   std::uint64_t results_accepted = 0;
+  std::uint64_t ok_answers = 0;      // accepted answers with status OK (what makes its failures credible)
   std::uint64_t results_rejected = 0;
   std::uint64_t failures = 0;        // STATUS_FAILED results
   std::uint64_t false_failures = 0;  // ... for jobs other workers evaluated fine

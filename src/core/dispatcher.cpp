@@ -84,7 +84,8 @@ std::vector<std::string> Dispatcher::workers_holding(std::uint64_t job_id) const
 
 std::vector<Assignment> Dispatcher::poll(double now) { return poll(now, live_workers(now)); }
 
-std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::string>& eligible) {
+std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::string>& eligible,
+                                         const std::vector<std::string>& fallback) {
   const std::vector<std::string> live = live_workers(now);
   // Late batches and batches of dead workers give their unanswered jobs back to the queue;
   // copies are reported only.
@@ -121,12 +122,16 @@ std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::stri
   std::sort(targets.begin(), targets.end());
   targets.erase(std::unique(targets.begin(), targets.end()), targets.end());
 
+  std::vector<std::string> spare;
+  for (const std::string& w : fallback)
+    if (std::binary_search(live.begin(), live.end(), w) && !std::binary_search(targets.begin(), targets.end(), w))
+      spare.push_back(w);
   std::vector<Assignment> out;
-  if (targets.empty()) return out;
+  if (targets.empty() && spare.empty()) return out;
   std::map<std::string, std::size_t> load;  // jobs given to each target by this poll
   queue_.erase(std::remove_if(queue_.begin(), queue_.end(), [&](std::uint64_t id) { return !attempts_.count(id); }),
                queue_.end());
-  if (!queue_.empty()) {
+  if (!queue_.empty() && !targets.empty()) {
     std::sort(queue_.begin(), queue_.end());
     queue_.erase(std::unique(queue_.begin(), queue_.end()), queue_.end());
     const std::size_t batches = std::min(queue_.size(), targets.size() * config_.chunks_per_worker);
@@ -159,9 +164,12 @@ std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::stri
       if (!attempts_.count(c.job_id)) continue;
       const std::string* best = nullptr;
       std::set<std::string>& taken = placed[c.job_id];
-      for (const std::string& w : targets) {
-        if (taken.count(w) || std::find(c.avoid.begin(), c.avoid.end(), w) != c.avoid.end()) continue;
-        if (!best || load[w] < load[*best]) best = &w;
+      for (const std::vector<std::string>* pool : {&targets, &spare}) {
+        for (const std::string& w : *pool) {
+          if (taken.count(w) || std::find(c.avoid.begin(), c.avoid.end(), w) != c.avoid.end()) continue;
+          if (!best || load[w] < load[*best]) best = &w;
+        }
+        if (best) break;
       }
       if (best) taken.insert(*best);
       if (!best) {

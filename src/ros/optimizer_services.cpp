@@ -65,7 +65,7 @@ void OptimizerNode::write_workers_json() const {
   const FarmStats s = run_->stats(now());
   out << "\n  ],\n  \"late_batches\": " << s.late_batches << ",\n  \"audited_jobs\": " << s.audited_jobs
       << ",\n  \"audit_mismatches\": " << s.audit_mismatches << ",\n  \"copy_evaluations\": " << s.copy_evaluations
-      << ",\n  \"unsigned_rejected\": " << s.unsigned_rejected << ",\n  \"rejected_results\": " << s.rejected_results
+      << ",\n  \"waived_jobs\": " << s.waived_jobs << ",\n  \"unsigned_rejected\": " << s.unsigned_rejected << ",\n  \"rejected_results\": " << s.rejected_results
       << "\n}\n";
 }
 

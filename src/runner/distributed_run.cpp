@@ -394,6 +394,9 @@ std::vector<RequestBatch> DistributedRun::step(double now) {
   handle_late(now);
   handle_exhausted(now);
   std::vector<std::string> eligible = eligible_workers(now);
+  std::vector<std::string> fallback;  // quarantined workers take copies nobody else can
+  for (const std::string& w : dispatcher_.live_workers(now))
+    if (health_.quarantined(w)) fallback.push_back(w);
   if (eligible.empty()) {
     // Everyone live is quarantined: use them anyway rather than stall (never a banned one).
     for (const std::string& w : dispatcher_.live_workers(now))
@@ -402,7 +405,7 @@ std::vector<RequestBatch> DistributedRun::step(double now) {
       log_throttled(LogLevel::kWarn, "all quarantined", now, 30.0,
                     "every live worker is quarantined; sending work to them anyway");
   }
-  std::vector<RequestBatch> sent = publish(dispatcher_.poll(now, eligible), now, BatchPurpose::kWork);
+  std::vector<RequestBatch> sent = publish(dispatcher_.poll(now, eligible, fallback), now, BatchPurpose::kWork);
   // Audited jobs just sent once: their second copy goes to another worker now.
   bool copies = false;
   for (const RequestBatch& r : sent) {
@@ -410,7 +413,7 @@ std::vector<RequestBatch> DistributedRun::step(double now) {
     for (const Job& j : r.jobs) {
       const auto e = entries_.find(j.id);
       if (e == entries_.end() || !e->second->audited) continue;
-      request_copies(*e->second);
+      request_copies(*e->second, now);
       copies = copies || e->second->queued_copies > 0;
     }
   }
@@ -430,7 +433,7 @@ std::vector<RequestBatch> DistributedRun::step(double now) {
       }
   }
   if (copies || dispatcher_.queued() > 0) {
-    std::vector<RequestBatch> more = publish(dispatcher_.poll(now, eligible), now, BatchPurpose::kWork);
+    std::vector<RequestBatch> more = publish(dispatcher_.poll(now, eligible, fallback), now, BatchPurpose::kWork);
     for (auto& r : more) sent.push_back(std::move(r));
   }
   handle_unplaced(now);

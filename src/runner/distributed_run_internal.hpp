@@ -50,6 +50,7 @@ struct DistributedRun::Entry {
   std::size_t copies_sent = 0;
   bool primary_exhausted = false;
   bool conflict = false;
+  double conflict_since = 0.0;         // when its answers first disagreed
   bool answered_by(const std::string& worker) const {
     for (const Answer& a : answers)
       if (a.worker == worker) return true;

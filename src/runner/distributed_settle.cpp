@@ -95,7 +95,11 @@ void DistributedRun::unsettle(Entry& e) {
 
 void DistributedRun::waive(Entry& e, const std::string& why) {
   decisions_.push_back({FarmDecision::Kind::kWaive, e.job_id, why});
+  ++counters_.waived_jobs;
   apply(decisions_.back());
+  log_throttled(LogLevel::kWarn, "waive", last_sweep_, 30.0,
+                "job " + std::to_string(e.job_id) + ": " + why + "; its answers decide (" +
+                    std::to_string(counters_.waived_jobs) + " jobs so far went unchecked this way)");
 }
 
 void DistributedRun::apply(const FarmDecision& d) {
@@ -134,6 +138,7 @@ void DistributedRun::evaluate(Entry& e, double now) {
   const std::size_t k = rep.size();
   if (k > 1 && !e.conflict) {
     e.conflict = true;
+    e.conflict_since = now;
     ++counters_.audit_mismatches;
     std::string who;
     for (std::size_t c = 0; c < k; ++c) who += (c ? " vs " : "") + e.answers[rep[c]].worker;
@@ -146,7 +151,7 @@ void DistributedRun::evaluate(Entry& e, double now) {
     if (credible[c] >= need(e, e.answers[rep[c]].result.ok, k)) chosen = c;
   if (chosen == Entry::kNone) {
     if (e.settled && !e.failed) unsettle(e);
-    request_copies(e);
+    request_copies(e, now);
     return;
   }
   if (!e.settled || e.failed || klass[e.value] != chosen) settle(e, rep[chosen]);
@@ -183,7 +188,16 @@ std::vector<std::size_t> DistributedRun::credible_support(const Entry& e, const 
   return credible;
 }
 
-void DistributedRun::request_copies(Entry& e) {
+bool DistributedRun::disagreement_pending(const Entry& e, double now) const {
+  if (!e.conflict || now - e.conflict_since >= config_.health.deadline_ceiling_s) return false;
+  std::vector<std::size_t> rep, klass, support;
+  classify(e.answers, rep, klass, support);
+  std::vector<std::size_t> credible = credible_support(e, klass, rep.size());
+  std::sort(credible.rbegin(), credible.rend());
+  return credible.size() > 1 && credible[0] == credible[1];  // no majority yet: a third opinion is due
+}
+
+void DistributedRun::request_copies(Entry& e, double now) {
   if (mode_ != Mode::kLive || e.settled) return;
   std::size_t wanted = 0;
   if (e.answers.empty()) {
@@ -207,11 +221,16 @@ void DistributedRun::request_copies(Entry& e) {
     wanted = n > have ? 1 : 0;
   }
   if (wanted == 0) return;
-  if (e.copies_sent + e.queued_copies >= config_.dispatch.max_attempts) {
+  // Copies are bounded, except for a disagreement still young enough to wait out (a third
+  // worker may return within result_timeout).
+  if (e.copies_sent + e.queued_copies >= config_.dispatch.max_attempts && !disagreement_pending(e, now)) {
+    if (e.answers.empty()) return;  // its primary is out: that answer comes first
     waive(e, "no agreement after " + std::to_string(e.copies_sent) + " extra copies");
     return;
   }
-  std::vector<std::string> avoid(e.asked.begin(), e.asked.end());
+  // Distinct answers matter, not distinct sends: a worker whose answer was lost may be asked again.
+  std::vector<std::string> avoid(e.holders.begin(), e.holders.end());
+  for (const Answer& a : e.answers) avoid.push_back(a.worker);
   for (const std::string& w : health_.in_state(WorkerState::kBanned)) avoid.push_back(w);
   dispatcher_.submit_copy(e.job_id, avoid);
   ++e.queued_copies;
@@ -224,15 +243,22 @@ void DistributedRun::handle_unplaced(double now) {
     if (it == entries_.end()) continue;
     Entry& e = *it->second;
     if (e.queued_copies > 0) --e.queued_copies;
-    if (e.settled) continue;
-    // Wait for a sound worker that has not seen the job (it may be backing off); else decide now.
+    // Not answered yet: its primary decides first (a copy is asked for again after its answer).
+    if (e.settled || e.answers.empty()) continue;
+    // Wait for any live worker that has not seen the job (backing off, or quarantined: it takes
+    // copies); with none at all, decide now.
     bool worth_waiting = false;
     for (const std::string& w : live)
-      if (!health_.banned(w) && !health_.quarantined(w) && !e.asked.count(w)) worth_waiting = true;
+      if (!health_.banned(w) && !e.holders.count(w) && !e.answered_by(w)) worth_waiting = true;
     if (worth_waiting) {
       copy_retry_.insert(id);
+    } else if (disagreement_pending(e, now)) {
+      copy_retry_.insert(id);
+      log_throttled(LogLevel::kWarn, "tie", now, 10.0,
+                    "answers for job " + std::to_string(id) + " disagree and no third worker is there to settle it; "
+                    "waiting up to result_timeout for one");
     } else {
-      waive(e, std::string("no other worker can ") + (e.audited ? "audit" : "confirm") + " it");
+      waive(e, std::string("no other worker can ") + (e.conflict ? "settle its disagreement" : e.audited ? "audit it" : "confirm it"));
     }
   }
 }

@@ -8,11 +8,12 @@
               in would show in the archive)
   bad_status  answers every batch with an unknown result status (7)
   forger      a node without the key: unsigned heartbeats under its own name, and forged results
-              for the batches of other workers, under their names, unsigned and signed with a
-              wrong key
+              for the first batches of other workers (FORGED_BATCHES), under their names, unsigned
+              and signed with a wrong key
 ~key_file: sign heartbeats and results with this key (the run's shared key, or any other).
 ~task: the task it claims to run (default arm_fitness_noise); ~descriptor_dimension (2).
 """
+import struct
 import threading
 
 import rospy
@@ -20,6 +21,8 @@ import rospy
 from extract_qd.msg import EvaluationRequest, EvaluationResults, JobResult, WorkerStatus
 
 import eqd_test_support as support
+
+FORGED_BATCHES = 40  # the forger forges this many batches, then only heartbeats
 
 
 class FarmWorker(object):
@@ -34,10 +37,14 @@ class FarmWorker(object):
         self.wrong_key = b'not-the-key-of-this-run-0123456789'
         self.lock = threading.Lock()
         self.answered = 0
+        self.forged = 0
         self.results_pub = rospy.Publisher('evaluation_results', EvaluationResults, queue_size=1000)
         self.status_pub = rospy.Publisher('worker_status', WorkerStatus, queue_size=10)
-        self.requests_sub = rospy.Subscriber('evaluation_requests', EvaluationRequest, self.on_request,
-                                             queue_size=10000, tcp_nodelay=True)
+        # Every request reaches every worker; Python deserialises only those it acts on (the
+        # addressee is the second field), so this node does not slow the machine it shares.
+        if self.behaviour != 'silent':
+            self.requests_sub = rospy.Subscriber('evaluation_requests', rospy.AnyMsg, self.on_raw_request,
+                                                 queue_size=10000, tcp_nodelay=True)
         self.timer = rospy.Timer(rospy.Duration(0.25), self.beat)
         rospy.loginfo('farm worker %s: %s%s', self.name, self.behaviour, ' (signing)' if self.key else '')
 
@@ -53,6 +60,22 @@ class FarmWorker(object):
                              descriptors=[0.5] * (j.samples * self.dim)) for j in req.jobs]
         return EvaluationResults(run_id=req.run_id, worker_id=worker, batch_id=req.batch_id, compute_time=0.001,
                                  results=results)
+
+    def on_raw_request(self, raw):
+        buff = raw._buff
+        (n,) = struct.unpack_from('<I', buff, 0)            # run_id
+        (m,) = struct.unpack_from('<I', buff, 4 + n)        # worker_id
+        addressee = buff[8 + n:8 + n + m].decode('utf-8', 'replace')
+        mine = addressee == self.name
+        if self.behaviour == 'forger':
+            if mine or self.forged >= FORGED_BATCHES:
+                return
+            self.forged += 1
+        elif not mine:
+            return
+        req = EvaluationRequest()
+        req.deserialize(buff)
+        self.on_request(req)
 
     def on_request(self, req):
         if self.behaviour == 'forger':

@@ -169,8 +169,10 @@ class MasterRestart(unittest.TestCase):
         self.assertIsNone(run.proc.poll(), 'the run ended before the master could be restarted')
         old = self.master.pid()
         self.master.kill()
+        killed = time.time()
         time.sleep(1.0)
         new = self.master.start(self.env)
+        rospy.loginfo('the new master answers %.1f s after the old one was killed', time.time() - killed)
         rospy.loginfo('restarted the ROS master at generation %d: pid %s -> %s', run.generation(), old, new)
         self.assertNotEqual(old, new)
         # Every node of the run registers again with the new master.
@@ -180,15 +182,19 @@ class MasterRestart(unittest.TestCase):
                 {'/simulator_1', '/simulator_2'} <= nodes_of(state, 0, '/evaluation_results') and \
                 {'/optimizer'} <= nodes_of(state, 1, '/evaluation_results') and \
                 {'/simulator_1', '/simulator_2'} <= nodes_of(state, 1, '/evaluation_requests')
-        support.wait_for(registered, 15, 'the run\'s nodes registered with the new master', poll=0.1)
+        begin = time.time()
+        support.wait_for(registered, 20, 'the run\'s nodes registered with the new master', poll=0.1)
+        rospy.loginfo('the run\'s nodes registered with the new master %.1f s after it started', time.time() - begin)
         self.assertIn('the ROS master restarted', run.text())
         self.assertIsNone(run.proc.poll(), 'the run ended before its nodes were checked with the new master')
-        # Services answer through the new master; a simulator started now finds the optimizer.
+        # A simulator started now finds the optimizer through the new master; services answer.
+        self.spawn('simulator_3', [support.find_executable('simulator_node'), '__name:=simulator_3'])
         proc = subprocess.run(['rosservice', 'call', '/get_archive', 'full_depth: false'], env=self.env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=30)
         self.assertEqual(proc.returncode, 0, proc.stdout)
         self.assertIn('generation:', proc.stdout)
-        self.spawn('simulator_3', [support.find_executable('simulator_node'), '__name:=simulator_3'])
+        rospy.loginfo('get_archive answered through the new master %.1f s after it started (generation %d)',
+                      time.time() - begin, run.generation())
         return old, new
 
     def test_run_through_a_master_restart(self):

@@ -331,7 +331,14 @@ TEST(DistributedRun, RandomFarmsAlwaysFinishWithTheHonestArchiveAndReplayToIt) {
     Farm farm(e, c, {}, 0.001 + 0.001 * (scenario % 5));
     std::string names;
     farm.add("/h1", Behaviour::kHonest, 0.0005 * (1 + rng() % 8));
-    farm.add("/h2", Behaviour::kHonest, 0.0005 * (1 + rng() % 8));
+    test::FakeWorker& h2 = farm.add("/h2", Behaviour::kHonest, 0.0005 * (1 + rng() % 8));
+    // Half the farms lose an honest worker for a while (a network cut, a restarted master's
+    // reconnection) or some of its answers.
+    if (scenario % 4 < 2) {
+      h2.offline_from = 0.05 * static_cast<double>(rng() % 20);
+      h2.offline_until = h2.offline_from + 0.5 + 0.1 * static_cast<double>(rng() % 30);
+      h2.drop_rate = 0.02 * static_cast<double>(rng() % 5);
+    }
     const int extra = 1 + static_cast<int>(rng() % 3);
     int liars = 0;
     for (int k = 0; k < extra; ++k) {
@@ -342,6 +349,7 @@ TEST(DistributedRun, RandomFarmsAlwaysFinishWithTheHonestArchiveAndReplayToIt) {
       farm.add(name, b, 0.0005 * (1 + rng() % 8));
       names += name + "=" + std::to_string(static_cast<int>(b)) + " ";
     }
+    if (std::getenv("EQD_FARM_ONLY") && std::atoi(std::getenv("EQD_FARM_ONLY")) != scenario) continue;
     farm.run_to_end(300);
     ASSERT_TRUE(farm.run->done()) << "scenario " << scenario << " (" << names << ") stalled at generation "
                                   << farm.run->algorithm().generation() << ":\n" << farm.run->describe_unsettled();

@@ -35,6 +35,11 @@ struct FakeWorker {
   double busy_until = 0.0;
   std::uint64_t batches = 0;
   bool alive = true;
+  // Disconnected (no heartbeat, requests and answers lost) in [offline_from, offline_until).
+  double offline_from = -1.0;
+  double offline_until = -1.0;
+  double drop_rate = 0.0;  // share of its answers lost on the way
+  bool offline(double now) const { return now >= offline_from && now < offline_until; }
 };
 
 inline std::string archive_text(const GridContainer& container) {
@@ -90,7 +95,7 @@ class Farm {
     if (now - last_beat_ >= 0.25) {
       last_beat_ = now;
       for (auto& w : workers_) {
-        if (!w->alive) continue;
+        if (!w->alive || w->offline(now)) continue;
         Heartbeat hb;
         hb.worker = w->name;
         hb.task = experiment_.task->spec().name;
@@ -104,7 +109,7 @@ class Farm {
       requests_to[r.worker] += 1;
       recorded.push_back({Recorded::kRequest, r, {}, {}});
       for (auto& w : workers_)
-        if (w->alive && w->name == r.worker) answer(*w, r);
+        if (w->alive && !w->offline(now) && w->name == r.worker) answer(*w, r);
     }
     for (const FarmDecision& d : run->take_decisions()) recorded.push_back({Recorded::kDecision, {}, {}, d});
     while (!inbox_.empty() && inbox_.begin()->first <= now) {
@@ -164,13 +169,17 @@ class Farm {
     b.compute_time_s = w.per_job_s * static_cast<double>(r.jobs.size());
     if (w.behaviour != Behaviour::kUnsigned) w.key.sign(b);
     w.busy_until = std::max(w.busy_until, now) + b.compute_time_s;
-    inbox_.emplace(w.busy_until + latency_, std::move(b));
+    const double arrival = w.busy_until + latency_;
+    if (w.offline(arrival)) return;
+    if (w.drop_rate > 0.0 && std::uniform_real_distribution<double>(0.0, 1.0)(loss_) < w.drop_rate) return;
+    inbox_.emplace(arrival, std::move(b));
   }
 
   const Experiment& experiment_;
   double latency_;
   double last_beat_ = -1.0;
   std::multimap<double, ResultBatch> inbox_;
+  Rng loss_{77};
 };
 
 }  // namespace eqd::test

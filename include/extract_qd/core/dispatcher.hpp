@@ -73,8 +73,11 @@ class Dispatcher {
 
   // New batches to send: queued jobs, plus unanswered jobs of late batches or dead workers. New
   // work goes to `eligible` workers only (live ones outside quarantine; all live ones if omitted).
+  // Copies no eligible worker can take go to a `fallback` worker when one is free of their avoid
+  // list (quarantined workers: a copy never holds the run up).
   std::vector<Assignment> poll(double now);
-  std::vector<Assignment> poll(double now, const std::vector<std::string>& eligible);
+  std::vector<Assignment> poll(double now, const std::vector<std::string>& eligible,
+                               const std::vector<std::string>& fallback = {});
   // Jobs sent max_attempts times without an answer; each is returned once.
   std::vector<std::uint64_t> take_exhausted();
   // Batches that went late or lost their worker since the last call.

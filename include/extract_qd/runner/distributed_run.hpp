@@ -65,6 +65,7 @@ struct FarmStats {
   std::uint64_t audit_mismatches = 0;     // jobs whose answers disagreed
   std::uint64_t copy_evaluations = 0;     // samples sent as copies (audits, second opinions, probes)
   std::uint64_t unsigned_rejected = 0;    // messages refused for a missing or bad tag
+  std::uint64_t waived_jobs = 0;          // jobs no other worker could audit or confirm
 };
 
 class DistributedRun {
@@ -147,7 +148,8 @@ class DistributedRun {
   void waive(Entry& entry, const std::string& why);
   void flush(double now);  // pending bans, then finished groups
   void finish_group(Group& group, double now);
-  void request_copies(Entry& entry);
+  void request_copies(Entry& entry, double now);
+  bool disagreement_pending(const Entry& entry, double now) const;  // a tie still worth waiting out
   void ban(const std::string& worker, const std::string& why, double now);
   std::size_t need(const Entry& entry, bool value_ok, std::size_t classes) const;
   std::vector<std::size_t> credible_support(const Entry& entry, const std::vector<std::size_t>& klass,

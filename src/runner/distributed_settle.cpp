@@ -224,7 +224,7 @@ void DistributedRun::request_copies(Entry& e, double now) {
   // Copies are bounded, except for a disagreement still young enough to wait out (a third
   // worker may return within result_timeout).
   if (e.copies_sent + e.queued_copies >= config_.dispatch.max_attempts && !disagreement_pending(e, now)) {
-    if (e.answers.empty()) return;  // its primary is out: that answer comes first
+    if (e.answers.empty() || !e.holders.empty()) return;  // answers still out come first
     waive(e, "no agreement after " + std::to_string(e.copies_sent) + " extra copies");
     return;
   }
@@ -243,8 +243,9 @@ void DistributedRun::handle_unplaced(double now) {
     if (it == entries_.end()) continue;
     Entry& e = *it->second;
     if (e.queued_copies > 0) --e.queued_copies;
-    // Not answered yet: its primary decides first (a copy is asked for again after its answer).
-    if (e.settled || e.answers.empty()) continue;
+    // Not answered yet, or still out with a worker: those answers decide first (a copy is asked
+    // for again after them).
+    if (e.settled || e.answers.empty() || !e.holders.empty()) continue;
     // Wait for any live worker that has not seen the job (backing off, or quarantined: it takes
     // copies); with none at all, decide now.
     bool worth_waiting = false;

@@ -8,7 +8,8 @@ line each), and the run goes on over its existing connections:
 
 * the new master knows the optimizer's publications, subscriptions and services and the
   simulators' again, and get_archive answers through it;
-* a simulator started after the restart is found through the new master and gets work;
+* a simulator started after the restart is found through the new master and gets work (not in
+  the combined run);
 * the run finishes, run_experiment exits 0, and archive.csv equals eqd_run's.
 
 ~combined: true adds, in the same run, a silent worker and a lying worker (farm_worker.py) with
@@ -187,8 +188,10 @@ class MasterRestart(unittest.TestCase):
         rospy.loginfo('the run\'s nodes registered with the new master %.1f s after it started', time.time() - begin)
         self.assertIn('the ROS master restarted', run.text())
         self.assertIsNone(run.proc.poll(), 'the run ended before its nodes were checked with the new master')
-        # A simulator started now finds the optimizer through the new master; services answer.
-        self.spawn('simulator_3', [support.find_executable('simulator_node'), '__name:=simulator_3'])
+        # A simulator started now finds the optimizer through the new master (not in the combined
+        # run, whose times compare with an undisturbed run of two simulators); services answer.
+        if not rospy.get_param('~combined', False):
+            self.spawn('simulator_3', [support.find_executable('simulator_node'), '__name:=simulator_3'])
         proc = subprocess.run(['rosservice', 'call', '/get_archive', 'full_depth: false'], env=self.env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=30)
         self.assertEqual(proc.returncode, 0, proc.stdout)
@@ -218,8 +221,9 @@ class MasterRestart(unittest.TestCase):
         times['disturbed_s' if combined else 'run_s'] = run.seconds()
         with open(os.path.join(run.out, 'workers.json')) as f:
             workers = {w['name']: w for w in json.load(f)['workers']}
-        self.assertGreater(workers.get('/simulator_3', {}).get('results_accepted', 0), 0,
-                           'the simulator started after the restart got no work: %s' % workers.get('/simulator_3'))
+        if not combined:
+            self.assertGreater(workers.get('/simulator_3', {}).get('results_accepted', 0), 0,
+                               'the simulator started after the restart got no work: %s' % workers.get('/simulator_3'))
         reference = support.reference_run(os.path.join(self.out, 'eqd_run'), self.seed, self.generations)
         support.assert_same_file(self, os.path.join(reference, 'archive.csv'), os.path.join(run.out, 'archive.csv'))
         if combined:

@@ -40,6 +40,10 @@ void install() {
 
 bool installed() { return mju_user_error == &throw_error; }
 
+void restore_default_handler() {
+  if (installed()) mju_user_error = nullptr;
+}
+
 Poison::Poison() {
   install();
   static std::once_flag once;

@@ -18,6 +18,9 @@ struct MujocoError : std::runtime_error {
 // at load time already, callable again for clarity).
 void install();
 bool installed();  // our handler is the active one
+// Tests only: puts MuJoCo's own handler back (print, then exit the process), to show what the
+// guard prevents.
+void restore_default_handler();
 
 // Runs `body`; a MuJoCo error raised inside becomes the returned text ("" when none was raised).
 template <typename Body>

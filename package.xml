@@ -24,6 +24,8 @@
   <depend>urdfdom</depend>
   <depend>libmujoco-dev</depend>
   <build_depend>libqhull-dev</build_depend>
+  <!-- OpenSSL's libcrypto: SHA-256 checkpoint checksums, HMAC-SHA256 signed evaluation traffic -->
+  <depend>libssl-dev</depend>
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>roslaunch</exec_depend>

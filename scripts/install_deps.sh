@@ -13,6 +13,7 @@ packages=(
   ros-sensor-msgs libsensor-msgs-dev python3-sensor-msgs
   python3-yaml python3-numpy python3-scipy python3-matplotlib
   libtorch-dev libopenblas0-openmp  # TD3 networks of the pga variation; OpenBLAS is 10x the reference BLAS
+  libssl-dev  # libcrypto: SHA-256 checkpoint checksums, HMAC-SHA256 signed traffic
 )
 # Optional: the live view (rviz with config/rviz/extract_qd.rviz, scripts/live_view.py in a Tk
 # window) and its headless screenshot (Xvfb, ImageMagick). EQD_LIVE_VIEW=1 installs them too.

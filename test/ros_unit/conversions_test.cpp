@@ -155,5 +155,62 @@ TEST(Conversions, ElitesCarryTheArchiveState) {
   EXPECT_EQ(e.genotype.size(), 3u);
 }
 
+TEST(Conversions, TagsSurviveTheTripThroughMessages) {
+  // The optimiser checks tags on what it reads back from the wire: every field must survive the
+  // conversion bit for bit (a result's status and error text as sent, the heartbeat's stamp).
+  const MessageKey key = MessageKey::from_secret("conversion-test-key-0123");
+  RequestBatch request;
+  request.run_id = "run-1";
+  request.worker = "/simulator_1";
+  request.batch_id = 7;
+  request.generation = 3;
+  request.task = "arm_fitness_noise";
+  request.purpose = BatchPurpose::kCopy;
+  Job job;
+  job.id = 12;
+  job.genotype = Vector::Constant(8, 0.1 + 1e-17);
+  job.samples = 2;
+  job.noise_seed = 0xFFFFFFFFFFFFFFFFULL;
+  job.perturbation_sigma = 0.02;
+  request.jobs.push_back(job);
+  key.sign(request);
+  const RequestBatch back = conv::from_msg(conv::to_msg(request));
+  EXPECT_TRUE(key.verify(back));
+  EXPECT_EQ(back.purpose, BatchPurpose::kCopy);
+
+  ResultBatch results;
+  results.run_id = "run-1";
+  results.worker = "/simulator_1";
+  results.batch_id = 7;
+  results.compute_time_s = 0.1234567;
+  ReceivedResult ok;
+  ok.result.job_id = 12;
+  ok.result.fitness = {-0.25, -1e-300};
+  ok.result.descriptors = {0.5, 0.25, 0.125, 1.0};
+  ReceivedResult odd;
+  odd.status = 7;  // malformed, but the tag still covers it as sent
+  odd.result.job_id = 13;
+  odd.result.ok = false;
+  odd.result.error = "anything";
+  results.results = {ok, odd};
+  key.sign(results);
+  ResultBatch read = conv::from_msg(conv::to_msg(ResultBatch(results)));
+  EXPECT_TRUE(key.verify(read));
+  EXPECT_EQ(read.results[1].status, 7);
+  EXPECT_EQ(read.results[1].result.error, "anything");
+  read.results[0].result.fitness[0] = -0.26;
+  EXPECT_FALSE(key.verify(read)) << "a changed sample kept its tag";
+
+  extract_qd::WorkerStatus status;
+  status.stamp = ros::Time(1700000000, 123456789);
+  status.worker_id = "/simulator_1";
+  status.task = "arm_fitness_noise";
+  status.threads = 4;
+  const std::string tag = key.tag(canonical_bytes(conv::from_msg(status)));
+  status.signature.assign(tag.begin(), tag.end());
+  EXPECT_TRUE(key.verify(conv::from_msg(status)));
+  EXPECT_FALSE(MessageKey::from_secret("another-key-0123456789").verify(conv::from_msg(status)));
+}
+
 }  // namespace
 }  // namespace eqd

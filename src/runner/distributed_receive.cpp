@@ -85,20 +85,19 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
   sb.answered = true;
   if (mode_ == Mode::kLive) dispatcher_.answered(b.batch_id);
   health_.answered(b.worker, sb.sent, sb.job_ids.size(), b.compute_time_s, now);
+  if (sb.purpose == BatchPurpose::kProbe) return receive_probe(sb, b, now);
   if (sb.closed) {
     // Every job of it settled meanwhile (from other workers): only its speed is of use.
     log(LogLevel::kDebug, "late answer from " + b.worker + " to " + batch_name + ": its jobs were settled elsewhere");
     return refuse("late", batch_name + "'s jobs were settled elsewhere", false);
   }
   const bool on_time = !sb.late;
-  const bool probe = sb.purpose == BatchPurpose::kProbe;
   WorkerRecord& worker = health_.record(b.worker);
   std::unordered_set<std::uint64_t> in_batch(sb.job_ids.begin(), sb.job_ids.end());
   std::unordered_set<std::uint64_t> seen;
   std::map<std::string, std::size_t> by_reason;
   std::size_t shown = 0;
   bool malformed = false;
-  bool failed_probe = false;
   bool any_failed = false;
   for (std::uint64_t id : sb.job_ids) {
     const auto e = entries_.find(id);
@@ -144,13 +143,6 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
       ++worker.failures;
       any_failed = true;
     }
-    if (probe) {
-      // A probe's answer only tells whether the worker is sound again; it never counts.
-      const bool settled_failed = e.settled && (e.failed || (e.value != Entry::kNone && !e.answers[e.value].result.ok));
-      if (!rr.result.ok && !settled_failed) failed_probe = true;
-      ++report.accepted;
-      continue;
-    }
     ++worker.results_accepted;
     if (rr.result.ok) ++worker.ok_answers;
     ++report.accepted;
@@ -162,13 +154,6 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
     for (const auto& [reason, count] : by_reason) summary += (summary.empty() ? "" : ", ") + reason + " x" + std::to_string(count);
     log(LogLevel::kWarn, "rejected " + std::to_string(report.rejected) + " results from " + b.worker + " in " +
                              batch_name + ": " + summary);
-  }
-  if (probe) {
-    if (malformed || failed_probe || !on_time)
-      health_.probe_failed(b.worker, malformed ? "malformed answer" : failed_probe ? "reported a failure" : "late", now);
-    else
-      health_.good(b.worker, "probe " + batch_name + " answered in " + std::to_string(now - sb.sent) + " s", now);
-    return report;
   }
   if (malformed) {
     ++worker.rejected;
@@ -192,6 +177,40 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
     }
   }
   flush(now);
+  return report;
+}
+
+ReceiveReport DistributedRun::receive_probe(const SentBatch& sb, const ResultBatch& b, double now) {
+  // A probe's answer only tells whether a quarantined worker is sound again; it never counts.
+  // Judged on its own (its job may have settled elsewhere meanwhile): in time, well-formed, OK.
+  ReceiveReport report;
+  std::string why;
+  const std::size_t dim = experiment_.task->spec().descriptor.dimension();
+  for (const Job& job : sb.probe_jobs) {
+    const auto it = std::find_if(b.results.begin(), b.results.end(),
+                                 [&](const ReceivedResult& rr) { return rr.result.job_id == job.id; });
+    if (it == b.results.end()) {
+      why = "no answer for its job";
+    } else if (it->status != kResultOk) {
+      why = it->status == kResultFailed ? "reported its job as failed" : "an unknown status";
+    } else if (it->result.fitness.size() != job.samples || it->result.descriptors.size() != job.samples * dim ||
+               !std::all_of(it->result.fitness.begin(), it->result.fitness.end(), [](double v) { return std::isfinite(v); }) ||
+               !std::all_of(it->result.descriptors.begin(), it->result.descriptors.end(),
+                            [](double v) { return std::isfinite(v); }) ||
+               it->result.trajectories.size() != (job.record_transitions ? job.samples : 0u)) {
+      why = "a malformed answer";
+    }
+  }
+  if (why.empty() && b.results.size() != sb.probe_jobs.size()) why = "answers for jobs it was not sent";
+  if (why.empty() && sb.late) why = "late";
+  report.accepted = why.empty() ? b.results.size() : 0;
+  report.rejected = b.results.size() - report.accepted;
+  if (why.empty()) {
+    health_.good(b.worker, "probe batch " + std::to_string(b.batch_id) + " answered well in " +
+                               std::to_string(now - sb.sent).substr(0, 5) + " s", now);
+  } else {
+    health_.probe_failed(b.worker, why, now);
+  }
   return report;
 }
 

@@ -273,6 +273,7 @@ std::vector<RequestBatch> DistributedRun::publish(const std::vector<Assignment>&
       if (p != BatchPurpose::kWork) counters_.copy_evaluations += job->samples;
       r.jobs.push_back(*job);
       sb.job_ids.push_back(id);
+      if (p == BatchPurpose::kProbe) sb.probe_jobs.push_back(*job);
     }
     highest_batch_ = std::max(highest_batch_, a.batch_id);
     if (r.jobs.empty()) {
@@ -336,7 +337,10 @@ void DistributedRun::handle_exhausted(double) {
     if (it == entries_.end() || it->second->settled) continue;
     Entry& e = *it->second;
     e.primary_exhausted = true;
-    if (!e.holders.empty()) continue;  // a copy is still out: its answer decides
+    if (!e.holders.empty()) {  // a copy is still out: its answer decides
+      dispatcher_.reopen(id);
+      continue;
+    }
     const std::string why = "no valid answer from any worker after " + std::to_string(config_.dispatch.max_attempts) +
                             " attempts";
     log(LogLevel::kError, "job " + std::to_string(id) + " got " + why + "; counted as a failed evaluation");

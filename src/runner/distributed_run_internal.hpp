@@ -66,6 +66,7 @@ struct DistributedRun::SentBatch {
   bool late = false;      // missed its deadline (it may still be answered)
   bool answered = false;  // its worker answered it: a second answer is refused
   bool closed = false;    // every job settled: an answer now only tells how fast the worker was
+  std::vector<Job> probe_jobs;  // a probe's jobs, to judge its answer after they settled elsewhere
 };
 
 // Two answers are the same value: both failures, or bit-identical samples and transitions.

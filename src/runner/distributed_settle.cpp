@@ -232,6 +232,7 @@ void DistributedRun::request_copies(Entry& e, double now) {
   std::vector<std::string> avoid(e.holders.begin(), e.holders.end());
   for (const Answer& a : e.answers) avoid.push_back(a.worker);
   for (const std::string& w : health_.in_state(WorkerState::kBanned)) avoid.push_back(w);
+  if (!dispatcher_.outstanding(e.job_id)) dispatcher_.reopen(e.job_id);  // e.g. its primary sends ran out
   dispatcher_.submit_copy(e.job_id, avoid);
   ++e.queued_copies;
 }

@@ -88,6 +88,29 @@ TEST(DistributedRun, ASilentWorkerCostsAFewDeadlinesInAllNotOnePerGeneration) {
   EXPECT_GT(s.probes, 0u);
 }
 
+TEST(DistributedRun, AQuarantinedWorkerReturnsWhenItAnswersAProbeWell) {
+  // A simulator that hangs for 20 s, heartbeating all the while, then works again.
+  const Experiment e = arm(600);
+  FarmConfig c = farm_config();
+  c.health.probe_interval_s = 2.0;
+  Farm farm(e, c);
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/b", Behaviour::kHonest);
+  farm.add("/hung", Behaviour::kHonest).hang_until = 20.0;
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+  const WorkerRecord& r = record(farm, "/hung");
+  if (std::getenv("EQD_FARM_LOG"))
+    for (const auto& l : farm.log) std::printf("%s\n", l.c_str());
+  EXPECT_TRUE(farm.logged("quarantined worker /hung"));
+  EXPECT_TRUE(farm.logged("worker /hung answers well again"));
+  EXPECT_EQ(r.state, WorkerState::kActive);
+  EXPECT_GT(r.probes, 0u);
+  EXPECT_GT(r.results_accepted, 0u) << "it got no work after its return";
+  EXPECT_GT(farm.now, 25.0) << "the run ended before the worker could return: the test proves nothing";
+}
+
 TEST(DistributedRun, ASlowHonestWorkerKeepsWorkingUnderAdaptiveDeadlines) {
   const Experiment e = arm(20);
   FarmConfig c = farm_config();
@@ -186,6 +209,14 @@ TEST(DistributedRun, ResultsCountOnlyFromTheWorkerAndBatchTheyWereSentTo) {
     farm.tick(0.005);
     for (std::size_t i = before; i < farm.recorded.size(); ++i) {
       const auto& rec = farm.recorded[i];
+      if (rec.kind == Farm::Recorded::kResults && rec.results.worker == "/b") {
+        // /b's own answer, sent a second time (and one forged for it): its batch took one already.
+        ResultBatch again = rec.results;
+        for (ReceivedResult& rr : again.results) std::fill(rr.result.fitness.begin(), rr.result.fitness.end(), 0.5);
+        forged += again.results.size();
+        farm.run->receive(again, farm.now);
+        continue;
+      }
       if (rec.kind != Farm::Recorded::kRequest || rec.request.worker != "/a") continue;
       ResultBatch fake;
       fake.run_id = rec.request.run_id;
@@ -216,6 +247,7 @@ TEST(DistributedRun, ResultsCountOnlyFromTheWorkerAndBatchTheyWereSentTo) {
   EXPECT_TRUE(farm.logged("(wrong_worker)"));
   EXPECT_TRUE(farm.logged("(unknown_batch)"));
   EXPECT_TRUE(farm.logged("(foreign_run)"));
+  EXPECT_TRUE(farm.logged("(batch_answered)"));
 }
 
 TEST(DistributedRun, WithAKeyUnsignedAndWronglySignedTrafficIsRefused) {

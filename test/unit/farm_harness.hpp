@@ -39,6 +39,7 @@ struct FakeWorker {
   double offline_from = -1.0;
   double offline_until = -1.0;
   double drop_rate = 0.0;  // share of its answers lost on the way
+  double hang_until = -1.0;  // heartbeats but answers nothing before this time (a hung simulator)
   bool offline(double now) const { return now >= offline_from && now < offline_until; }
 };
 
@@ -140,7 +141,7 @@ class Farm {
  private:
   void answer(FakeWorker& w, const RequestBatch& r) {
     ++w.batches;
-    if (w.behaviour == Behaviour::kSilent) return;
+    if (w.behaviour == Behaviour::kSilent || now < w.hang_until) return;
     ResultBatch b;
     b.run_id = r.run_id;
     b.worker = w.name;

@@ -133,7 +133,8 @@ class DistributedRun {
   struct Group;
   struct SentBatch;
 
-  // validation (distributed_validate.cpp)
+  // validation (distributed_receive.cpp)
+  ReceiveReport receive_probe(const SentBatch& batch, const ResultBatch& results, double now);
   std::string check_contents(const Entry& entry, const EvaluationResult& result) const;
   void reject(ReceiveReport& report, const std::string& worker, const std::string& reason, const std::string& detail,
               std::map<std::string, std::size_t>& by_reason, std::size_t& shown);

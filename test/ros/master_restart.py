@@ -13,8 +13,8 @@ line each), and the run goes on over its existing connections:
 * the run finishes, run_experiment exits 0, and archive.csv equals eqd_run's.
 
 ~combined: true adds, in the same run, a silent worker and a lying worker (farm_worker.py) with
-audit_fraction, after an undisturbed run of the same experiment; the disturbed run must finish in
-under twice the undisturbed run's wall time, with its archive. Times are printed (and kept in
+audit_fraction, between two undisturbed runs of the same experiment; the disturbed run must finish
+in under twice the undisturbed runs' mean wall time, with their archive. Times are printed (and kept in
 OUTPUT/times.json)."""
 import json
 import os
@@ -227,6 +227,19 @@ class MasterRestart(unittest.TestCase):
         reference = support.reference_run(os.path.join(self.out, 'eqd_run'), self.seed, self.generations)
         support.assert_same_file(self, os.path.join(reference, 'archive.csv'), os.path.join(run.out, 'archive.csv'))
         if combined:
+            # The undisturbed run once more, after: the machine's load drifts, so the disturbed run
+            # is compared with the mean of one undisturbed run before it and one after.
+            for p, log in self.spawned:
+                if p.poll() is None:
+                    p.send_signal(signal.SIGINT)
+                    p.wait(20)
+            calm_after = Run(os.path.join(self.out, 'undisturbed_after'), self.env, self.args(2, extra))
+            self.assertEqual(calm_after.wait(240), 0, calm_after.text()[-3000:])
+            times['undisturbed_before_s'] = times['undisturbed_s']
+            times['undisturbed_after_s'] = calm_after.seconds()
+            times['undisturbed_s'] = 0.5 * (times['undisturbed_before_s'] + times['undisturbed_after_s'])
+            support.assert_same_file(self, os.path.join(self.out, 'undisturbed_after', 'archive.csv'),
+                                     os.path.join(run.out, 'archive.csv'))
             self.assertEqual(workers['/silent']['state'], 'quarantined')
             self.assertEqual(workers['/liar']['state'], 'banned')
             support.assert_same_file(self, os.path.join(self.out, 'undisturbed', 'archive.csv'),

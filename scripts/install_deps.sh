@@ -14,6 +14,7 @@ packages=(
   python3-yaml python3-numpy python3-scipy python3-matplotlib python3-pandas python3-tabulate  # scripts/analyse.py
   libtorch-dev libopenblas0-openmp  # TD3 networks of the pga variation; OpenBLAS is 10x the reference BLAS
   slurm-wlm munge  # campaign.py --backend slurm and its test (a real single-node Slurm)
+  libssl-dev  # libcrypto: SHA-256 checkpoint checksums, HMAC-SHA256 signed traffic
 )
 # Optional: the live view (rviz with config/rviz/extract_qd.rviz, scripts/live_view.py in a Tk
 # window) and its headless screenshot (Xvfb, ImageMagick). EQD_LIVE_VIEW=1 installs them too.

@@ -39,8 +39,15 @@ Experiment compose_experiment(const ExperimentRequest& request);
 std::string experiment_fingerprint(const Experiment& experiment);
 std::string checkpoint_path(const Experiment& experiment);  // OUTPUT/checkpoint.eqd
 
-// Validates an already merged tree (used by the ROS nodes on rosparam contents too).
+// Validates an already merged tree (used by the ROS nodes on rosparam contents too). Resource
+// limits (limits.hpp) are checked before the task and the optimiser allocate anything.
 Experiment experiment_from_tree(YAML::Node root);
+
+// The task of a `task` section, as every process of a run builds it (eqd_run, the nodes,
+// eqd_replay). Besides the task's own keys it takes one test hook: `debug_mujoco_error_above: X`
+// makes every evaluation of a genotype whose gene 0 exceeds X raise a MuJoCo error (mju_error)
+// inside the rollout, as a genotype that breaks the simulator would (MuJoCo tasks only).
+std::unique_ptr<Task> make_experiment_task(const YAML::Node& section, const std::string& prefix = "task");
 
 // Evaluates jobs in parallel with one task worker per thread.
 class Evaluator {
@@ -97,6 +104,19 @@ RunOutput run_in_process(const Experiment& experiment, ExtractQD& algorithm, Eva
 
 // Saves a checkpoint of `algorithm` and the history in `output` to checkpoint_path().
 void save_run_checkpoint(const Experiment& experiment, const ExtractQD& algorithm, const RunOutput& output);
+
+// How a run ended, written as DIR/status.json beside summary.json (atomically): "running" while
+// it runs, then "ok" or "failed" with the exit code and the reason. Returns false if it could not
+// be written.
+struct RunStatus {
+  std::string status;  // running | ok | failed
+  int exit_code = 0;   // 0 ok, 2 bad configuration, 1 anything else
+  std::string reason;
+  std::uint64_t generations_done = 0;
+  std::uint64_t generations = 0;
+  std::string program;  // who wrote it (optimizer_node)
+};
+bool write_run_status(const std::string& directory, const RunStatus& status);
 
 // Writes metrics.csv, summary.json, corrected_archive.csv and archive.csv (the illusory archive, full depth) into `directory` (created if needed).
 void write_archive_csv(const std::string& path, const GridContainer& container);

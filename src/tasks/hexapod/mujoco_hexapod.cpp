@@ -15,6 +15,7 @@
 #include <stdexcept>
 
 #include "extract_qd/tasks/hexapod/hexapod.hpp"
+#include "extract_qd/tasks/mujoco/error_guard.hpp"
 
 namespace eqd {
 namespace {
@@ -78,12 +79,15 @@ class MujocoSimulator final : public HexapodSimulator {
     if (!data_) throw std::runtime_error("mujoco: mj_makeData failed");
   }
 
-  bool reset(std::string&) override {
+  bool reset(std::string& error) override try {
     mj_resetData(model_.get(), data_.get());
     return true;
+  } catch (const mujoco_guard::MujocoError& e) {  // a MuJoCo error fails this rollout only
+    error = e.what();
+    return false;
   }
 
-  bool step(const double* targets, HexapodBaseState& state, std::string& error) override {
+  bool step(const double* targets, HexapodBaseState& state, std::string& error) override try {
     const mjModel* m = model_.get();
     mjData* d = data_.get();
     for (int t = 0; t < kHexapodJoints; ++t) d->ctrl[t] = targets[t];  // actuators are in target order
@@ -110,6 +114,9 @@ class MujocoSimulator final : public HexapodSimulator {
     state.vy = d->qvel[1];
     state.vz = d->qvel[2];
     return true;
+  } catch (const mujoco_guard::MujocoError& e) {  // a MuJoCo error fails this rollout only
+    error = e.what();
+    return false;
   }
 
   std::vector<Pose> kinematics(const Pose& root, const std::vector<double>& q) override {

@@ -117,10 +117,11 @@ class BulletSimulator final : public HexapodSimulator {
     }
   }
 
-  bool reset(std::string& error) override {
+  bool reset(const HexapodPhysics& physics, std::string& error) override {
     try {
       world_ = std::make_unique<World>();  // a fresh world per rollout: no cached contacts or impulses
-      build(*world_, std::vector<double>(setup_->robot.joints.size(), 0.0));
+      build(*world_, std::vector<double>(setup_->robot.joints.size(), 0.0), nullptr, physics);
+      gains_ = physics.motor_gains;
     } catch (const std::exception& e) {
       world_.reset();
       error = std::string("bullet: ") + e.what();
@@ -145,7 +146,9 @@ class BulletSimulator final : public HexapodSimulator {
           const double qd = mb.getJointVel(link);
           const double tau = c.position_gain * (targets[t] - q) - c.velocity_gain * qd;
           const double effort = effort_[static_cast<std::size_t>(t)];
-          mb.addJointTorque(link, btScalar(std::clamp(tau, -effort, effort)));
+          double applied = std::clamp(tau, -effort, effort);
+          if (!gains_.empty()) applied *= gains_[static_cast<std::size_t>(t)];  // the motor's strength error
+          mb.addJointTorque(link, btScalar(applied));
         }
         world_->world->stepSimulation(dt, 0, dt);
       }
@@ -184,12 +187,19 @@ class BulletSimulator final : public HexapodSimulator {
   }
 
  private:
-  void build(World& w, const std::vector<double>& q, const Pose* root_pose = nullptr) const {
+  void build(World& w, const std::vector<double>& q, const Pose* root_pose = nullptr,
+             const HexapodPhysics& physics = HexapodPhysics()) const {
     const urdf_model::Robot& robot = setup_->robot;
     const HexapodConfig& c = setup_->config;
     const int links = static_cast<int>(robot.joints.size());  // multibody link i is robot link i + 1
+    // A link's mass factor scales its mass and inertia alike (a uniform density change: the
+    // centre of mass and principal axes stay).
+    const auto scale = [&](int link) {
+      return physics.link_mass_scales.empty() ? 1.0 : physics.link_mass_scales[static_cast<std::size_t>(link)];
+    };
     w.world->setGravity(btVector3(0, 0, btScalar(-9.81)));
-    w.body = std::make_unique<btMultiBody>(links, btScalar(robot.links[0].mass), frames_[0].inertia, false, false);
+    w.body = std::make_unique<btMultiBody>(links, btScalar(robot.links[0].mass * scale(0)),
+                                           frames_[0].inertia * btScalar(scale(0)), false, false);
     btMultiBody& mb = *w.body;
     for (int j = 0; j < links; ++j) {
       const urdf_model::Joint& joint = robot.joints[static_cast<std::size_t>(j)];
@@ -198,12 +208,13 @@ class BulletSimulator final : public HexapodSimulator {
       const Pose in_parent = parent.com.inverse() * joint.origin;  // joint frame in the parent COM frame
       const Pose in_child = child.com.inverse();                   // joint frame in the child COM frame
       const btQuaternion parent_to_this = bt(in_child.rotation) * bt(in_parent.rotation).inverse();
-      const btScalar mass = btScalar(robot.links[static_cast<std::size_t>(joint.child)].mass);
+      const btScalar mass = btScalar(robot.links[static_cast<std::size_t>(joint.child)].mass * scale(joint.child));
+      const btVector3 inertia = child.inertia * btScalar(scale(joint.child));
       if (joint.type == urdf_model::Joint::Type::kRevolute) {
-        mb.setupRevolute(j, mass, child.inertia, joint.parent - 1, parent_to_this, bt(in_child.rotation * joint.axis),
+        mb.setupRevolute(j, mass, inertia, joint.parent - 1, parent_to_this, bt(in_child.rotation * joint.axis),
                          bt(in_parent.position), bt(-in_child.position), true);
       } else {
-        mb.setupFixed(j, mass, child.inertia, joint.parent - 1, parent_to_this, bt(in_parent.position), bt(-in_child.position));
+        mb.setupFixed(j, mass, inertia, joint.parent - 1, parent_to_this, bt(in_parent.position), bt(-in_child.position));
       }
     }
     mb.finalizeMultiDof();
@@ -227,7 +238,7 @@ class BulletSimulator final : public HexapodSimulator {
       if (!shape) continue;
       auto collider = std::make_unique<btMultiBodyLinkCollider>(&mb, l - 1);
       collider->setCollisionShape(shape);
-      collider->setFriction(btScalar(c.friction));
+      collider->setFriction(btScalar(c.friction * physics.friction_scale));
       collider->setRestitution(0);
       w.world->addCollisionObject(collider.get(), kRobotGroup, kGroundGroup);
       if (l == 0) mb.setBaseCollider(collider.get());
@@ -257,6 +268,7 @@ class BulletSimulator final : public HexapodSimulator {
   std::vector<std::unique_ptr<btCollisionShape>> shapes_;
   std::vector<std::unique_ptr<btCompoundShape>> compounds_;
   std::array<double, kHexapodJoints> effort_{};
+  std::vector<double> gains_;     // this rollout's motor gains (empty: nominal)
   std::unique_ptr<World> world_;  // the current rollout's; last, so it goes before the shapes it uses
 };
 

@@ -23,15 +23,57 @@ std::uint64_t whole_steps(double total, double step) {
 
 }  // namespace
 
+SensorNoiseScope hexapod_noise_scope(const std::string& task_name) {
+  SensorNoiseScope s;
+  s.task = task_name;
+  s.heading = true;  // the direction error reads the yaw; everything else stays false
+  return s;
+}
+
+SensorLayout hexapod_sensor_layout(const urdf_model::Robot& robot) {
+  SensorLayout l;
+  l.actuators = kHexapodJoints;
+  l.bodies = static_cast<int>(robot.links.size());
+  l.linear_velocity = 2;   // odometry: world x, y
+  l.angular_velocity = 1;  // odometry: yaw rate
+  return l;
+}
+
+HexapodConfig HexapodConfig::defaults_for(const std::string& name) {
+  HexapodConfig c;
+  if (name == "hexapod") return c;
+  if (name != "hexapod_sensor_noise")
+    throw std::invalid_argument("config key 'task.name': '" + name + "' is not a hexapod task");
+  // The paper's hexapod whose noise is the robot's own (docs/noise.md, "Named tasks", gives the
+  // reasoning of every magnitude): no Gaussian noise added to the fitness and descriptor.
+  c.name = name;
+  c.fitness_noise = 0.0;
+  c.descriptor_noise = 0.0;
+  SensorNoiseConfig& n = c.sensor_noise;
+  n.actuator_position = 0.003;  // rad: a smart servo's 12-bit encoder holds within ~2 counts (2 pi / 4096 each)
+  n.actuator_gain = 0.05;       // motor-to-motor torque-constant spread, +-10 % at 2 sd
+  n.pose_measurement = PoseMeasurement::kOdometry;  // on-board dead reckoning
+  n.linear_velocity = 0.02;     // m/s: a leg-odometry velocity estimate at 50 Hz (our choice)
+  n.linear_velocity_bias = 0.005;   // m/s: ~2.5 % of the 0.2 m/s tripod walk (foot slip)
+  n.angular_velocity = 0.0005;  // rad/s: gyro noise density 0.005 deg/s/sqrt(Hz) over the 25 Hz Nyquist band
+  n.angular_velocity_bias = 0.001;  // rad/s: residual bias after a start-up calibration (our choice)
+  n.friction_scale_min = 0.8;   // floor friction +-20 % between trials (our choice)
+  n.friction_scale_max = 1.2;
+  n.mass_scale_min = 0.95;      // link masses +-5 %: cables, fasteners, battery (our choice)
+  n.mass_scale_max = 1.05;
+  return c;
+}
+
 HexapodConfig HexapodConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
   const ConfigReader r(node, prefix);
   r.reject_unknown({"name", "simulator", "urdf", "fitness_noise", "descriptor_noise", "episode_duration", "time_step",
                     "control_step", "gait_period_steps", "position_gain", "velocity_gain", "friction", "clip_targets",
                     "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max", "position_bound",
-                    "cells_per_dimension", "genotype_bound", "fitness_offset_per_step"});
-  HexapodConfig c;
-  if (r.string("name", "hexapod") != "hexapod")
-    throw std::invalid_argument("config key '" + r.path("name") + "': not the hexapod task");
+                    "cells_per_dimension", "genotype_bound", "fitness_offset_per_step", "sensor_noise"});
+  const std::string name = r.string("name", "hexapod");
+  if (name != "hexapod" && name != "hexapod_sensor_noise")
+    throw std::invalid_argument("config key '" + r.path("name") + "': not a hexapod task");
+  HexapodConfig c = defaults_for(name);
   c.simulator = r.choice("simulator", c.simulator, {"bullet", "mujoco"});
   c.urdf = r.string("urdf", c.urdf);
   c.fitness_noise = r.real_in("fitness_noise", c.fitness_noise, 0.0, 1e6);
@@ -51,6 +93,7 @@ HexapodConfig HexapodConfig::from_yaml(const YAML::Node& node, const std::string
   c.cells_per_dimension = r.count("cells_per_dimension", c.cells_per_dimension, 1);
   c.genotype_bound = r.real_in("genotype_bound", c.genotype_bound, 1e-6, 1e6);
   c.fitness_offset_per_step = r.real_in("fitness_offset_per_step", c.fitness_offset_per_step, -1e6, 1e6);
+  c.sensor_noise = sensor_noise_from_yaml(node, prefix, hexapod_noise_scope(c.name), c.sensor_noise);
   if (!(c.healthy_z_min < c.healthy_z_max))
     throw std::invalid_argument("config keys '" + r.path("healthy_z_min") + "' and '" + r.path("healthy_z_max") +
                                 "': the minimum must be below the maximum");
@@ -99,7 +142,7 @@ bool hexapod_base_sane(double x, double y, double z, double vx, double vy, doubl
          std::sqrt(vx * vx + vy * vy + vz * vz) <= kHexapodMaxBaseSpeed;
 }
 
-HexapodOutcome HexapodSimulator::rollout(const double* genes, bool record_states) {
+HexapodOutcome HexapodSimulator::rollout(const double* genes, bool record_states, RolloutNoise* noise) {
   // The authors' episode (tasks/hexapod.py and tasks/brax_control_envs.py): the reward of a step
   // is read on the state after it; the step on which the torso leaves [healthy_z_min,
   // healthy_z_max] still counts and ends the episode; the descriptor is the position held before
@@ -107,7 +150,13 @@ HexapodOutcome HexapodSimulator::rollout(const double* genes, bool record_states
   HexapodOutcome out;
   const HexapodConfig& c = config_;
   std::string error;
-  if (!reset(error)) {
+  HexapodPhysics physics;
+  if (noise) {
+    physics.friction_scale = noise->friction_scale();
+    physics.link_mass_scales = noise->mass_scales();
+    physics.motor_gains = noise->gains();
+  }
+  if (!reset(physics, error)) {
     out.ok = false;
     out.error = error;
     return out;
@@ -119,6 +168,7 @@ HexapodOutcome HexapodSimulator::rollout(const double* genes, bool record_states
   HexapodBaseState s;
   for (std::uint64_t k = 0; k < steps; ++k) {
     hexapod_targets(genes, k, c.gait_period_steps, c.clip_targets, targets);
+    if (noise) noise->actuator.apply(targets);  // the servos' position error (actuator_position)
     if (!step(targets, s, error)) {
       out.ok = false;
       out.error = error + " at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
@@ -150,11 +200,36 @@ HexapodOutcome HexapodSimulator::rollout(const double* genes, bool record_states
   return out;
 }
 
+void hexapod_measure(const HexapodConfig& c, const HexapodOutcome& o, RolloutNoise& noise, PoseMeter& meter,
+                     std::uint64_t sample_seed, double& fitness, double& descriptor_x, double& descriptor_y) {
+  // The same episode as rollout(), read through the measurement: the robot starts at the origin
+  // heading +x; after each counted step the meter integrates (odometry) or measures (tracking).
+  meter.start(sample_seed, 0.0, 0.0, 0.0);
+  fitness = 0.0;
+  descriptor_x = meter.x();
+  descriptor_y = meter.y();
+  const double dt = c.control_step;
+  for (const HexapodStep& s : o.states) {
+    descriptor_x = meter.x();  // the measured position before this step
+    descriptor_y = meter.y();
+    double velocity[2] = {0.0, 0.0};  // odometry: this step's velocity and yaw-rate sensor noise
+    double yaw_rate = 0.0;
+    noise.linear_velocity.apply(velocity);
+    noise.angular_velocity.apply(&yaw_rate);
+    meter.step(s.x, s.y, s.yaw, dt, velocity, yaw_rate);
+    fitness += -direction_error(meter.x(), meter.y(), meter.yaw());
+  }
+}
+
 namespace {
 
 class HexapodWorker final : public TaskWorker {
  public:
-  HexapodWorker(const HexapodTask& task, std::unique_ptr<HexapodSimulator> sim) : task_(task), sim_(std::move(sim)) {}
+  HexapodWorker(const HexapodTask& task, std::unique_ptr<HexapodSimulator> sim)
+      : task_(task),
+        sim_(std::move(sim)),
+        noise_(task.setup().config.sensor_noise, hexapod_sensor_layout(task.setup().robot)),
+        meter_(task.setup().config.sensor_noise, false) {}
 
   EvaluationResult evaluate(std::uint64_t job_id, const Vector& genotype, std::uint32_t samples,
                             std::uint64_t noise_seed) override {
@@ -171,28 +246,51 @@ class HexapodWorker final : public TaskWorker {
       return r;
     }
     const Vector genes = task_.spec().genotype.clip(genotype);
-    // The simulation is deterministic: one rollout per job; the samples differ only by their noise.
-    const HexapodOutcome o = sim_->rollout(genes.data());
-    if (!o.ok) {
-      r.ok = false;
-      r.error = o.error;
-      return r;
-    }
     const HexapodConfig& c = task_.setup().config;
-    // The authors clip the final position to the descriptor bounds (XYPositionWrapper) and add
-    // the descriptor noise after that, unclipped (scoring_function_time_brax_envs); the grid puts
-    // a descriptor beyond the bounds into the edge cell.
-    const double dx = std::clamp(o.descriptor_x, -c.position_bound, c.position_bound);
-    const double dy = std::clamp(o.descriptor_y, -c.position_bound, c.position_bound);
+    const SensorNoiseConfig& n = c.sensor_noise;
+    // The simulation is deterministic: unless the motors or the physics vary per sample, one
+    // rollout per job, and the samples differ only by their measurement and noise.
+    const bool per_sample = n.trajectory_on();
+    const bool measuring = n.measurement_on();
+    HexapodOutcome shared;
+    if (!per_sample) {
+      shared = sim_->rollout(genes.data(), measuring);
+      if (!shared.ok) {
+        r.ok = false;
+        r.error = shared.error;
+        return r;
+      }
+    }
     r.fitness.reserve(samples);
     r.descriptors.reserve(2 * static_cast<std::size_t>(samples));
     for (std::uint32_t s = 0; s < samples; ++s) {
-      NoiseRng rng(derive_seed(noise_seed, s));  // sample s's noise depends on (job seed, s) only
+      const std::uint64_t seed = derive_seed(noise_seed, s);  // sample s depends on (job seed, s) only
+      HexapodOutcome own;
+      if (per_sample || measuring) noise_.start(seed);
+      if (per_sample) {
+        own = sim_->rollout(genes.data(), measuring, &noise_);
+        if (!own.ok) {
+          r.ok = false;
+          r.error = "sample " + std::to_string(s) + ": " + own.error;
+          r.fitness.clear();
+          r.descriptors.clear();
+          return r;
+        }
+      }
+      const HexapodOutcome& o = per_sample ? own : shared;
+      double fitness = o.fitness, x = o.descriptor_x, y = o.descriptor_y;
+      if (measuring) hexapod_measure(c, o, noise_, meter_, seed, fitness, x, y);
+      // The authors clip the final position to the descriptor bounds (XYPositionWrapper) and add
+      // the descriptor noise after that, unclipped (scoring_function_time_brax_envs); the grid
+      // puts a descriptor beyond the bounds into the edge cell.
+      const double dx = std::clamp(x, -c.position_bound, c.position_bound);
+      const double dy = std::clamp(y, -c.position_bound, c.position_bound);
+      NoiseRng rng(seed);
       std::normal_distribution<double> normal(0.0, 1.0);
       const double nf = normal(rng);  // three draws per sample whatever the sigmas
       const double nx = normal(rng);
       const double ny = normal(rng);
-      r.fitness.push_back(o.fitness + c.fitness_noise * nf);
+      r.fitness.push_back(fitness + c.fitness_noise * nf);
       r.descriptors.push_back(dx + c.descriptor_noise * nx);
       r.descriptors.push_back(dy + c.descriptor_noise * ny);
     }
@@ -202,6 +300,8 @@ class HexapodWorker final : public TaskWorker {
  private:
   const HexapodTask& task_;
   std::unique_ptr<HexapodSimulator> sim_;
+  RolloutNoise noise_;
+  PoseMeter meter_;
 };
 
 std::array<int, kHexapodJoints> map_joints(const urdf_model::Robot& robot, const std::string& path) {
@@ -240,7 +340,7 @@ HexapodTask::HexapodTask(HexapodConfig config) {
   setup_ = setup;
   backend_ = c.simulator == "mujoco" ? make_mujoco_backend(setup_) : make_bullet_backend(setup_);
 
-  spec_.name = "hexapod";
+  spec_.name = c.name;
   const double b = c.genotype_bound;
   spec_.genotype = {Vector::Constant(kHexapodGenes, -b), Vector::Constant(kHexapodGenes, b)};
   const double init = std::min(1.0, b);  // U(-1, 1) (authors' init_policies_fn)
@@ -261,7 +361,7 @@ namespace {
 std::unique_ptr<Task> make_hexapod(const YAML::Node& section, const std::string& prefix) {
   return std::make_unique<HexapodTask>(HexapodConfig::from_yaml(section, prefix));
 }
-const TaskRegistration hexapod_registration({"hexapod"}, &make_hexapod);
+const TaskRegistration hexapod_registration({"hexapod", "hexapod_sensor_noise"}, &make_hexapod);
 }  // namespace
 
 }  // namespace eqd

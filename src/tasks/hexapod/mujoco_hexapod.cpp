@@ -14,6 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "../mujoco/mujoco_support.hpp"
 #include "extract_qd/tasks/hexapod/hexapod.hpp"
 
 namespace eqd {
@@ -76,15 +77,35 @@ class MujocoSimulator final : public HexapodSimulator {
   MujocoSimulator(std::shared_ptr<const HexapodSetup> setup, std::shared_ptr<const mjModel> model)
       : HexapodSimulator(setup->config), setup_(setup), model_(std::move(model)), data_(mj_makeData(model_.get())) {
     if (!data_) throw std::runtime_error("mujoco: mj_makeData failed");
+    active_ = model_.get();
+    for (const urdf_model::Link& l : setup_->robot.links) body_of_link_.push_back(mj_name2id(model_.get(), mjOBJ_BODY, l.name.c_str()));
   }
 
-  bool reset(std::string&) override {
-    mj_resetData(model_.get(), data_.get());
+  bool reset(const HexapodPhysics& physics, std::string& error) override {
+    active_ = model_.get();
+    if (physics.friction_scale != 1.0 || !physics.link_mass_scales.empty() || !physics.motor_gains.empty()) {
+      // This rollout's robot: the worker's own copy of the model, varied (sensor_noise).
+      if (!varied_) varied_.reset(mj_copyModel(nullptr, model_.get()));
+      if (!varied_) {
+        error = "mujoco: cannot copy the model";
+        return false;
+      }
+      std::vector<double> bodies;  // per MuJoCo body after the world
+      if (!physics.link_mass_scales.empty()) {
+        bodies.assign(static_cast<std::size_t>(model_->nbody - 1), 1.0);
+        for (std::size_t l = 0; l < body_of_link_.size(); ++l)
+          bodies[static_cast<std::size_t>(body_of_link_[l] - 1)] = physics.link_mass_scales[l];
+      }
+      mujoco_detail::vary_model(model_.get(), varied_.get(), data_.get(), physics.friction_scale, bodies,
+                                physics.motor_gains);  // actuators are in target order
+      active_ = varied_.get();
+    }
+    mj_resetData(active_, data_.get());
     return true;
   }
 
   bool step(const double* targets, HexapodBaseState& state, std::string& error) override {
-    const mjModel* m = model_.get();
+    const mjModel* m = active_;
     mjData* d = data_.get();
     for (int t = 0; t < kHexapodJoints; ++t) d->ctrl[t] = targets[t];  // actuators are in target order
     for (std::uint64_t s = 0; s < setup_->config.substeps(); ++s) mj_step(m, d);
@@ -143,6 +164,9 @@ class MujocoSimulator final : public HexapodSimulator {
   std::shared_ptr<const HexapodSetup> setup_;
   std::shared_ptr<const mjModel> model_;
   std::unique_ptr<mjData, DataDeleter> data_;
+  std::unique_ptr<mjModel, ModelDeleter> varied_;  // this worker's varied copy, made on first need
+  const mjModel* active_ = nullptr;                // the model of the current rollout
+  std::vector<int> body_of_link_;                  // MuJoCo body of each URDF link
 };
 
 class MujocoBackend final : public HexapodBackend {

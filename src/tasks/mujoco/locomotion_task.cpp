@@ -102,6 +102,32 @@ LocomotionTask::LocomotionTask(LocomotionConfig config, const std::string& prefi
     observation_size_ = layout.observations;
     action_size_ = model_->nu;
     control_dt_ = model_->opt.timestep * static_cast<double>(config_.frame_skip);
+
+    // Sensor noise: the torque noise is converted to ctrl units through each motor's gear and
+    // gain, and the strength error scales the actuator's gain, bias and force range; both need a
+    // plain joint actuator (fixed gain, no or affine bias, no activation dynamics).
+    const SensorNoiseConfig& n = config_.sensor_noise;
+    for (int a = 0; a < model_->nu; ++a) {
+      const bool plain = model_->actuator_trntype[a] == mjTRN_JOINT && model_->actuator_gaintype[a] == mjGAIN_FIXED &&
+                         (model_->actuator_biastype[a] == mjBIAS_NONE || model_->actuator_biastype[a] == mjBIAS_AFFINE) &&
+                         model_->actuator_dyntype[a] == mjDYN_NONE;
+      const double per_ctrl = model_->actuator_gear[6 * a] * model_->actuator_gainprm[mjNGAIN * a];
+      if ((n.actuator_torque > 0.0 || n.actuator_gain > 0.0) && (!plain || !(per_ctrl != 0.0)))
+        throw std::invalid_argument("config key '" + prefix + ".sensor_noise." +
+                                    (n.actuator_torque > 0.0 ? "actuator_torque" : "actuator_gain") + "': actuator " +
+                                    std::to_string(a) + " of " + model_path_ +
+                                    " is not a plain joint motor (fixed non-zero gain, no activation dynamics)");
+      torque_per_ctrl_.push_back(per_ctrl);
+    }
+    const bool planar = config_.robot != Robot::kAnt;
+    sensor_layout_.joints = layout.nu;
+    sensor_layout_.orientation = planar ? 1 : 3;
+    sensor_layout_.angular_velocity = planar ? 1 : 3;
+    sensor_layout_.linear_velocity = planar ? 2 : 3;
+    sensor_layout_.body_position = planar || !config_.observe_xy ? 1 : 3;
+    sensor_layout_.feet = static_cast<int>(layout.feet.size());
+    sensor_layout_.actuators = layout.nu;
+    sensor_layout_.bodies = model_->nbody - 1;  // every body but the world
   }
 
   const Mlp mlp(observation_size_, config_.hidden_layers, action_size_, config_.hidden_activation);

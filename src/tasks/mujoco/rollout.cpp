@@ -22,6 +22,8 @@ namespace {
 // resets the mjData and carries on, so the counter is the only trace left.
 constexpr int kFatalWarnings[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_BADCTRL,
                                   mjWARN_CONTACTFULL, mjWARN_CNSTRFULL};
+constexpr double kZeros[3] = {0.0, 0.0, 0.0};
+
 const char* warning_name(int w) {
   switch (w) {
     case mjWARN_BADQPOS: return "BADQPOS (bad number in qpos)";
@@ -58,14 +60,32 @@ std::string check_state(const mjModel* m, const mjData* d) {
 LocomotionWorker::LocomotionWorker(const LocomotionTask& task)
     : task_(task),
       data_(mj_makeData(task.model())),
+      noise_(task.config().sensor_noise, task.sensor_layout()),
+      meter_(task.config().sensor_noise, task.config().robot != Robot::kAnt),
       mlp_(task.observation_size(), task.config().hidden_layers, task.action_size(), task.config().hidden_activation),
       observation_(static_cast<std::size_t>(task.observation_size())),
       action_(static_cast<std::size_t>(task.action_size())),
       contact_steps_(task.foot_geoms().size()) {
   if (!data_) throw std::runtime_error("MuJoCo could not allocate mjData for task " + task.config().name);
+  const SensorNoiseConfig& n = task.config().sensor_noise;
+  if (n.physics_on() || n.actuator_gain > 0.0) {
+    varied_ = mj_copyModel(nullptr, task.model());
+    if (!varied_) throw std::runtime_error("MuJoCo could not copy the model of task " + task.config().name);
+  }
+  command_noise_.assign(static_cast<std::size_t>(task.action_size()), 0.0);
 }
 
-LocomotionWorker::~LocomotionWorker() { mj_deleteData(data_); }
+LocomotionWorker::~LocomotionWorker() {
+  mj_deleteData(data_);
+  if (varied_) mj_deleteModel(varied_);
+}
+
+const mjModel* LocomotionWorker::vary_model() {
+  if (!varied_) return task_.model();
+  mujoco_detail::vary_model(task_.model(), varied_, data_, noise_.friction_scale(), noise_.mass_scales(),
+                            noise_.gains());
+  return varied_;
+}
 
 EvaluationResult LocomotionWorker::evaluate(std::uint64_t job_id, const Vector& genotype, std::uint32_t samples,
                                             std::uint64_t noise_seed) {
@@ -107,10 +127,20 @@ EvaluationResult LocomotionWorker::evaluate(std::uint64_t job_id, const Vector& 
 
 std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, double* descriptor, RolloutInfo& info,
                                       Trajectory* trajectory) {
-  const mjModel* m = task_.model();
   mjData* d = data_;
   const LocomotionConfig& c = task_.config();
   const bool planar = c.robot != Robot::kAnt;
+  // Sensor noise (docs/noise.md): its streams derive from this sample's seed, apart from `rng`;
+  // with every source off nothing below draws or changes a value.
+  const SensorNoiseConfig& sn = c.sensor_noise;
+  const bool noisy = sn.any();
+  if (noisy) noise_.start(seed);
+  const mjModel* m = noisy ? vary_model() : task_.model();
+  info.friction_scale = noise_.friction_scale();
+  info.mass_scales = noise_.mass_scales();
+  info.gains = noise_.gains();
+  const bool sensing = sn.observation_on();
+  const bool measuring = sn.measurement_on();
   NoiseRng rng(seed);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -144,24 +174,56 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
   //   cheetah z, torso quaternion (w, y), 6 joint angles; vx, vz, pitch rate, 6 joint velocities (18)
   //   ant     [x, y,] z, quaternion, 8 joint angles; velocity, world angular velocity,
   //           8 joint velocities                                                  (29 with x, y; 27)
+  // With observation noise, each sensor's values get its channel's noise (sensor_noise.hpp).
+  const int joints = static_cast<int>(task_.joint_qpos().size());
   auto observe = [&] {
     double* o = observation_.data();
     if (c.robot == Robot::kWalker) {
       for (int i = 1; i < nq; ++i) *o++ = d->qpos[i];
       for (int i = 0; i < nv; ++i) *o++ = d->qvel[i];
+      if (sensing) {  // z, pitch, joints; vx, vz, pitch rate, joint velocities
+        double* b = observation_.data();
+        noise_.body_position.apply(b);
+        noise_.orientation.apply(b + 1);
+        noise_.joint_position.apply(b + 2);
+        noise_.linear_velocity.apply(b + 2 + joints);
+        noise_.angular_velocity.apply(b + 4 + joints);
+        noise_.joint_velocity.apply(b + 5 + joints);
+      }
     } else if (c.robot == Robot::kHalfCheetah) {
+      double pitch = d->qpos[2];
+      if (sensing) noise_.orientation.apply(&pitch);
       *o++ = d->qpos[1];
-      *o++ = std::cos(0.5 * d->qpos[2]);  // rotation about +y by the pitch: w, then y
-      *o++ = std::sin(0.5 * d->qpos[2]);
+      *o++ = std::cos(0.5 * pitch);  // rotation about +y by the pitch: w, then y
+      *o++ = std::sin(0.5 * pitch);
       for (int i = 3; i < nq; ++i) *o++ = d->qpos[i];
       for (int i = 0; i < nv; ++i) *o++ = d->qvel[i];
+      if (sensing) {  // z, (w, y), joints; vx, vz, pitch rate, joint velocities
+        double* b = observation_.data();
+        noise_.body_position.apply(b);
+        noise_.joint_position.apply(b + 3);
+        noise_.linear_velocity.apply(b + 3 + joints);
+        noise_.angular_velocity.apply(b + 5 + joints);
+        noise_.joint_velocity.apply(b + 6 + joints);
+      }
     } else {
-      for (int i = c.observe_xy ? 0 : 2; i < nq; ++i) *o++ = d->qpos[i];
+      const int first = c.observe_xy ? 0 : 2;
+      for (int i = first; i < nq; ++i) *o++ = d->qpos[i];
       for (int i = 0; i < 3; ++i) *o++ = d->qvel[i];
       double world[3];
       mju_rotVecQuat(world, d->qvel + 3, d->qpos + 3);  // MuJoCo's free joint: body frame; Brax: world
       for (double w : world) *o++ = w;
       for (int i = 6; i < nv; ++i) *o++ = d->qvel[i];
+      if (sensing) {  // [x, y,] z, quaternion, joints; velocity, world angular velocity, joint velocities
+        double* b = observation_.data();
+        const int p = 3 - first;
+        noise_.body_position.apply(b);
+        noise_.perturb_quaternion(b + p);
+        noise_.joint_position.apply(b + p + 4);
+        noise_.linear_velocity.apply(b + p + 4 + joints);
+        noise_.angular_velocity.apply(b + p + 7 + joints);
+        noise_.joint_velocity.apply(b + p + 10 + joints);
+      }
     }
     if (trajectory) trajectory->observations.insert(trajectory->observations.end(), observation_.begin(), observation_.end());
   };
@@ -178,6 +240,7 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
           break;
         }
       }
+      if (noise_.flip_contact()) touching[f] ^= 1;  // a misread contact sensor (contact_flip)
     }
   };
   if (trajectory) {
@@ -191,8 +254,14 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
   // QDax reads descriptors on the state *before* each counted step (the transitions' state
   // descriptor): the contact fractions average over the states before steps 0..L, the final
   // position is the one before the last counted step L.
-  double position_x = d->qpos[0];
-  double position_y = planar ? 0.0 : d->qpos[1];
+  // The pose fitness and descriptor read: the simulator's, or the measurement's (sensor_noise).
+  const auto yaw_now = [&] { return planar ? 0.0 : quaternion_yaw(d->qpos[3], d->qpos[4], d->qpos[5], d->qpos[6]); };
+  if (measuring) meter_.start(seed, d->qpos[0], planar ? 0.0 : d->qpos[1], yaw_now());
+  const auto pose_x = [&] { return measuring ? meter_.x() : d->qpos[0]; };
+  const auto pose_y = [&] { return planar ? 0.0 : measuring ? meter_.y() : d->qpos[1]; };
+  double position_x = pose_x();
+  double position_y = pose_y();
+  const bool actuating = noise_.actuator.on();
   for (std::uint64_t t = 0; t < c.episode_length; ++t) {
     mlp_.forward(observation_.data(), action_.data());
     double energy = 0.0;
@@ -201,12 +270,22 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
       if (!std::isfinite(a)) return "controller output " + std::to_string(j) + " is not finite at step " + std::to_string(t);
       if (m->actuator_ctrllimited[j]) a = std::clamp(a, m->actuator_ctrlrange[2 * j], m->actuator_ctrlrange[2 * j + 1]);
       d->ctrl[j] = a;
-      energy += a * a;
+      energy += a * a;  // the cost of the command, whatever the motor then does with it
+    }
+    if (actuating) {
+      // The motor's torque error (N m) in ctrl units, then the driver's saturation.
+      std::fill(command_noise_.begin(), command_noise_.end(), 0.0);
+      noise_.actuator.apply(command_noise_.data());
+      for (int j = 0; j < nu; ++j) {
+        double u = d->ctrl[j] + command_noise_[static_cast<std::size_t>(j)] / task_.torque_per_ctrl()[static_cast<std::size_t>(j)];
+        if (m->actuator_ctrllimited[j]) u = std::clamp(u, m->actuator_ctrlrange[2 * j], m->actuator_ctrlrange[2 * j + 1]);
+        d->ctrl[j] = u;
+      }
     }
     for (std::size_t f = 0; f < feet.size(); ++f) contact_steps_[f] += touching[f] ? 1 : 0;
-    position_x = d->qpos[0];
-    position_y = planar ? 0.0 : d->qpos[1];
-    const double x_before = d->qpos[0];
+    position_x = pose_x();
+    position_y = pose_y();
+    const double x_before = pose_x();
     for (std::uint64_t k = 0; k < c.frame_skip; ++k) mj_step(m, d);
     physics_steps_ += c.frame_skip;
     if (std::string bad = check_state(m, d); !bad.empty())
@@ -219,6 +298,15 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
     const bool healthy = !(z < c.healthy_z_min) && !(z > c.healthy_z_max) && !(std::abs(pitch) > c.healthy_angle_max);
     // With termination, Brax pays the survival reward on every counted step, the last included.
     const double survival = c.terminate_when_unhealthy || healthy ? c.survival_reward : 0.0;
+    observe();  // the next observation, so the trajectory holds steps + 1 of them
+    sense_feet();
+    if (measuring) {
+      // Odometry integrates the velocity and yaw-rate readings this observation drew.
+      const double* v = noise_.linear_velocity.on() ? noise_.linear_velocity.last() : kZeros;
+      const double yaw_rate = !planar && noise_.angular_velocity.on() ? noise_.angular_velocity.last()[2] : 0.0;
+      const double velocity[2] = {v[0], planar ? 0.0 : v[1]};
+      meter_.step(d->qpos[0], planar ? 0.0 : d->qpos[1], yaw_now(), dt, velocity, yaw_rate);
+    }
     double contact_cost = 0.0;
     if (c.contact_cost_weight > 0.0) {
       // Gym Ant-v3's contact cost: external contact forces on every body, clipped to [-1, 1].
@@ -229,11 +317,9 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
       }
       contact_cost *= c.contact_cost_weight;
     }
-    const double reward = c.forward_reward_weight * (d->qpos[0] - x_before) / dt - c.ctrl_cost_weight * energy -
+    const double reward = c.forward_reward_weight * (pose_x() - x_before) / dt - c.ctrl_cost_weight * energy -
                           contact_cost + survival;
     total += reward;
-    observe();  // the next observation, so the trajectory holds steps + 1 of them
-    sense_feet();
     if (trajectory) {
       // The action the policy chose (the MLP's tanh output), as the critic will see it.
       trajectory->actions.insert(trajectory->actions.end(), action_.begin(), action_.end());
@@ -255,6 +341,8 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
   info.final_y = planar ? 0.0 : d->qpos[1];
   info.final_qpos.assign(d->qpos, d->qpos + m->nq);
   info.final_qvel.assign(d->qvel, d->qvel + m->nv);
+  info.measured_x = pose_x();
+  info.measured_y = pose_y();
   const Bounds& bounds = task_.spec().descriptor;
   const std::size_t dim = bounds.dimension();
   if (c.descriptor == LocomotionDescriptor::kFinalPosition) {

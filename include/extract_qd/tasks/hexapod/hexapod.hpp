@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "extract_qd/tasks/hexapod/urdf_model.hpp"
+#include "extract_qd/tasks/sensor_noise.hpp"
 #include "extract_qd/tasks/task.hpp"
 
 namespace eqd {
@@ -22,6 +23,7 @@ constexpr int kHexapodJoints = 18;  // 3 per leg, index 3 * leg + (k - 1) for jo
 constexpr int kHexapodGenes = 24;
 
 struct HexapodConfig {
+  std::string name = "hexapod";      // hexapod | hexapod_sensor_noise (the same robot with sensor noise)
   std::string simulator = "bullet";  // bullet | mujoco
   std::string urdf;                  // empty: urdf_directory()/hexapod.urdf
   double fitness_noise = 0.05;       // Gaussian sigma on each (summed) fitness sample (paper)
@@ -41,7 +43,10 @@ struct HexapodConfig {
   std::uint64_t cells_per_dimension = 32;
   double genotype_bound = 3.0;       // variation clips genes to [-b, b] (authors' min/max genotype)
   double fitness_offset_per_step = 3.6;  // QD-score offset = this x controller steps (authors')
+  SensorNoiseConfig sensor_noise;    // `sensor_noise` (docs/noise.md): all zero but in hexapod_sensor_noise
 
+  // The defaults of `hexapod` or `hexapod_sensor_noise`; throws naming task.name otherwise.
+  static HexapodConfig defaults_for(const std::string& name);
   static HexapodConfig from_yaml(const YAML::Node& node, const std::string& prefix);
   std::string urdf_path() const;
   std::uint64_t substeps() const;          // physics steps per controller step
@@ -103,21 +108,40 @@ struct HexapodOutcome {
   std::vector<HexapodStep> states;  // one per counted step, when the rollout was asked to record
 };
 
+// What the hexapod's controller and measurement read, for `sensor_noise`'s keys: an open-loop
+// gait reads no sensor; position-servo targets; the fitness reads the heading; its velocity
+// sensors only matter through odometry.
+SensorNoiseScope hexapod_noise_scope(const std::string& task_name);
+// The noise layout of the hexapod: 18 servo targets, one mass factor per URDF link, and the
+// odometry's sensors (world x, y velocity; yaw rate).
+SensorLayout hexapod_sensor_layout(const urdf_model::Robot& robot);
+
+// One rollout's physical parameters (the physics and motor parts of sensor_noise), as the common
+// episode loop hands them to either backend. Default: the nominal robot.
+struct HexapodPhysics {
+  double friction_scale = 1.0;           // times every robot-ground sliding friction
+  std::vector<double> link_mass_scales;  // per URDF link (robot.links order): mass and inertia; empty: nominal
+  std::vector<double> motor_gains;       // per target: the servo applies this times its PD torque; empty: nominal
+};
+
 // One simulator instance (a Bullet world or an mjData). Not thread-safe: one per worker. The
 // episode loop (targets, termination, fitness, descriptor) is common to both backends.
 class HexapodSimulator {
  public:
   virtual ~HexapodSimulator() = default;
   // Runs one episode from rest for the genes (24, already validated and clipped). Never throws.
-  HexapodOutcome rollout(const double* genes, bool record_states = false);
+  // With `noise` (started for this sample: RolloutNoise::start), its friction, link masses and
+  // motor gains set the robot, and its actuator channel perturbs every target of every step.
+  HexapodOutcome rollout(const double* genes, bool record_states = false, RolloutNoise* noise = nullptr);
   // World poses of every URDF link frame as this simulator builds them, for the root at `root`
   // and joint positions `q` (one per URDF joint), without stepping. Checks the model conversion.
   virtual std::vector<urdf_model::Pose> kinematics(const urdf_model::Pose& root, const std::vector<double>& q) = 0;
 
  protected:
   explicit HexapodSimulator(const HexapodConfig& config) : config_(config) {}
-  // Puts the robot at rest at its spawn pose; false with `error` set when it cannot.
-  virtual bool reset(std::string& error) = 0;
+  // Puts the robot, with these physical parameters, at rest at its spawn pose; false with
+  // `error` set when it cannot.
+  virtual bool reset(const HexapodPhysics& physics, std::string& error) = 0;
   // Holds the 18 targets (target order) for one controller step (config.substeps() physics
   // steps) and reports the base state after it; false with `error` set when the simulation
   // cannot be trusted (simulator-specific warnings).
@@ -145,6 +169,15 @@ std::shared_ptr<const HexapodBackend> make_bullet_backend(std::shared_ptr<const 
 std::shared_ptr<const HexapodBackend> make_mujoco_backend(std::shared_ptr<const HexapodSetup> setup);
 // The MJCF text generated for MuJoCo (free joint, position actuators, floor), for inspection.
 std::string hexapod_mjcf(const HexapodSetup& setup);
+
+// Fitness and descriptor of a recorded rollout (`states` of every counted step) as the pose
+// measurement of sensor_noise reports the poses: the per-step direction errors of the measured
+// poses, and the measured position before the last counted step (the start pose when the first
+// step ended the episode). `noise` must be started for the sample (its odometry sensors), the
+// meter is restarted from `sample_seed`. Not clipped, no fitness or descriptor noise.
+void hexapod_measure(const HexapodConfig& config, const HexapodOutcome& outcome, RolloutNoise& noise,
+                     PoseMeter& meter, std::uint64_t sample_seed, double& fitness, double& descriptor_x,
+                     double& descriptor_y);
 
 class HexapodTask final : public Task {
  public:

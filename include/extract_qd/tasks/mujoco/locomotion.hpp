@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "extract_qd/tasks/mlp.hpp"
+#include "extract_qd/tasks/sensor_noise.hpp"
 #include "extract_qd/tasks/task.hpp"
 
 struct mjModel_;
@@ -46,6 +47,7 @@ struct LocomotionConfig {
   std::vector<int> cells_per_dimension{16, 16};
   double fitness_offset_per_step = 0.0; // QD-score offset = this x episode_length
   double genotype_bound = 10.0;         // genes clipped to [-b, b] by variation
+  SensorNoiseConfig sensor_noise;       // `sensor_noise`: all zero except in the *_sensor_noise tasks
 
   // Defaults of a registered task name; throws std::invalid_argument naming task.name otherwise.
   static LocomotionConfig defaults_for(const std::string& task_name);
@@ -53,8 +55,11 @@ struct LocomotionConfig {
   static LocomotionConfig from_yaml(const YAML::Node& node, const std::string& prefix);
 };
 
-// Names registered by this backend.
+// Names registered by this backend: the five tasks, then walker_sensor_noise and
+// ant_sensor_noise (the walker and the ant with the sensor noise of docs/noise.md).
 std::vector<std::string> locomotion_task_names();
+// What the task's controller and descriptor read, for `sensor_noise`'s keys.
+SensorNoiseScope locomotion_noise_scope(const LocomotionConfig& c);
 // Folder of the robot models: $EXTRACT_QD_URDF_DIR, else the source tree's urdf/.
 std::string model_directory();
 // `model` if absolute, else model_directory()/model.
@@ -81,6 +86,10 @@ class LocomotionTask final : public Task {
   const std::vector<int>& joint_qpos() const { return joint_qpos_; }
   const std::vector<int>& joint_qvel() const { return joint_qvel_; }
   std::size_t genotype_size() const { return genotype_size_; }
+  // Joint torque (N m) per unit of each actuator's ctrl (gear x gain): converts the torque noise.
+  const std::vector<double>& torque_per_ctrl() const { return torque_per_ctrl_; }
+  // How many values each sensor has on this robot (the noise layout).
+  const SensorLayout& sensor_layout() const { return sensor_layout_; }
 
  private:
   LocomotionConfig config_;
@@ -98,6 +107,8 @@ class LocomotionTask final : public Task {
   std::vector<int> joint_qpos_;
   std::vector<int> joint_qvel_;
   std::size_t genotype_size_ = 0;
+  std::vector<double> torque_per_ctrl_;
+  SensorLayout sensor_layout_;
 };
 
 // What one rollout did, for tests and benchmarks.
@@ -110,6 +121,11 @@ struct RolloutInfo {
   std::vector<double> initial_qvel;
   std::vector<double> final_qpos;    // the state after the last step
   std::vector<double> final_qvel;
+  double measured_x = 0.0;           // the torso after the last step as the pose measurement saw it
+  double measured_y = 0.0;
+  double friction_scale = 1.0;       // this rollout's physical factors (sensor_noise)
+  std::vector<double> mass_scales;   // per body after the world; empty: nominal
+  std::vector<double> gains;         // per actuator; empty: nominal
 };
 
 class LocomotionWorker final : public TaskWorker {
@@ -133,13 +149,21 @@ class LocomotionWorker final : public TaskWorker {
   std::string rollout(std::uint64_t seed, double& fitness, double* descriptor, RolloutInfo& info,
                       Trajectory* trajectory);
 
+  // Applies this rollout's physical factors to the worker's own copy of the model; returns it
+  // (the task's shared model when sensor_noise varies no parameter).
+  const mjModel_* vary_model();
+
   const LocomotionTask& task_;
   mjData_* data_ = nullptr;
+  mjModel_* varied_ = nullptr;  // the worker's model copy, only when parameters vary
+  RolloutNoise noise_;
+  PoseMeter meter_;
   Mlp mlp_;
   std::vector<double> observation_;
   std::vector<double> action_;
   std::vector<std::uint64_t> contact_steps_;
   std::vector<char> touching_;  // feet in contact with the floor in the current state
+  std::vector<double> command_noise_;  // this step's actuator noise (N m)
   std::vector<RolloutInfo> rollouts_;
   std::uint64_t physics_steps_ = 0;
 };

@@ -13,6 +13,13 @@
 // step) splits a rollout into a fixed cost (building the world or resetting mjData) and a cost
 // per physics step. A table goes to stderr; stdout gets `figure <name> <value> <unit>` lines
 // (bench/README.md).
+//
+// Sensor noise (docs/noise.md), in the same rounds right after each noise-free run: the gaits run
+// as a worker runs a noisy sample (the noise started from the sample's seed, the rollout with its
+// motor and physics draws and recorded states, then the odometry measurement of fitness and
+// descriptor), once with every source at a negligible magnitude (1e-9: the same code paths on the
+// same trajectory, so the CPU ratio is the cost of injection) and once with the magnitudes of
+// hexapod_sensor_noise (the walks then differ a little). Compared per simulated controller step.
 #include <time.h>
 
 #include <chrono>
@@ -100,6 +107,41 @@ Run run(const eqd::HexapodTask& task, const std::vector<Gait>& list) {
   return r;
 }
 
+// The gaits as noisy samples: sample i draws from derive_seed(7, i).
+Run run_noisy(const eqd::HexapodTask& task, const std::vector<Gait>& list) {
+  auto sim = task.make_simulator();
+  const eqd::HexapodConfig& c = task.setup().config;
+  eqd::RolloutNoise noise(c.sensor_noise, eqd::hexapod_sensor_layout(task.setup().robot));
+  eqd::PoseMeter meter(c.sensor_noise, false);
+  Run r;
+  const double c0 = thread_cpu_s();
+  const auto w0 = std::chrono::steady_clock::now();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::uint64_t seed = eqd::derive_seed(7, i);
+    noise.start(seed);
+    HexapodOutcome o = sim->rollout(list[i].genes.data(), true, &noise);
+    if (o.ok) eqd::hexapod_measure(c, o, noise, meter, seed, o.fitness, o.descriptor_x, o.descriptor_y);
+    r.outcomes.push_back(std::move(o));
+  }
+  r.cpu_s = thread_cpu_s() - c0;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    if (!r.outcomes[i].ok) throw std::runtime_error(list[i].name + " (sensor noise): " + r.outcomes[i].error);
+    r.controller_steps += static_cast<double>(r.outcomes[i].steps);
+  }
+  return r;
+}
+
+eqd::SensorNoiseConfig negligible_noise() {
+  eqd::SensorNoiseConfig n;
+  const double tiny = 1e-9;
+  n.actuator_position = n.actuator_gain = tiny;
+  n.pose_measurement = eqd::PoseMeasurement::kOdometry;
+  n.linear_velocity = n.linear_velocity_bias = n.angular_velocity = n.angular_velocity_bias = tiny;
+  n.friction_scale_max = n.mass_scale_max = 1.0 + tiny;
+  return n;
+}
+
 double correlation(const std::vector<double>& a, const std::vector<double>& b) {
   const double n = static_cast<double>(a.size());
   double ma = 0, mb = 0;
@@ -132,23 +174,49 @@ int main(int argc, char** argv) {
     }
     const std::vector<Gait> list = gaits(rollouts, seed);
     const char* simulators[2] = {"bullet", "mujoco"};
-    std::vector<std::unique_ptr<eqd::HexapodTask>> tasks, short_tasks;
+    std::vector<std::unique_ptr<eqd::HexapodTask>> tasks, short_tasks, noisy_tasks, named_tasks;
     for (const char* simulator : simulators) {
       eqd::HexapodConfig c;
       c.simulator = simulator;
       tasks.push_back(std::make_unique<eqd::HexapodTask>(c));
+      eqd::HexapodConfig noisy = c;
+      noisy.sensor_noise = negligible_noise();
+      noisy_tasks.push_back(std::make_unique<eqd::HexapodTask>(noisy));
+      eqd::HexapodConfig named = eqd::HexapodConfig::defaults_for("hexapod_sensor_noise");
+      named.simulator = simulator;
+      named_tasks.push_back(std::make_unique<eqd::HexapodTask>(named));
       c.episode_duration = c.control_step;  // one controller step: the fixed cost dominates
       short_tasks.push_back(std::make_unique<eqd::HexapodTask>(c));
     }
     const std::vector<Gait> few(list.begin() + 5, list.end());
-    std::vector<Run> runs(2), briefs(2);
+    std::vector<Run> runs(2), briefs(2), noisy_runs(2), named_runs(2);
+    const auto keep_best = [](Run& best, Run r, std::size_t round) {
+      if (round == 0 || r.cpu_s < best.cpu_s) best = std::move(r);
+    };
     for (std::size_t round = 0; round < rounds; ++round) {
       for (std::size_t k = 0; k < 2; ++k) {
-        Run full = run(*tasks[k], list);
-        Run brief = run(*short_tasks[k], few);
-        if (round == 0 || full.cpu_s < runs[k].cpu_s) runs[k] = full;
-        if (round == 0 || brief.cpu_s < briefs[k].cpu_s) briefs[k] = brief;
+        keep_best(runs[k], run(*tasks[k], list), round);
+        keep_best(noisy_runs[k], run_noisy(*noisy_tasks[k], list), round);
+        keep_best(named_runs[k], run_noisy(*named_tasks[k], list), round);
+        keep_best(briefs[k], run(*short_tasks[k], few), round);
       }
+    }
+    for (std::size_t k = 0; k < 2; ++k) {
+      // Per simulated controller step (a noisy walk may end at another step).
+      const auto per_step = [](const Run& r) { return r.cpu_s / r.controller_steps; };
+      const double off = per_step(runs[k]), on = per_step(noisy_runs[k]), named = per_step(named_runs[k]);
+      const std::string base = std::string("hexapod_") + simulators[k];
+      const double n = static_cast<double>(list.size());
+      figure(base + "_noise_off_rollout_cpu_ms", 1e3 * runs[k].cpu_s / n, "ms");
+      figure(base + "_noise_on_rollout_cpu_ms", 1e3 * noisy_runs[k].cpu_s / n, "ms");
+      figure(base + "_noise_overhead", 100.0 * (on / off - 1.0), "%");
+      figure(base + "_noise_named_rollout_cpu_ms", 1e3 * named_runs[k].cpu_s / n, "ms");
+      figure(base + "_noise_named_overhead", 100.0 * (named / off - 1.0), "%");
+      std::fprintf(stderr,
+                   "%s sensor noise: off %.1f ms, negligible-magnitude %.1f ms (%+.2f %% per controller step), "
+                   "hexapod_sensor_noise %.1f ms (%+.2f %%) per rollout\n",
+                   simulators[k], 1e3 * runs[k].cpu_s / n, 1e3 * noisy_runs[k].cpu_s / n, 100.0 * (on / off - 1.0),
+                   1e3 * named_runs[k].cpu_s / n, 100.0 * (named / off - 1.0));
     }
     for (std::size_t k = 0; k < 2; ++k) {
       const char* simulator = simulators[k];

@@ -14,6 +14,14 @@
 //            controllers): the throughput an optimisation run sees in its first generations.
 //   2 threads: two workers on one shared mjModel in two threads (testspeed: NTHREAD 2); the
 //            gain is total steps per second over the 1-thread figure.
+//   sensor noise (docs/noise.md), each right after its noise-free twin, per CPU second:
+//            matched + every noise source on at negligible magnitudes (1e-9: every draw, the
+//            per-rollout model variation and mj_setConst, the odometry, on the same trajectory),
+//            so the ratio is the cost of injecting the noise; matched + the named task's
+//            magnitudes (walker_sensor_noise, ant_sensor_noise; the trajectory then differs a
+//            little); task + negligible magnitudes (short, often terminated rollouts, where the
+//            per-rollout costs weigh most). These alternate three times per round (best of
+//            3 x R), since a few per cent is within what a shared machine does to one run.
 // Rates per wall second and per CPU second (ours: thread CPU clocks; testspeed: the child's
 // rusage minus the CPU of a 1-step run, i.e. without loading and compiling the model). The CPU-second rates are the
 // per-core figures that hold on a busy machine; the wall rates and thread gains need idle cores.
@@ -135,7 +143,33 @@ Rate testspeed(const Options& o, const std::string& model, std::uint64_t steps, 
   return {std::stod(out.substr(at + std::strlen(key))), static_cast<double>(steps) * threads / cpu, cpu};
 }
 
-std::unique_ptr<eqd::LocomotionTask> make(const std::string& name, bool matched, std::uint64_t steps) {
+enum class Noise { kOff, kNegligible, kNamed };
+
+// Every source of sensor noise on, for a task of this robot: negligible magnitudes (the same code
+// paths on the same trajectory), or the named noise tasks' (walker_sensor_noise for the planar
+// robots, ant_sensor_noise for the ants; contact flips where a descriptor reads contacts).
+eqd::SensorNoiseConfig sensor_noise(const eqd::LocomotionConfig& c, Noise level) {
+  const bool ant = c.robot == eqd::Robot::kAnt;
+  const bool contacts = c.descriptor == eqd::LocomotionDescriptor::kFeetContact;
+  eqd::SensorNoiseConfig n;
+  if (level == Noise::kNamed) {
+    n = eqd::LocomotionConfig::defaults_for(ant ? "ant_sensor_noise" : "walker_sensor_noise").sensor_noise;
+    n.contact_flip = contacts ? 0.02 : 0.0;
+    return n;
+  }
+  const double tiny = 1e-9;
+  n.joint_position = n.joint_position_bias = n.joint_velocity = n.joint_velocity_bias = tiny;
+  n.orientation = n.orientation_bias = n.angular_velocity = n.angular_velocity_bias = tiny;
+  n.linear_velocity = n.linear_velocity_bias = n.body_position = n.body_position_bias = tiny;
+  n.contact_flip = contacts ? tiny : 0.0;
+  n.actuator_torque = n.actuator_gain = tiny;
+  n.pose_measurement = eqd::PoseMeasurement::kOdometry;  // reads the velocity and gyro channels
+  n.friction_scale_max = n.mass_scale_max = 1.0 + tiny;   // a model variation and mj_setConst per rollout
+  return n;
+}
+
+std::unique_ptr<eqd::LocomotionTask> make(const std::string& name, bool matched, std::uint64_t steps,
+                                          Noise noise = Noise::kOff) {
   YAML::Node n(YAML::NodeType::Map);
   n["name"] = name;
   if (matched) {
@@ -144,7 +178,9 @@ std::unique_ptr<eqd::LocomotionTask> make(const std::string& name, bool matched,
     n["initial_state_noise"] = 0.0;
     n["episode_length"] = (steps + c.frame_skip - 1) / c.frame_skip;
   }
-  return std::make_unique<eqd::LocomotionTask>(eqd::LocomotionConfig::from_yaml(n, "task"));
+  eqd::LocomotionConfig c = eqd::LocomotionConfig::from_yaml(n, "task");
+  if (noise != Noise::kOff) c.sensor_noise = sensor_noise(c, noise);
+  return std::make_unique<eqd::LocomotionTask>(c);
 }
 
 eqd::Vector genotype(const eqd::TaskSpec& spec, std::uint64_t seed, double scale) {
@@ -240,6 +276,19 @@ int main(int argc, char** argv) {
         keep(ts + "_2_threads", testspeed(o, path, steps, 2, startup[model]));
         keep("mujoco_" + name + "_rollout_2_threads", ours(*matched, steps, 2, 0.0));
         keep("mujoco_" + name + "_task_rollout", ours(*probe, steps, 1, 1.0));
+        // Sensor noise, each right after its noise-free twin (per CPU second is what compares).
+        const auto noisy = make(name, true, steps, Noise::kNegligible);
+        const auto named = make(name, true, steps, Noise::kNamed);
+        const auto task_noisy = make(name, false, steps, Noise::kNegligible);
+        // Alternated three times per round: a few per cent is within what this shared machine
+        // does to one measurement, so each figure is the best of 3 x rounds.
+        for (int repeat = 0; repeat < 3; ++repeat) {
+          keep("mujoco_" + name + "_noise_off_rollout", ours(*matched, steps, 1, 0.0));
+          keep("mujoco_" + name + "_noise_on_rollout", ours(*noisy, steps, 1, 0.0));
+          keep("mujoco_" + name + "_noise_named_rollout", ours(*named, steps, 1, 0.0));
+          keep("mujoco_" + name + "_noise_off_task_rollout", ours(*probe, steps, 1, 1.0));
+          keep("mujoco_" + name + "_noise_on_task_rollout", ours(*task_noisy, steps, 1, 1.0));
+        }
       }
     }
     figure("mujoco_bench_load_average", load[0], "load");
@@ -250,6 +299,7 @@ int main(int argc, char** argv) {
                   "gain", "tsgain");
     table += line;
     std::map<std::string, bool> printed_model;
+    std::string noise_table;
     for (const std::string& name : o.tasks) {
       const std::string model = model_of[name];
       const std::string m = "mujoco_" + model + "_testspeed";
@@ -276,10 +326,28 @@ int main(int argc, char** argv) {
       figure(t + "_rollout_thread_gain", us2 / us1, "x");
       figure(t + "_task_rollout_steps_per_s", best[t + "_task_rollout_steps_per_s"], "steps/s");
       figure(t + "_task_rollout_steps_per_cpu_s", task_c, "steps/s");
+      // Sensor noise: cost of injection = 1 - (noise-on rate / noise-off rate) per CPU second.
+      const double off_c = best[t + "_noise_off_rollout_steps_per_cpu_s"];
+      const double on_c = best[t + "_noise_on_rollout_steps_per_cpu_s"];
+      const double named_c = best[t + "_noise_named_rollout_steps_per_cpu_s"];
+      const double off_task_c = best[t + "_noise_off_task_rollout_steps_per_cpu_s"];
+      const double on_task_c = best[t + "_noise_on_task_rollout_steps_per_cpu_s"];
+      figure(t + "_noise_off_steps_per_cpu_s", off_c, "steps/s");
+      figure(t + "_noise_on_steps_per_cpu_s", on_c, "steps/s");
+      figure(t + "_noise_overhead", 100.0 * (off_c / on_c - 1.0), "%");
+      figure(t + "_noise_named_steps_per_cpu_s", named_c, "steps/s");
+      figure(t + "_noise_named_overhead", 100.0 * (off_c / named_c - 1.0), "%");
+      figure(t + "_noise_task_overhead", 100.0 * (off_task_c / on_task_c - 1.0), "%");
+      std::snprintf(line, sizeof(line), "  sensor noise: matched off %.0f, on %.0f (%+.1f %%), named %.0f (%+.1f %%); task off %.0f, on %.0f (%+.1f %%) steps/cpu-s\n",
+                    off_c, on_c, 100.0 * (off_c / on_c - 1.0), named_c, 100.0 * (off_c / named_c - 1.0), off_task_c,
+                    on_task_c, 100.0 * (off_task_c / on_task_c - 1.0));
+      noise_table += line;
       std::snprintf(line, sizeof(line), "%-13s %-12s %11.0f %11.0f %6.3f %11.0f %11.0f %6.3f %11.0f %11.0f %5.2f %5.2f\n",
                     name.c_str(), model.c_str(), ts1, us1, us1 / ts1, ts1c, us1c, us1c / ts1c, task_c, us2, us2 / us1,
                     ts2 / ts1);
       table += line;
+      table += noise_table;
+      noise_table.clear();
     }
     std::fflush(stdout);
     std::fprintf(stderr, "load average at start %.2f; best of %d round(s)\n%s", load[0], o.rounds, table.c_str());

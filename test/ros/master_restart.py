@@ -176,6 +176,12 @@ class MasterRestart(unittest.TestCase):
         rospy.loginfo('the new master answers %.1f s after the old one was killed', time.time() - killed)
         rospy.loginfo('restarted the ROS master at generation %d: pid %s -> %s', run.generation(), old, new)
         self.assertNotEqual(old, new)
+        # A simulator started now finds the optimizer through the new master (not in the combined
+        # run, whose times compare with an undisturbed run of two simulators). Started before the
+        # registration check: on a loaded machine that check takes seconds, long enough for the
+        # run to end before a simulator started after it got any work.
+        if not rospy.get_param('~combined', False):
+            self.spawn('simulator_3', [support.find_executable('simulator_node'), '__name:=simulator_3'])
         # Every node of the run registers again with the new master.
         def registered():
             state = self.master.state()
@@ -188,10 +194,7 @@ class MasterRestart(unittest.TestCase):
         rospy.loginfo('the run\'s nodes registered with the new master %.1f s after it started', time.time() - begin)
         self.assertIn('the ROS master restarted', run.text())
         self.assertIsNone(run.proc.poll(), 'the run ended before its nodes were checked with the new master')
-        # A simulator started now finds the optimizer through the new master (not in the combined
-        # run, whose times compare with an undisturbed run of two simulators); services answer.
-        if not rospy.get_param('~combined', False):
-            self.spawn('simulator_3', [support.find_executable('simulator_node'), '__name:=simulator_3'])
+        # Services answer through the new master.
         proc = subprocess.run(['rosservice', 'call', '/get_archive', 'full_depth: false'], env=self.env,
                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, universal_newlines=True, timeout=30)
         self.assertEqual(proc.returncode, 0, proc.stdout)
@@ -215,7 +218,7 @@ class MasterRestart(unittest.TestCase):
             for name, behaviour in (('silent', 'silent'), ('liar', 'liar')):
                 self.spawn(name, ['/usr/bin/python3', os.path.join(HERE, 'farm_worker.py'), '__name:=' + name,
                                   '_behaviour:=' + behaviour])
-        self.restart_master_mid_run(run, self.generations // 6)
+        self.restart_master_mid_run(run, self.generations // 10)
         code = run.wait(240)
         self.assertEqual(code, 0, run.text()[-3000:])
         times['disturbed_s' if combined else 'run_s'] = run.seconds()

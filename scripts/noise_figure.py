@@ -8,9 +8,9 @@ the paper's noise, each group of `task.sensor_noise` alone (actuators, physics, 
 measurement) with the named task's magnitudes, and the named task with every group
 (hexapod_sensor_noise, walker_sensor_noise). Draws the final positions (hexapod descriptor), the
 feet-contact descriptors (walker) and the fitness distributions, and prints a Markdown table of
-means and standard deviations. Every sample is `eqd_run --evaluate --seed s` for s = 1..N, so the
-figure is reproducible; results are cached in the output folder, so a rerun only does what is
-missing.
+means and standard deviations. Every configuration is one job of N samples (`eqd_run --evaluate
+--samples N --seed 1`: sample s depends only on the seed and s), so the figure is reproducible;
+results are cached in the output folder, so a rerun only evaluates what changed.
 
   /usr/bin/python3 scripts/noise_figure.py [--samples 512] [--jobs 1] [--eqd-run PATH]
       [--work output/noise_figure] [--figure docs/noise_figure.png]
@@ -110,37 +110,38 @@ def configurations(robot):
     return out
 
 
-def evaluate(eqd_run, task, sets, genes, seed):
-    cmd = [eqd_run, '--task', task, '--evaluate', ','.join(repr(float(g)) for g in genes), '--seed', str(seed)]
+def evaluate(eqd_run, task, sets, genes, count):
+    """`count` samples of one job (`eqd_run --evaluate --samples`): [fitness, descriptor...] each."""
+    cmd = [eqd_run, '--task', task, '--evaluate', ','.join(repr(float(g)) for g in genes), '--seed', '1',
+           '--samples', str(count)]
     for s in sets:
         cmd += ['--set', s]
     done = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, universal_newlines=True)
     if done.returncode != 0:
         raise RuntimeError('%s failed (%d): %s' % (' '.join(cmd), done.returncode, done.stderr.strip()))
-    noisy = json.loads(done.stdout)['noisy']
-    return [noisy['fitness']] + list(noisy['descriptor'])
+    result = json.loads(done.stdout)
+    if count == 1:
+        return [[result['noisy']['fitness']] + list(result['noisy']['descriptor'])]
+    samples = result['samples']
+    return [[f] + list(d) for f, d in zip(samples['fitness'], samples['descriptors'])]
 
 
-def samples_of(eqd_run, work, robot, index, config, genes, n, jobs):
+def samples_of(eqd_run, work, robot, index, config, genes, n):
+    """The configuration's samples, cached in `work` (a rerun evaluates only what changed)."""
     label, task, sets, fixed_n = config
     count = fixed_n or n
     path = os.path.join(work, '%s_%d.json' % (robot, index))
-    key = {'task': task, 'sets': sets, 'genes': genes}
-    cached = {}
+    key = {'task': task, 'sets': sets, 'genes': genes, 'samples': count}
     if os.path.exists(path):
         with open(path) as f:
             data = json.load(f)
         if data.get('key') == key:
-            cached = {int(s): v for s, v in data['samples'].items()}
-    missing = [s for s in range(1, count + 1) if s not in cached]
-    if missing:
-        print('noise_figure.py: %s / %s: %d samples to evaluate' % (robot, label, len(missing)), file=sys.stderr)
-        with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:
-            for s, v in zip(missing, pool.map(lambda s: evaluate(eqd_run, task, sets, genes, s), missing)):
-                cached[s] = v
-        with open(path, 'w') as f:
-            json.dump({'key': key, 'label': label, 'samples': {str(s): v for s, v in cached.items()}}, f)
-    return [cached[s] for s in range(1, count + 1)]
+            return data['samples']
+    print('noise_figure.py: %s / %s: %d samples to evaluate' % (robot, label, count), file=sys.stderr)
+    samples = evaluate(eqd_run, task, sets, genes, count)
+    with open(path, 'w') as f:
+        json.dump({'key': key, 'label': label, 'samples': samples}, f)
+    return samples
 
 
 def walker_controller(eqd_run, work):
@@ -176,12 +177,13 @@ def main():
 
     walker_genes, walker_fitness = walker_controller(eqd_run, a.work)
     controllers = {'hexapod': tripod_short(), 'walker': walker_genes}
-    results = {}
-    for robot in ('hexapod', 'walker'):
-        results[robot] = []
-        for i, config in enumerate(configurations(robot)):
-            values = np.array(samples_of(eqd_run, a.work, robot, i, config, controllers[robot], a.samples, a.jobs))
-            results[robot].append((config[0], values))
+    todo = [(robot, i, config) for robot in ('hexapod', 'walker') for i, config in enumerate(configurations(robot))]
+    with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
+        values = list(pool.map(lambda t: np.array(samples_of(eqd_run, a.work, t[0], t[1], t[2], controllers[t[0]],
+                                                             a.samples)), todo))
+    results = {'hexapod': [], 'walker': []}
+    for (robot, _, config), v in zip(todo, values):
+        results[robot].append((config[0], v))
 
     fig, axes = plt.subplots(2, 2, figsize=(13, 10.5))
     colours = plt.rcParams['axes.prop_cycle'].by_key()['color']

@@ -17,12 +17,14 @@ const char* kUsage =
     "  eqd_run --task TASK --algorithm PRESET [--config FILE] [--set KEY=VALUE ...] [--seed N]\n"
     "          [--generations G] [--sampling-size S] [--reevaluations R] [--threads T] [--output DIR]\n"
     "          [--checkpoint-every K] [--resume CHECKPOINT] [--quiet] [--print-config]\n"
-    "  eqd_run --task TASK --evaluate G1,G2,... [--seed N] [--config FILE] [--set KEY=VALUE ...]\n"
+    "  eqd_run --task TASK --evaluate G1,G2,... [--samples N] [--seed N] [--config FILE] [--set KEY=VALUE ...]\n"
     "\n"
     "Presets live in config/algorithms/, tasks in config/tasks/ (EXTRACT_QD_CONFIG_DIR overrides the folder).\n"
     "--set overrides any configuration key, for example --set algorithm.depth=4 --set task.fitness_noise=0.2.\n"
     "Writes DIR/metrics.csv, DIR/summary.json and DIR/corrected_archive.csv.\n"
     "--print-config prints the resolved configuration and its fingerprint, and runs nothing.\n"
+    "--evaluate prints the noise-free value (if the task has one) and one noisy sample as JSON; with\n"
+    "--samples N also the N samples of one job (sample s depends only on the seed and s).\n"
     "Exit codes: 0 done, 2 bad configuration or arguments, 3 the budget cannot be met (e.g. AS on a\n"
     "container larger than the sampling size), 1 any other error.\n";
 
@@ -30,6 +32,7 @@ struct Arguments {
   eqd::ExperimentRequest request;
   std::vector<std::string> flag_overrides;  // from --seed etc., applied after --set
   std::string evaluate;
+  std::string samples = "1";  // --evaluate: samples of the one job
   bool quiet = false;
   bool print_config = false;
 };
@@ -65,6 +68,7 @@ Arguments parse(int argc, char** argv) {
     else if (flag == "--checkpoint-every") a.flag_overrides.push_back("run.checkpoint_every=" + value);
     else if (flag == "--resume") a.flag_overrides.push_back("run.resume_from=" + value);
     else if (flag == "--evaluate") a.evaluate = value;
+    else if (flag == "--samples") a.samples = value;
     else throw std::invalid_argument("unknown option " + flag + "\n" + kUsage);
   }
   for (const auto& o : a.flag_overrides) a.request.overrides.push_back(o);
@@ -103,9 +107,19 @@ int evaluate_one(const Arguments& a) {
     throw std::invalid_argument("--evaluate: task " + spec.name + " needs " +
                                 std::to_string(spec.genotype.lower.size()) + " genes, got " +
                                 std::to_string(genotype.size()));
+  std::size_t used = 0;
+  unsigned long samples = 0;
+  try {
+    samples = std::stoul(a.samples, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != a.samples.size() || samples < 1 || samples > 1000000)
+    throw std::invalid_argument("--samples: '" + a.samples + "' is not a whole number in [1, 1000000]");
   auto worker = e.task->make_worker();
   const std::uint64_t noise_seed = eqd::purpose_seed(e.run.seed, eqd::SeedPurpose::kNoisyProbe);
-  const eqd::EvaluationResult noisy = worker->evaluate(1, genotype, 1, noise_seed);
+  const eqd::EvaluationResult noisy =
+      worker->evaluate(1, genotype, static_cast<std::uint32_t>(samples), noise_seed);
   if (!noisy.ok) throw std::runtime_error("evaluation failed: " + noisy.error);
   const eqd::Vector noisy_d =
       Eigen::Map<const eqd::Vector>(noisy.descriptors.data(), static_cast<Eigen::Index>(noisy.descriptors.size()));
@@ -120,8 +134,17 @@ int evaluate_one(const Arguments& a) {
     // Simulated tasks have no ground truth (their noise is part of the physics): null, as in JSON.
     std::cout << "null";
   }
-  std::cout << ", \"noisy\": {\"fitness\": " << noisy.fitness[0] << ", \"descriptor\": " << json_vector(noisy_d)
-            << "}}\n";
+  const auto dims = static_cast<Eigen::Index>(noisy.descriptors.size() / noisy.fitness.size());
+  std::cout << ", \"noisy\": {\"fitness\": " << noisy.fitness[0]
+            << ", \"descriptor\": " << json_vector(noisy_d.head(dims)) << "}";
+  if (samples > 1) {
+    std::cout << ", \"samples\": {\"fitness\": " << json_vector(Eigen::Map<const eqd::Vector>(noisy.fitness.data(), static_cast<Eigen::Index>(samples)))
+              << ", \"descriptors\": [";
+    for (Eigen::Index s = 0; s < static_cast<Eigen::Index>(samples); ++s)
+      std::cout << (s ? ", " : "") << json_vector(noisy_d.segment(s * dims, dims));
+    std::cout << "]}";
+  }
+  std::cout << "}\n";
   return 0;
 }
 

@@ -125,6 +125,40 @@ class CampaignTest(unittest.TestCase):
                              universal_newlines=True, timeout=60)
         self.assertEqual(bad.returncode, 2, bad.stderr)
 
+    def test_eqd_run_evaluates_many_samples_of_one_job(self):
+        genes = ','.join(['0.3'] * 8)
+
+        def evaluate(*extra):
+            proc = subprocess.run([self.eqd_run, '--task', 'arm_fitness_noise', '--evaluate', genes, '--seed', '7']
+                                  + list(extra), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                  universal_newlines=True, timeout=60)
+            return proc.returncode, proc.stdout, proc.stderr
+
+        rc, out, err = evaluate('--samples', '2000')
+        self.assertEqual(rc, 0, err)
+        result = json.loads(out)
+        fitness = result['samples']['fitness']
+        self.assertEqual(len(fitness), 2000)
+        self.assertEqual(len(result['samples']['descriptors']), 2000)
+        self.assertEqual(fitness[0], result['noisy']['fitness'])
+        # The arm's fitness noise is N(0, 0.1) around the noise-free value.
+        mean = sum(fitness) / len(fitness)
+        sd = (sum((f - mean) ** 2 for f in fitness) / len(fitness)) ** 0.5
+        self.assertAlmostEqual(mean, result['noise_free']['fitness'], delta=0.012)  # 5 standard errors
+        self.assertAlmostEqual(sd, 0.1, delta=0.008)
+        # Fitness noise only: every descriptor sample is the noise-free one.
+        for d in result['samples']['descriptors'][:50]:
+            self.assertEqual(d, result['noise_free']['descriptor'])
+        # A shorter job is a prefix; one sample prints no list.
+        rc, out, err = evaluate('--samples', '10')
+        self.assertEqual(json.loads(out)['samples']['fitness'], fitness[:10])
+        rc, out, err = evaluate()
+        self.assertNotIn('samples', json.loads(out))
+        self.assertEqual(json.loads(out)['noisy']['fitness'], fitness[0])
+        rc, out, err = evaluate('--samples', '0')
+        self.assertEqual(rc, 2, err)
+        self.assertIn('--samples', err)
+
     def test_unknown_presets_and_tasks_are_refused_up_front(self):
         out = os.path.join(self.tmp, 'unknown')
         path = self.write_campaign('name: bad\npresets: [me, no_such_preset]\nseeds: 1\ntasks: [arm_fitness_noise]\n')

@@ -91,7 +91,8 @@ def configurations(robot):
     else:
         base = []
         named, paper = 'walker_sensor_noise', 'walker'
-        quiet = []
+        # Without the paper's initial-state noise, which would hide what each source does alone.
+        quiet = ['task.initial_state_noise=0']
         out = [('noise off (no initial-state noise)', paper, ['task.initial_state_noise=0'], 1),
                ('paper: initial-state noise U(-0.05, 0.05)', paper, [], None)]
     noise = named_noise(named)
@@ -105,7 +106,8 @@ def configurations(robot):
         if not chosen:
             continue
         sets = base + quiet + ['task.sensor_noise.%s=%s' % (k, yaml_text(v)) for k, v in sorted(chosen.items())]
-        out.append(('%s only' % group, paper, sets, None))
+        out.append(('%s only' % group + (' (no initial-state noise)' if robot == 'walker' else ''), paper, sets,
+                    None))
     out.append(('all: %s' % named, named, base, None))
     return out
 

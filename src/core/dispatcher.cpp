@@ -75,13 +75,6 @@ void Dispatcher::set_deadline(std::uint64_t batch_id, double deadline) {
   it->second.deadline = std::min(deadline, it->second.sent + config_.result_timeout_s);
 }
 
-std::vector<std::string> Dispatcher::workers_holding(std::uint64_t job_id) const {
-  std::vector<std::string> out;
-  for (const auto& [id, batch] : batches_)
-    if (std::find(batch.job_ids.begin(), batch.job_ids.end(), job_id) != batch.job_ids.end()) out.push_back(batch.worker);
-  return out;
-}
-
 std::vector<Assignment> Dispatcher::poll(double now) { return poll(now, live_workers(now)); }
 
 std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::string>& eligible,

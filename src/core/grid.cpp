@@ -57,17 +57,6 @@ Vector GridGeometry::cell_center(std::size_t cell) const {
   return center;
 }
 
-const char* to_string(InsertStatus status) {
-  switch (status) {
-    case InsertStatus::kNewCell: return "new_cell";
-    case InsertStatus::kNewTop: return "new_top";
-    case InsertStatus::kKeptInDepth: return "kept_in_depth";
-    case InsertStatus::kRejected: return "rejected";
-    case InsertStatus::kDeferred: return "deferred";
-  }
-  return "unknown";
-}
-
 std::size_t InsertSummary::count(InsertStatus s) const {
   return static_cast<std::size_t>(std::count(status.begin(), status.end(), s));
 }

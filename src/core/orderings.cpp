@@ -52,7 +52,7 @@ void ReproducibilityRankOrdering::arrange(Members& members, std::size_t, std::si
 WeightedOrdering::WeightedOrdering(double fitness_weight, double reproducibility_weight)
     : fitness_weight_(fitness_weight), reproducibility_weight_(reproducibility_weight) {
   if (!std::isfinite(fitness_weight_) || !std::isfinite(reproducibility_weight_))
-    throw std::invalid_argument("algorithm.ordering weights must be finite");
+    throw std::invalid_argument("config keys 'algorithm.depth_ordering.fitness_weight' and 'reproducibility_weight' must be finite");
 }
 
 double WeightedOrdering::score(const Individual& who) const {
@@ -92,7 +92,7 @@ bool LowSpreadOrdering::replaces(const Individual& n, const Individual& m) const
 DeltaOrdering::DeltaOrdering(double delta_fitness, double delta_reproducibility)
     : delta_f_(delta_fitness), delta_r_(delta_reproducibility) {
   if (!(delta_f_ >= 0.0) || !(delta_r_ >= 0.0) || !std::isfinite(delta_f_) || !std::isfinite(delta_r_))
-    throw std::invalid_argument("algorithm.ordering.delta_fitness and delta_reproducibility must be finite and >= 0");
+    throw std::invalid_argument("config keys 'algorithm.depth_ordering.delta_fitness' and 'delta_reproducibility' must be finite and >= 0");
 }
 
 bool DeltaOrdering::replaces(const Individual& n, const Individual& m) const {

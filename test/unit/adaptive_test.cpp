@@ -255,7 +255,7 @@ TEST(AdaptMeParallel, AReturningEliteIsMetByTheOffspringOfItsGeneration) {
   batch.push_back(who(3, 3.0, 1, 0.5));  // this generation's offspring
   const InsertSummary s = g.insert(std::move(batch), rng);
   ASSERT_EQ(g.cells()[0].size(), 1u);
-  EXPECT_STREQ(to_string(s.status[1]), "deferred");
+  EXPECT_EQ(s.status[1], InsertStatus::kDeferred);
   EXPECT_EQ(g.top(0)->id, 1u);
   EXPECT_EQ(g.top(0)->samples.total_received(), 6u);
   EXPECT_EQ(g.pending().at(0)->required_samples, 6u);

@@ -280,12 +280,5 @@ TEST(GridContainer, TakeAllEmptiesEverything) {
   for (std::size_t c = 0; c < 4; ++c) EXPECT_TRUE(g.cells()[c].empty());
 }
 
-TEST(InsertStatus, Names) {
-  EXPECT_STREQ(to_string(S::kNewCell), "new_cell");
-  EXPECT_STREQ(to_string(S::kNewTop), "new_top");
-  EXPECT_STREQ(to_string(S::kKeptInDepth), "kept_in_depth");
-  EXPECT_STREQ(to_string(S::kRejected), "rejected");
-}
-
 }  // namespace
 }  // namespace eqd

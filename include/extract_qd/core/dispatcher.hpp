@@ -68,8 +68,6 @@ class Dispatcher {
   // Moves a batch's deadline (adaptive deadlines; never beyond result_timeout after it was sent).
   void set_deadline(std::uint64_t batch_id, double deadline);
   bool outstanding(std::uint64_t job_id) const { return attempts_.count(job_id) > 0; }
-  bool issued_batch(std::uint64_t batch_id) const { return batch_id > 0 && batch_id < next_batch_id_; }
-  bool open_batch(std::uint64_t batch_id) const { return batches_.count(batch_id) > 0; }
 
   // New batches to send: queued jobs, plus unanswered jobs of late batches or dead workers. New
   // work goes to `eligible` workers only (live ones outside quarantine; all live ones if omitted).
@@ -88,9 +86,6 @@ class Dispatcher {
   const DispatchConfig& config() const { return config_; }
   std::uint64_t resent_jobs() const { return resent_; }
   std::size_t queued() const { return queue_.size() + copies_.size(); }
-  std::size_t batches_in_flight() const { return batches_.size(); }
-  // Open batches holding this job (primary or copy), and their workers.
-  std::vector<std::string> workers_holding(std::uint64_t job_id) const;
 
  private:
   struct Batch {

@@ -31,7 +31,6 @@ class GridGeometry {
 };
 
 enum class InsertStatus { kNewCell, kNewTop, kKeptInDepth, kRejected, kDeferred };
-const char* to_string(InsertStatus status);
 
 struct InsertSummary {
   std::vector<InsertStatus> status;  // one per candidate, in input order

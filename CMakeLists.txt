@@ -46,9 +46,10 @@ add_library(extract_qd_core
   src/core/config.cpp
   src/core/algorithm.cpp
   src/core/metrics.cpp
-  src/core/checkpoint.cpp
+  src/core/algorithm_state.cpp
+  src/runner/checkpoint.cpp
   src/core/dispatcher.cpp
-  src/core/digest.cpp
+  src/runner/digest.cpp
   src/core/policy_gradient.cpp
   ${EQD_TASK_SOURCES}
   ${EQD_PG_SOURCES}

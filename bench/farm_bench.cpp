@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "extract_qd/core/checkpoint.hpp"
-#include "extract_qd/core/digest.hpp"
+#include "extract_qd/runner/checkpoint.hpp"
+#include "extract_qd/runner/digest.hpp"
 #include "extract_qd/runner/distributed_run.hpp"
 
 namespace {

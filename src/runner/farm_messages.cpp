@@ -6,7 +6,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "extract_qd/core/digest.hpp"
+#include "extract_qd/runner/digest.hpp"
 
 namespace eqd {
 

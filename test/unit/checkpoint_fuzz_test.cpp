@@ -7,7 +7,7 @@
 
 #include <unistd.h>
 
-#include "extract_qd/core/checkpoint.hpp"
+#include "extract_qd/runner/checkpoint.hpp"
 #include "extract_qd/runner/experiment.hpp"
 
 namespace eqd {

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "extract_qd/core/checkpoint.hpp"
+#include "extract_qd/runner/checkpoint.hpp"
 #include "extract_qd/runner/experiment.hpp"
 
 namespace eqd {

@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "extract_qd/core/algorithm.hpp"
-#include "extract_qd/core/checkpoint.hpp"
+#include "extract_qd/runner/checkpoint.hpp"
 #include "extract_qd/core/depth_ordering.hpp"
 #include "extract_qd/core/grid.hpp"
 #include "extract_qd/core/sequential_adaptive.hpp"

@@ -1,5 +1,6 @@
 #pragma once
 #include <cstdint>
+#include <iosfwd>
 #include <vector>
 
 #include "extract_qd/core/grid.hpp"
@@ -25,6 +26,10 @@ struct GenerationMetrics {
 };
 
 GenerationMetrics illusory_metrics(const GridContainer& container, double fitness_offset);
+
+// Binary form of a generation's metrics (checkpoints).
+void write_metrics_binary(std::ostream& out, const GenerationMetrics& m);
+GenerationMetrics read_metrics_binary(std::istream& in);
 
 // One top-layer elite: a copy of what the illusory archive says, plus its corrected
 // (ground truth or re-evaluated median) fitness and descriptor.

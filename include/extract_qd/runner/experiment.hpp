@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "extract_qd/core/algorithm.hpp"
-#include "extract_qd/core/checkpoint.hpp"
+#include "extract_qd/runner/checkpoint.hpp"
 #include "extract_qd/core/metrics.hpp"
 #include "extract_qd/runner/thread_pool.hpp"
 #include "extract_qd/tasks/task.hpp"

@@ -1,4 +1,4 @@
-#include "extract_qd/core/digest.hpp"
+#include "extract_qd/runner/digest.hpp"
 
 #include <openssl/evp.h>
 #include <openssl/hmac.h>

@@ -26,17 +26,20 @@ generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES extract_qd_core extract_qd_ros
+  LIBRARIES extract_qd_core extract_qd_tasks extract_qd_runner extract_qd_ros
   CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs sensor_msgs
 )
 
 set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
 
-# ROS-free core: algorithm, operators, tasks and the in-process runner. No ROS header in here.
-# Task backends live in src/tasks/ (one subfolder per simulator) and register themselves.
-file(GLOB_RECURSE EQD_TASK_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/tasks/*.cpp)
-# The only code that includes libtorch; its interface (core/policy_gradient.hpp) is torch-free.
-file(GLOB EQD_PG_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/pg/*.cpp)
+# Five libraries, each linking only what it uses (issue 16): a run of any preset but the `pga`
+# ones never maps libtorch, and one on the arm never needs a simulator it does not run.
+#  extract_qd_core    algorithm, operators, presets, metrics, algorithm state (Eigen, yaml-cpp)
+#  extract_qd_tasks   the task registry and every task backend (MuJoCo, Bullet, urdfdom)
+#  extract_qd_pg      the `pga` variation's TD3 learner (libtorch); dlopen'ed by the core
+#  extract_qd_runner  eqd_run's pieces, checkpoints, the farm (OpenSSL's libcrypto)
+#  extract_qd_ros     the ROS adapter layer (below)
+# No ROS header in the first four.
 add_library(extract_qd_core
   src/core/individual.cpp
   src/core/grid.cpp
@@ -45,18 +48,41 @@ add_library(extract_qd_core
   src/core/sequential_adaptive.cpp
   src/core/config.cpp
   src/core/algorithm.cpp
-  src/core/metrics.cpp
   src/core/algorithm_state.cpp
-  src/runner/checkpoint.cpp
+  src/core/metrics.cpp
   src/core/dispatcher.cpp
-  src/runner/digest.cpp
   src/core/policy_gradient.cpp
-  ${EQD_TASK_SOURCES}
-  ${EQD_PG_SOURCES}
+)
+target_include_directories(extract_qd_core PUBLIC include)
+target_link_libraries(extract_qd_core PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads PRIVATE ${CMAKE_DL_LIBS})
+target_compile_options(extract_qd_core PRIVATE ${EQD_WARNINGS})
+
+# Task backends live in src/tasks/ (one subfolder per simulator) and register themselves from
+# static objects: a shared library runs them when loaded, which eqd_run and the nodes do since
+# they call make_task (an archive would drop the unreferenced objects).
+file(GLOB_RECURSE EQD_TASK_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/tasks/*.cpp)
+add_library(extract_qd_tasks SHARED ${EQD_TASK_SOURCES})
+target_include_directories(extract_qd_tasks SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(extract_qd_tasks PUBLIC extract_qd_core
+  PRIVATE mujoco::mujoco ${BULLET_LIBRARIES} ${urdfdom_LIBRARIES})
+target_compile_options(extract_qd_tasks PRIVATE ${EQD_WARNINGS})
+target_compile_definitions(extract_qd_tasks PRIVATE EXTRACT_QD_SOURCE_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
+
+# The only code that includes libtorch; its interface (core/policy_gradient.hpp) is torch-free.
+# A plugin: the core dlopen's it when a configuration asks for `algorithm.variation.type: pga`,
+# so nothing links it but the tests of its internals.
+file(GLOB EQD_PG_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/pg/*.cpp)
+add_library(extract_qd_pg SHARED ${EQD_PG_SOURCES})
+target_link_libraries(extract_qd_pg PUBLIC extract_qd_core PRIVATE extract_qd_tasks torch)
+target_compile_options(extract_qd_pg PRIVATE ${EQD_WARNINGS})
+
+add_library(extract_qd_runner
   src/runner/thread_pool.cpp
   src/runner/experiment.cpp
   src/runner/limits.cpp
   src/runner/debug_task.cpp
+  src/runner/checkpoint.cpp
+  src/runner/digest.cpp
   src/runner/farm_messages.cpp
   src/runner/worker_health.cpp
   src/runner/distributed_run.cpp
@@ -66,23 +92,21 @@ add_library(extract_qd_core
   src/runner/outputs.cpp
   src/runner/archive_image.cpp
 )
-target_include_directories(extract_qd_core PUBLIC include)
-target_include_directories(extract_qd_core SYSTEM PRIVATE ${BULLET_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(extract_qd_core PUBLIC Eigen3::Eigen yaml-cpp Threads::Threads
-  PRIVATE mujoco::mujoco ${BULLET_LIBRARIES} ${urdfdom_LIBRARIES} torch OpenSSL::Crypto)
-target_compile_options(extract_qd_core PRIVATE ${EQD_WARNINGS})
-target_compile_definitions(extract_qd_core PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
-  EXTRACT_QD_SOURCE_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
+target_link_libraries(extract_qd_runner PUBLIC extract_qd_core extract_qd_tasks PRIVATE OpenSSL::Crypto)
+target_compile_options(extract_qd_runner PRIVATE ${EQD_WARNINGS})
+target_compile_definitions(extract_qd_runner PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+# eqd_run needs the learner only for `pga`, and then loads it: build it with eqd_run all the same.
+add_dependencies(extract_qd_runner extract_qd_pg)
 
 add_executable(eqd_run src/runner/eqd_run_main.cpp)
-target_link_libraries(eqd_run extract_qd_core)
+target_link_libraries(eqd_run extract_qd_runner)
 target_compile_options(eqd_run PRIVATE ${EQD_WARNINGS})
 
 # ROS adapter layer: conversions and nodes. Only these targets see ROS headers.
 add_library(extract_qd_ros src/ros/conversions.cpp src/ros/optimizer_node.cpp src/ros/optimizer_services.cpp
   src/ros/master_watch.cpp)
 target_include_directories(extract_qd_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(extract_qd_ros PUBLIC extract_qd_core ${catkin_LIBRARIES})
+target_link_libraries(extract_qd_ros PUBLIC extract_qd_runner ${catkin_LIBRARIES})
 target_compile_options(extract_qd_ros PRIVATE ${EQD_WARNINGS})
 add_dependencies(extract_qd_ros ${PROJECT_NAME}_generate_messages_cpp)
 
@@ -98,7 +122,7 @@ foreach(node optimizer_node simulator_node eqd_replay)
   target_compile_options(${node} PRIVATE ${EQD_WARNINGS})
 endforeach()
 
-install(TARGETS extract_qd_core extract_qd_ros eqd_run optimizer_node simulator_node eqd_replay
+install(TARGETS extract_qd_core extract_qd_tasks extract_qd_pg extract_qd_runner extract_qd_ros eqd_run optimizer_node simulator_node eqd_replay
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -114,16 +138,18 @@ if(benchmark_FOUND)
   foreach(source ${EQD_BENCH_SOURCES})
     get_filename_component(name ${source} NAME_WE)
     add_executable(${name} EXCLUDE_FROM_ALL ${source})
-    target_link_libraries(${name} extract_qd_core benchmark::benchmark)
+    target_link_libraries(${name} extract_qd_runner benchmark::benchmark)
     target_compile_options(${name} PRIVATE ${EQD_WARNINGS})
   endforeach()
+  add_dependencies(startup_bench eqd_run)  # it measures eqd_run processes
 endif()
 
 if(CATKIN_ENABLE_TESTING)
   file(GLOB EQD_UNIT_TESTS ${PROJECT_SOURCE_DIR}/test/unit/*_test.cpp)
   catkin_add_gtest(eqd_unit_tests ${EQD_UNIT_TESTS})
   if(TARGET eqd_unit_tests)
-    target_link_libraries(eqd_unit_tests extract_qd_core)
+    # extract_qd_pg too: policy_gradient_test reaches into its internals (src/pg/td3_probe.hpp).
+    target_link_libraries(eqd_unit_tests extract_qd_runner extract_qd_pg)
     target_compile_options(eqd_unit_tests PRIVATE ${EQD_WARNINGS})
     target_compile_definitions(eqd_unit_tests PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   endif()
@@ -137,6 +163,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_nosetests(test/python/test_campaign.py DEPENDENCIES eqd_run TIMEOUT 300)
   catkin_add_nosetests(test/python/test_campaign_slurm.py DEPENDENCIES eqd_run TIMEOUT 180)  # starts a real single-node Slurm (root)
   catkin_add_nosetests(test/python/test_analyse.py TIMEOUT 120)
+  # What each library links, and the `pga` learner loaded only on demand (readelf, ldd, eqd_run).
+  catkin_add_nosetests(test/python/test_libraries.py DEPENDENCIES eqd_run extract_qd_pg TIMEOUT 300)
   catkin_add_nosetests(test/python/test_beyond_eme.py TIMEOUT 180)
   find_package(rostest REQUIRED)
   file(GLOB EQD_ROS_TESTS RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/test/ros/*.test)

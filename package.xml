@@ -26,6 +26,9 @@
   <build_depend>libqhull-dev</build_depend>
   <!-- OpenSSL's libcrypto: SHA-256 checkpoint checksums, HMAC-SHA256 signed evaluation traffic -->
   <depend>libssl-dev</depend>
+  <!-- libtorch (CMake's find_package(Torch)): the TD3 learner of the `pga` variation, built as
+       libextract_qd_pg.so and loaded only by the presets that use it -->
+  <depend>libtorch-dev</depend>
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>roslaunch</exec_depend>
@@ -36,6 +39,7 @@
   <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>gtest</test_depend>
+  <test_depend>python3-nose</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
   <test_depend>rosnode</test_depend>

@@ -1,8 +1,16 @@
 // The torch-free part of the policy-gradient variation: checking a trajectory before it enters
-// the replay buffer (a malformed batch must be refused with a reason, never crash the learner).
+// the replay buffer (a malformed batch must be refused with a reason, never crash the learner),
+// and loading the learner itself from libextract_qd_pg.so.
 #include "extract_qd/core/policy_gradient.hpp"
 
+#include <dlfcn.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <stdexcept>
+#include <vector>
+
+#include "extract_qd/core/policy_gradient_plugin.hpp"
 
 namespace eqd {
 
@@ -34,6 +42,63 @@ std::string check_trajectory(const Trajectory& t, const PolicySpec& policy) {
   if (!all_finite(t.actions)) return "trajectory has a non-finite action";
   if (!all_finite(t.rewards)) return "trajectory has a non-finite reward";
   return {};
+}
+
+// The learner lives in libextract_qd_pg.so, the only code linked with libtorch: mapping torch
+// costs every run about 0.7 s and 150 MB at start-up, so the core loads it only for `pga`.
+namespace {
+const char* const kPolicyGradientLibrary = "libextract_qd_pg.so";
+
+// The folder of the library holding this code: catkin's devel/lib or an install's lib, where
+// libextract_qd_pg.so is built or installed beside it.
+std::string own_directory() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<const void*>(&check_trajectory), &info) == 0 || info.dli_fname == nullptr) return {};
+  const std::string path = info.dli_fname;
+  const auto slash = path.rfind('/');
+  return slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+}
+
+PolicyGradientFactory load_policy_gradient_factory() {
+  std::vector<std::string> candidates;
+  const char* chosen = std::getenv("EXTRACT_QD_PG_LIBRARY");
+  if (chosen != nullptr && *chosen != '\0') {
+    candidates.push_back(chosen);  // an explicit choice: no fallback behind the user's back
+  } else {
+    const std::string directory = own_directory();
+    if (!directory.empty()) candidates.push_back(directory + kPolicyGradientLibrary);
+    candidates.push_back(kPolicyGradientLibrary);  // the dynamic loader's search path
+  }
+  std::string tried;
+  for (const std::string& candidate : candidates) {
+    dlerror();
+    // Never unloaded: torch's static state does not survive a dlclose.
+    void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
+    std::string failure;
+    if (handle == nullptr) {
+      const char* why = dlerror();
+      failure = why != nullptr ? why : "cannot be loaded";
+    } else if (void* entry = dlsym(handle, kPolicyGradientEntryPoint)) {
+      return reinterpret_cast<PolicyGradientFactory>(entry);
+    } else {
+      failure = candidate + " has no " + kPolicyGradientEntryPoint + " (built from another version of extract_qd?)";
+    }
+    tried += (tried.empty() ? "" : "; ") + failure;
+  }
+  throw std::runtime_error(std::string("config key 'algorithm.variation.type': pga needs ") + kPolicyGradientLibrary +
+                           " (the policy-gradient learner, built with libtorch), which could not be loaded: " + tried +
+                           ". Build extract_qd with libtorch-dev installed, or set EXTRACT_QD_PG_LIBRARY to the "
+                           "library's path");
+}
+}  // namespace
+
+std::unique_ptr<PolicyGradientLearner> make_policy_gradient_learner(const PolicyGradientConfig& config,
+                                                                    const PolicySpec& policy,
+                                                                    const Vector& initial_actor, std::uint64_t seed) {
+  // dlopen of a loaded library only counts a reference, so this is cheap after the first call
+  // and honours a changed EXTRACT_QD_PG_LIBRARY.
+  const PolicyGradientFactory factory = load_policy_gradient_factory();
+  return std::unique_ptr<PolicyGradientLearner>(factory(config, policy, initial_actor, seed));
 }
 
 }  // namespace eqd

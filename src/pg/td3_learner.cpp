@@ -23,6 +23,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -30,6 +31,7 @@
 
 #include "extract_qd/core/binary_io.hpp"
 #include "extract_qd/core/policy_gradient.hpp"
+#include "extract_qd/core/policy_gradient_plugin.hpp"
 #include "extract_qd/tasks/mlp.hpp"
 #include "replay_buffer.hpp"
 #include "td3_networks.hpp"
@@ -365,14 +367,23 @@ void validate(const PolicyGradientConfig& c, const PolicySpec& policy, const Vec
   if (!initial_actor.allFinite()) throw std::invalid_argument("initial actor has a non-finite parameter");
 }
 
-}  // namespace
-
-std::unique_ptr<PolicyGradientLearner> make_policy_gradient_learner(const PolicyGradientConfig& config,
-                                                                    const PolicySpec& policy,
-                                                                    const Vector& initial_actor, std::uint64_t seed) {
+PolicyGradientLearner* make_td3_learner(const PolicyGradientConfig& config, const PolicySpec& policy,
+                                        const Vector& initial_actor, std::uint64_t seed) {
   validate(config, policy, initial_actor);
   at::set_num_threads(static_cast<int>(config.threads));
-  return std::make_unique<Td3Learner>(config, policy, initial_actor, seed);
+  return new Td3Learner(config, policy, initial_actor, seed);
 }
 
+}  // namespace
+
 }  // namespace eqd
+
+// What the core looks up after loading this library (core/policy_gradient_plugin.hpp).
+extern "C" eqd::PolicyGradientLearner* eqd_make_policy_gradient_learner_v1(const eqd::PolicyGradientConfig& config,
+                                                                          const eqd::PolicySpec& policy,
+                                                                          const eqd::Vector& initial_actor,
+                                                                          std::uint64_t seed) {
+  return eqd::make_td3_learner(config, policy, initial_actor, seed);
+}
+static_assert(std::is_same_v<decltype(&eqd_make_policy_gradient_learner_v1), eqd::PolicyGradientFactory>,
+              "the entry point must match the core's PolicyGradientFactory");

@@ -2,7 +2,8 @@
 // Learned variation for PGA-ME and EPGA (Nilsson & Cully 2021; Flageat et al.): a TD3 learner
 // (Fujimoto et al. 2018) with twin critics, target networks and a greedy actor, trained from a
 // bounded replay buffer of the transitions every evaluation returns. This header is free of
-// torch: the implementation lives in src/pg/ and is the only code that includes libtorch.
+// torch: the implementation lives in src/pg/, built as libextract_qd_pg.so, the only code that
+// links libtorch, which the core loads only when a learner is made.
 #include <cstdint>
 #include <iosfwd>
 #include <memory>
@@ -70,7 +71,9 @@ class PolicyGradientLearner {
 // Builds the TD3 learner. Every random draw comes from `seed` (no torch global generator): the
 // critics get PyTorch's default Linear initialisation U(+-1/sqrt(fan_in)), the greedy actor
 // `initial_actor`. Throws std::invalid_argument naming the algorithm.variation.policy_gradient
-// key at fault.
+// key at fault. Loads libextract_qd_pg.so from $EXTRACT_QD_PG_LIBRARY when set (and then from
+// there only), else from the folder of libextract_qd_core.so, else from the loader's search path;
+// throws std::runtime_error naming algorithm.variation.type and every attempt when none loads.
 std::unique_ptr<PolicyGradientLearner> make_policy_gradient_learner(const PolicyGradientConfig& config,
                                                                     const PolicySpec& policy,
                                                                     const Vector& initial_actor, std::uint64_t seed);

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <cstdlib>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -400,6 +401,26 @@ TEST(PolicyGradient, RejectsNonsense) {
   auto learner = make(small_config(), 1);
   EXPECT_THROW(learner->improve(Vector::Zero(3), wide_bounds()), std::invalid_argument);
   EXPECT_THROW(learner->critic_value(Vector::Zero(3), 10), std::invalid_argument);
+}
+
+// The learner is a plugin (core/policy_gradient_plugin.hpp): a library that cannot be loaded is
+// an error naming the configuration key, the library and the attempt, and a later call with the
+// library findable again works (nothing failed is cached).
+TEST(PolicyGradient, AMissingLibraryNamesTheKeyAndThePath) {
+  const Vector actor = random_actor(1);
+  const std::string missing = "/nonexistent/libextract_qd_pg.so";
+  ASSERT_EQ(setenv("EXTRACT_QD_PG_LIBRARY", missing.c_str(), 1), 0);
+  try {
+    make_policy_gradient_learner(small_config(), small_policy(), actor, 1);
+    ADD_FAILURE() << "made a learner from " << missing;
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    for (const std::string& f : {std::string("config key 'algorithm.variation.type': pga needs libextract_qd_pg.so"),
+                                 missing, std::string("EXTRACT_QD_PG_LIBRARY")})
+      EXPECT_NE(what.find(f), std::string::npos) << what << " lacks " << f;
+  }
+  ASSERT_EQ(unsetenv("EXTRACT_QD_PG_LIBRARY"), 0);
+  EXPECT_NE(make_policy_gradient_learner(small_config(), small_policy(), actor, 1), nullptr);
 }
 
 TEST(PolicyGradient, RingBufferKeepsTheNewestTransitions) {

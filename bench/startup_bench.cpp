@@ -6,8 +6,9 @@
 // Each case is one eqd_run process with a budget so small that loading, configuration and
 // writing the outputs are nearly all it does (the arm: one generation of 64 evaluations, ground
 // truth for the correction; the walker: one generation of 8 rollouts, one re-evaluation each).
-// A case runs N times (default 10); its time figure is the fastest run (the least disturbed on a
-// shared machine), its memory figure the largest peak RSS (ru_maxrss of the child). With
+// A case runs N times (default 10); its time figures are the fastest run's wall time and the least
+// CPU time (user + system; the steadier one when the cores are contended), its memory figure the
+// largest peak RSS (ru_maxrss of the child). With
 // --baseline, another build's eqd_run (e.g. main's) runs beside each run of ours, alternating, and
 // `_vs_baseline_` figures give ours / baseline from the same minutes of the same machine.
 // `pga_me` on the walker is there for comparison: the only preset family that loads libtorch.
@@ -54,6 +55,7 @@ std::vector<Case> cases() {
 
 struct Sample {
   double wall_ms;
+  double cpu_ms;  // user + system of the child: steadier than wall time when cores are contended
   double peak_rss_mb;
 };
 
@@ -81,7 +83,8 @@ Sample run_once(const std::string& program, std::vector<std::string> arguments, 
     throw std::runtime_error("failed (status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
                              "): " + line);
   }
-  return {wall_ms, static_cast<double>(usage.ru_maxrss) / 1024.0};  // ru_maxrss is in KiB
+  auto ms = [](const timeval& t) { return 1e3 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_usec); };
+  return {wall_ms, ms(usage.ru_utime) + ms(usage.ru_stime), static_cast<double>(usage.ru_maxrss) / 1024.0};  // KiB
 }
 
 // Shared libraries the dynamic loader maps for `program` (ldd's lines with a library, the vDSO
@@ -105,9 +108,11 @@ std::string beside_this_program(const std::string& name) {
 
 struct Summary {
   double best_ms = 1e300;
+  double best_cpu_ms = 1e300;
   double peak_mb = 0.0;
   void add(const Sample& s) {
     best_ms = std::min(best_ms, s.wall_ms);
+    best_cpu_ms = std::min(best_cpu_ms, s.cpu_ms);
     peak_mb = std::max(peak_mb, s.peak_rss_mb);
   }
 };
@@ -143,22 +148,27 @@ int main(int argc, char** argv) {
     const int libraries = shared_libraries(ours);
     figure("eqd_run_shared_libraries", libraries, "libraries");
     if (!baseline.empty()) figure("eqd_run_shared_libraries_baseline", shared_libraries(baseline), "libraries");
-    std::fprintf(stderr, "%-16s %12s %12s %14s %14s\n", "case", "best ms", "peak MB", "baseline ms", "baseline MB");
+    std::fprintf(stderr, "%-16s %10s %10s %10s %12s %12s %12s\n", "case", "best ms", "cpu ms", "peak MB", "baseline ms",
+                 "baseline cpu", "baseline MB");
     for (const Case& c : cases()) {
       Summary mine, theirs;
       for (int r = 0; r < repeats; ++r) {
         mine.add(run_once(ours, c.arguments, scratch + "/ours"));
         if (!baseline.empty()) theirs.add(run_once(baseline, c.arguments, scratch + "/baseline"));
       }
-      std::fprintf(stderr, "%-16s %12.1f %12.1f", c.name.c_str(), mine.best_ms, mine.peak_mb);
-      if (!baseline.empty()) std::fprintf(stderr, " %14.1f %14.1f", theirs.best_ms, theirs.peak_mb);
+      std::fprintf(stderr, "%-16s %10.1f %10.1f %10.1f", c.name.c_str(), mine.best_ms, mine.best_cpu_ms, mine.peak_mb);
+      if (!baseline.empty())
+        std::fprintf(stderr, " %12.1f %12.1f %12.1f", theirs.best_ms, theirs.best_cpu_ms, theirs.peak_mb);
       std::fprintf(stderr, "\n");
       figure("startup_" + c.name + "_ms", mine.best_ms, "ms");
+      figure("startup_" + c.name + "_cpu_ms", mine.best_cpu_ms, "ms");
       figure("startup_" + c.name + "_peak_rss_mb", mine.peak_mb, "MB");
       if (!baseline.empty()) {
         figure("startup_" + c.name + "_baseline_ms", theirs.best_ms, "ms");
+        figure("startup_" + c.name + "_baseline_cpu_ms", theirs.best_cpu_ms, "ms");
         figure("startup_" + c.name + "_baseline_peak_rss_mb", theirs.peak_mb, "MB");
         figure("startup_" + c.name + "_vs_baseline_time_ratio", mine.best_ms / theirs.best_ms, "ratio");
+        figure("startup_" + c.name + "_vs_baseline_cpu_ratio", mine.best_cpu_ms / theirs.best_cpu_ms, "ratio");
         figure("startup_" + c.name + "_vs_baseline_rss_ratio", mine.peak_mb / theirs.peak_mb, "ratio");
       }
     }

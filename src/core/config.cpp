@@ -1,4 +1,4 @@
-#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -271,7 +271,7 @@ PolicyGradientConfig read_policy_gradient(const ConfigReader& p) {
 }
 }  // namespace
 
-AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
+AlgorithmConfig algorithm_config_from_yaml(const YAML::Node& node, const std::string& prefix) {
   ConfigReader r(node, prefix);
   r.reject_unknown({"name", "sampling_size", "samples", "depth", "depth_ordering", "selection", "variation",
                     "extraction", "fitness_estimator", "sample_buffer_size"});
@@ -362,7 +362,7 @@ AlgorithmConfig AlgorithmConfig::from_yaml(const YAML::Node& node, const std::st
   return c;
 }
 
-RunConfig RunConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
+RunConfig run_config_from_yaml(const YAML::Node& node, const std::string& prefix) {
   ConfigReader r(node, prefix);
   r.reject_unknown({"seed", "generations", "reevaluations", "threads", "output", "checkpoint_every", "resume_from"});
   RunConfig c;

@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/runner/experiment.hpp"
 #include "extract_qd/tasks/mujoco/error_guard.hpp"
 

@@ -10,7 +10,7 @@
 #include <stdexcept>
 
 #include "distributed_run_internal.hpp"
-#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/core/random.hpp"
 
 namespace eqd {

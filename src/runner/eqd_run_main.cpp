@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/runner/experiment.hpp"
 
 namespace {

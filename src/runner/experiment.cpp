@@ -1,3 +1,4 @@
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/runner/experiment.hpp"
 
 #include <cstdlib>
@@ -68,8 +69,8 @@ Experiment experiment_from_tree(YAML::Node root) {
   top.reject_unknown({"algorithm", "task", "run"});
   Experiment e;
   e.root = root;
-  e.algorithm = AlgorithmConfig::from_yaml(root["algorithm"], "algorithm");
-  e.run = RunConfig::from_yaml(root["run"], "run");
+  e.algorithm = algorithm_config_from_yaml(root["algorithm"], "algorithm");
+  e.run = run_config_from_yaml(root["run"], "run");
   // Refuse what cannot fit before anything is allocated: the task's own sizes first, then what
   // the run would hold (the archive, a generation, the corrected archive).
   const ResourceLimits limits = machine_limits();

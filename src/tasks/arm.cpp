@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/core/random.hpp"
 
 namespace eqd {

@@ -3,7 +3,7 @@
 #include <map>
 #include <stdexcept>
 
-#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 
 namespace eqd {
 

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """What the built libraries link (issue 16): libextract_qd_core.so needs only the C and C++
-runtimes and yaml-cpp (Eigen is headers), eqd_run never maps libtorch, and the `pga` variation
-is loaded only when a configuration asks for it, with an error naming the key when it cannot be.
+runtimes and yaml-cpp (Eigen is headers), eqd_run never maps libtorch, the `pga` variation is
+loaded only when a configuration asks for it, with an error naming the key when it cannot be,
+and of the core's headers only config_yaml.hpp includes yaml-cpp.
 
 Runs under catkin_add_nosetests (catkin_make run_tests) or directly:
     /usr/bin/python3 -m unittest discover -s test/python -p test_libraries.py
@@ -75,6 +76,18 @@ class LibrariesTest(unittest.TestCase):
         self.assertEqual(matching(TORCH, everything), [], 'libextract_qd_core.so maps libtorch')
         self.assertEqual(matching(MUJOCO, everything), [], 'libextract_qd_core.so maps MuJoCo')
 
+    def test_core_headers_are_free_of_yaml_but_for_the_loaders(self):
+        # The plain structs (config.hpp, algorithm.hpp, ...) compile without yaml-cpp; only
+        # config_yaml.hpp, which reads them, includes it.
+        folder = os.path.join(REPO, 'include', 'extract_qd', 'core')
+        including = []
+        for name in sorted(os.listdir(folder)):
+            if name.endswith('.hpp'):
+                with open(os.path.join(folder, name)) as header:
+                    if '<yaml-cpp/' in header.read():
+                        including.append(name)
+        self.assertEqual(including, ['config_yaml.hpp'])
+
     def test_eqd_run_does_not_map_torch(self):
         self.assertEqual(matching(TORCH, self.run_libraries), [], 'eqd_run maps libtorch or its dependencies')
         self.assertNotIn('libextract_qd_pg.so', self.run_libraries)
@@ -94,7 +107,8 @@ class LibrariesTest(unittest.TestCase):
     def test_pga_loads_the_learner_on_demand(self):
         code, err = self.run_eqd(*self.WALKER_PGA, LD_DEBUG='files')
         self.assertEqual(code, 0, err[-3000:])
-        self.assertRegex(err, r'file=\S*libextract_qd_pg\.so \[0\];\s+dynamically loaded by')
+        loaded = re.search(r'file=\S*libextract_qd_pg\.so \[0\];\s+dynamically loaded by', err)
+        self.assertTrue(loaded, 'LD_DEBUG=files shows no dlopen of libextract_qd_pg.so')
 
     def test_a_missing_learner_names_the_key_and_the_library(self):
         code, err = self.run_eqd(*self.WALKER_PGA, EXTRACT_QD_PG_LIBRARY='/nonexistent/libextract_qd_pg.so')

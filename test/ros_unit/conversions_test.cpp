@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/ros/conversions.hpp"
 #include "extract_qd/runner/experiment.hpp"
 
@@ -111,7 +112,7 @@ TEST(Conversions, TransitionsTravelAsFloat32AndComeBackExactly) {
 
 TEST(Conversions, RosparamTreesParseLikeTheYamlFiles) {
   const YAML::Node algorithm = conv::to_yaml(param_tree());
-  const AlgorithmConfig c = AlgorithmConfig::from_yaml(algorithm);
+  const AlgorithmConfig c = algorithm_config_from_yaml(algorithm);
   EXPECT_EQ(c.name, "eme");
   EXPECT_EQ(c.depth, 4u);
   EXPECT_EQ(c.samples, 2u);
@@ -122,7 +123,7 @@ TEST(Conversions, RosparamTreesParseLikeTheYamlFiles) {
   XmlRpc::XmlRpcValue bad = param_tree();
   bad["depht"] = 3;
   try {
-    AlgorithmConfig::from_yaml(conv::to_yaml(bad));
+    algorithm_config_from_yaml(conv::to_yaml(bad));
     FAIL() << "a misspelt key was accepted";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("algorithm.depht"), std::string::npos);

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/runner/checkpoint.hpp"
 #include "extract_qd/runner/experiment.hpp"
 

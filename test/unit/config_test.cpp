@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/runner/experiment.hpp"
 #include "extract_qd/tasks/arm.hpp"
 
@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-AlgorithmConfig parse(const std::string& yaml) { return AlgorithmConfig::from_yaml(YAML::Load(yaml), "algorithm"); }
+AlgorithmConfig parse(const std::string& yaml) { return algorithm_config_from_yaml(YAML::Load(yaml), "algorithm"); }
 
 // The what() of the std::invalid_argument thrown by `f`, or a failure.
 template <typename F>
@@ -107,7 +107,7 @@ TEST(AlgorithmConfig, UnknownKeysNameTheFullPath) {
   // A key of another variation type is unknown here.
   EXPECT_ERROR_NAMES(parse("variation: {type: gaussian, sigma_iso: 0.1}"), "algorithm.variation.sigma_iso");
   EXPECT_ERROR_NAMES(parse("extraction: {type: none, proportion: 0.25}"), "algorithm.extraction.proportion");
-  EXPECT_ERROR_NAMES(AlgorithmConfig::from_yaml(YAML::Load("depht: 2"), "experiment.algo"), "experiment.algo.depht");
+  EXPECT_ERROR_NAMES(algorithm_config_from_yaml(YAML::Load("depht: 2"), "experiment.algo"), "experiment.algo.depht");
 }
 
 TEST(AlgorithmConfig, WrongTypesNameTheKey) {
@@ -154,15 +154,15 @@ TEST(AlgorithmConfig, UnknownChoicesNameTheKeyAndTheChoices) {
 }
 
 TEST(RunConfig, DefaultsAndErrors) {
-  const RunConfig r = RunConfig::from_yaml(YAML::Load("{seed: 12, generations: 30, threads: 2}"));
+  const RunConfig r = run_config_from_yaml(YAML::Load("{seed: 12, generations: 30, threads: 2}"));
   EXPECT_EQ(r.seed, 12u);
   EXPECT_EQ(r.generations, 30u);
   EXPECT_EQ(r.threads, 2u);
   EXPECT_EQ(r.reevaluations, 512u);
-  EXPECT_ERROR_NAMES(RunConfig::from_yaml(YAML::Load("{sed: 1}")), "run.sed");
-  EXPECT_ERROR_NAMES(RunConfig::from_yaml(YAML::Load("{generations: 0}")), "run.generations");
-  EXPECT_ERROR_NAMES(RunConfig::from_yaml(YAML::Load("{reevaluations: 0}")), "run.reevaluations");
-  EXPECT_ERROR_NAMES(RunConfig::from_yaml(YAML::Load("{seed: -3}")), "run.seed");
+  EXPECT_ERROR_NAMES(run_config_from_yaml(YAML::Load("{sed: 1}")), "run.sed");
+  EXPECT_ERROR_NAMES(run_config_from_yaml(YAML::Load("{generations: 0}")), "run.generations");
+  EXPECT_ERROR_NAMES(run_config_from_yaml(YAML::Load("{reevaluations: 0}")), "run.reevaluations");
+  EXPECT_ERROR_NAMES(run_config_from_yaml(YAML::Load("{seed: -3}")), "run.seed");
 }
 
 // ---------- merge and overrides ----------
@@ -193,13 +193,13 @@ TEST(ApplyOverride, NestedKeysAndTypeParsing) {
   EXPECT_EQ(root["task"]["list"][2].as<int>(), 3);
   EXPECT_TRUE(root["task"]["flag"].as<bool>());
 
-  const AlgorithmConfig c = AlgorithmConfig::from_yaml(root["algorithm"], "algorithm");
+  const AlgorithmConfig c = algorithm_config_from_yaml(root["algorithm"], "algorithm");
   EXPECT_EQ(c.depth, 4u);
   EXPECT_DOUBLE_EQ(c.variation.sigma_iso, 0.01);
   EXPECT_EQ(c.extraction.type, "random_exponential");
 
   apply_override(root, "algorithm.depth=abc");
-  EXPECT_ERROR_NAMES(AlgorithmConfig::from_yaml(root["algorithm"], "algorithm"), "algorithm.depth");
+  EXPECT_ERROR_NAMES(algorithm_config_from_yaml(root["algorithm"], "algorithm"), "algorithm.depth");
 }
 
 TEST(ApplyOverride, MalformedAssignmentsThrow) {

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/runner/experiment.hpp"
 #include "extract_qd/tasks/hexapod/hexapod.hpp"
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/runner/experiment.hpp"
 #include "extract_qd/tasks/mujoco/locomotion.hpp"
 
@@ -219,7 +220,7 @@ TEST(PgaAlgorithm, TaskWithoutANeuralControllerIsRefused) {
 TEST(PgaAlgorithm, ConfigurationErrorsNameTheKey) {
   auto message = [](const std::string& variation) {
     try {
-      AlgorithmConfig::from_yaml(YAML::Load("{variation: " + variation + "}"));
+      algorithm_config_from_yaml(YAML::Load("{variation: " + variation + "}"));
     } catch (const std::invalid_argument& e) {
       return std::string(e.what());
     }
@@ -235,7 +236,7 @@ TEST(PgaAlgorithm, ConfigurationErrorsNameTheKey) {
             std::string::npos);
   EXPECT_NE(message("{type: pga, policy_gradient: {discount: 1.5}}").find("discount"), std::string::npos);
   EXPECT_NE(message("{type: iso_line_dd, policy_gradient: {}}").find("unknown config key"), std::string::npos);
-  const AlgorithmConfig c = AlgorithmConfig::from_yaml(
+  const AlgorithmConfig c = algorithm_config_from_yaml(
       YAML::Load("{variation: {type: pga, policy_gradient: {critic_hidden_layers: [32, 16], inject_greedy_actor: false}}}"));
   EXPECT_EQ(c.variation.policy_gradient.critic_hidden_layers, (std::vector<int>{32, 16}));
   EXPECT_FALSE(c.variation.policy_gradient.inject_greedy_actor);

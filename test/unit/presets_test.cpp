@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "extract_qd/core/algorithm.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/core/depth_ordering.hpp"
 #include "extract_qd/core/extraction.hpp"
 #include "extract_qd/runner/experiment.hpp"

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "extract_qd/core/algorithm.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/core/depth_ordering.hpp"
 #include "extract_qd/core/grid.hpp"
 #include "extract_qd/core/selection.hpp"
@@ -383,11 +384,11 @@ TEST(PolynomialVariation, InvalidParametersThrowAndTheFactoryBuildsIt) {
   c.variation.proportion = 0.3;
   EXPECT_EQ(make_variation(c)->name(), "polynomial");
   const YAML::Node node = YAML::Load("{variation: {type: polynomial, eta: 10, proportion: 0.2}}");
-  const AlgorithmConfig parsed = AlgorithmConfig::from_yaml(node);
+  const AlgorithmConfig parsed = algorithm_config_from_yaml(node);
   EXPECT_EQ(parsed.variation.type, "polynomial");
   EXPECT_DOUBLE_EQ(parsed.variation.eta, 10.0);
   EXPECT_DOUBLE_EQ(parsed.variation.proportion, 0.2);
-  EXPECT_THROW(AlgorithmConfig::from_yaml(YAML::Load("{variation: {type: polynomial, sigma: 0.1}}")),
+  EXPECT_THROW(algorithm_config_from_yaml(YAML::Load("{variation: {type: polynomial, sigma: 0.1}}")),
                std::invalid_argument);
 }
 

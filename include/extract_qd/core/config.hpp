@@ -1,52 +1,13 @@
 #pragma once
-// Reading validated configuration from YAML. Every error names the offending key.
-#include <yaml-cpp/yaml.h>
-
+// The algorithm's and the run's configuration as plain structs, free of YAML: reading them from
+// YAML (every error naming the offending key) is core/config_yaml.hpp's.
 #include <cstdint>
-#include <initializer_list>
 #include <string>
 #include <vector>
 
 #include "extract_qd/core/individual.hpp"
 
 namespace eqd {
-
-YAML::Node load_yaml_file(const std::string& path);
-
-// Overlays `overlay` onto `base` (maps merged recursively, other values replaced).
-void merge_yaml(YAML::Node base, const YAML::Node& overlay);
-
-// Deterministic text of a YAML tree with map keys sorted, for fingerprints and logs.
-std::string canonical_yaml(const YAML::Node& node);
-
-// Applies "a.b.c=value" (value parsed as YAML, so 3 is a number and [1,2] a list).
-void apply_override(YAML::Node root, const std::string& assignment);
-
-// Typed access to one YAML map, reporting errors as `prefix.key`.
-class ConfigReader {
- public:
-  ConfigReader(YAML::Node node, std::string prefix);
-
-  bool has(const std::string& key) const;
-  std::string string(const std::string& key, const std::string& fallback) const;
-  std::string choice(const std::string& key, const std::string& fallback,
-                     std::initializer_list<const char*> allowed) const;
-  double real(const std::string& key, double fallback) const;
-  double real_in(const std::string& key, double fallback, double lo, double hi) const;
-  std::uint64_t count(const std::string& key, std::uint64_t fallback, std::uint64_t minimum = 0) const;
-  bool boolean(const std::string& key, bool fallback) const;
-  // A list of integers, each at least `minimum` (e.g. layer sizes); an empty list is allowed.
-  std::vector<int> integers(const std::string& key, const std::vector<int>& fallback, int minimum) const;
-  ConfigReader child(const std::string& key) const;  // empty map when absent
-
-  // Throws std::invalid_argument naming the first key not in `known`.
-  void reject_unknown(std::initializer_list<const char*> known) const;
-  std::string path(const std::string& key) const;
-
- private:
-  YAML::Node node_;
-  std::string prefix_;
-};
 
 // PGA-ME's policy-gradient variation with TD3 (variation type `pga`). Defaults are QDax's
 // PGAMEConfig (Chalumeau et al. 2023), which follow Nilsson & Cully 2021 and TD3 (Fujimoto et al.
@@ -117,8 +78,6 @@ struct AlgorithmConfig {
   ExtractionConfig extraction;
   FitnessEstimator fitness_estimator = FitnessEstimator::kMean;  // authors' main.py default "Average"
   std::uint64_t sample_buffer_size = 500;
-
-  static AlgorithmConfig from_yaml(const YAML::Node& node, const std::string& prefix = "algorithm");
 };
 
 struct RunConfig {
@@ -129,8 +88,6 @@ struct RunConfig {
   std::string output = "output";
   std::uint64_t checkpoint_every = 0;  // generations between checkpoints; 0 = never
   std::string resume_from;             // checkpoint file to continue from; empty = fresh start
-
-  static RunConfig from_yaml(const YAML::Node& node, const std::string& prefix = "run");
 };
 
 }  // namespace eqd

@@ -6,7 +6,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/core/random.hpp"
 #include "extract_qd/tasks/hexapod/hexapod.hpp"
 

@@ -4,7 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/tasks/mujoco/locomotion.hpp"
 
 #ifndef EXTRACT_QD_SOURCE_URDF_DIR

@@ -32,8 +32,8 @@ catkin_package(
 
 set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
 
-# Five libraries, each linking only what it uses (issue 16): a run of any preset but the `pga`
-# ones never maps libtorch, and one on the arm never needs a simulator it does not run.
+# Five libraries, each linking only what it uses (issue 16), so that a run of any preset but the
+# `pga` ones never maps libtorch (which cost every run 0.7 s and 150 MB at start-up):
 #  extract_qd_core    algorithm, operators, presets, metrics, algorithm state (Eigen, yaml-cpp)
 #  extract_qd_tasks   the task registry and every task backend (MuJoCo, Bullet, urdfdom)
 #  extract_qd_pg      the `pga` variation's TD3 learner (libtorch); dlopen'ed by the core
@@ -95,11 +95,11 @@ add_library(extract_qd_runner
 target_link_libraries(extract_qd_runner PUBLIC extract_qd_core extract_qd_tasks PRIVATE OpenSSL::Crypto)
 target_compile_options(extract_qd_runner PRIVATE ${EQD_WARNINGS})
 target_compile_definitions(extract_qd_runner PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
-# eqd_run needs the learner only for `pga`, and then loads it: build it with eqd_run all the same.
-add_dependencies(extract_qd_runner extract_qd_pg)
 
 add_executable(eqd_run src/runner/eqd_run_main.cpp)
 target_link_libraries(eqd_run extract_qd_runner)
+# The programs load the learner only for `pga`: build it with them all the same.
+add_dependencies(eqd_run extract_qd_pg)
 target_compile_options(eqd_run PRIVATE ${EQD_WARNINGS})
 
 # ROS adapter layer: conversions and nodes. Only these targets see ROS headers.
@@ -119,6 +119,7 @@ foreach(node optimizer_node simulator_node eqd_replay)
     add_executable(${node} src/ros/replay_main.cpp)
   endif()
   target_link_libraries(${node} extract_qd_ros)
+  add_dependencies(${node} extract_qd_pg)
   target_compile_options(${node} PRIVATE ${EQD_WARNINGS})
 endforeach()
 

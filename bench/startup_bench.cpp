@@ -65,6 +65,7 @@ Sample run_once(const std::string& program, std::vector<std::string> arguments, 
   std::vector<char*> argv{const_cast<char*>(program.c_str())};
   for (std::string& a : arguments) argv.push_back(a.data());
   argv.push_back(nullptr);
+  std::fflush(nullptr);  // else the child's freopen writes our buffered figure lines a second time
   const auto start = std::chrono::steady_clock::now();
   const pid_t child = fork();
   if (child < 0) throw std::runtime_error("fork failed");

@@ -72,8 +72,10 @@ PolicyGradientFactory load_policy_gradient_factory() {
   std::string tried;
   for (const std::string& candidate : candidates) {
     dlerror();
-    // Never unloaded: torch's static state does not survive a dlclose.
-    void* handle = dlopen(candidate.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_NODELETE);
+    // Lazy binding, as when linked: RTLD_NOW would also bind every symbol of libtorch's 280
+    // libraries up front (about 0.1 s). Never unloaded: torch's static state does not survive a
+    // dlclose.
+    void* handle = dlopen(candidate.c_str(), RTLD_LAZY | RTLD_LOCAL | RTLD_NODELETE);
     std::string failure;
     if (handle == nullptr) {
       const char* why = dlerror();

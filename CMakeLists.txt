@@ -33,7 +33,7 @@ catkin_package(
 set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
 
 # Five libraries, each linking only what it uses (issue 16), so that a run of any preset but the
-# `pga` ones never maps libtorch (which cost every run 0.7 s and 150 MB at start-up):
+# `pga` ones never maps libtorch (which cost every run 0.8 s of CPU and 150 MB at start-up):
 #  extract_qd_core    algorithm, operators, presets, metrics, algorithm state (Eigen, yaml-cpp)
 #  extract_qd_tasks   the task registry and every task backend (MuJoCo, Bullet, urdfdom)
 #  extract_qd_pg      the `pga` variation's TD3 learner (libtorch); dlopen'ed by the core

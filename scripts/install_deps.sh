@@ -12,7 +12,7 @@ packages=(
   libmujoco-dev libqhull-dev libmujoco-samples libbullet-dev liburdfdom-dev liburdfdom-tools
   ros-sensor-msgs libsensor-msgs-dev python3-sensor-msgs
   python3-yaml python3-numpy python3-scipy python3-matplotlib python3-pandas python3-tabulate  # scripts/analyse.py
-  libtorch-dev libopenblas0-openmp  # TD3 networks of the pga variation; OpenBLAS is 10x the reference BLAS
+  libtorch-dev libopenblas0-openmp  # the pga variation's TD3 learner (libextract_qd_pg.so); OpenBLAS is 10x the reference BLAS
   slurm-wlm munge  # campaign.py --backend slurm and its test (a real single-node Slurm)
   libssl-dev  # libcrypto: SHA-256 checkpoint checksums, HMAC-SHA256 signed traffic
 )

@@ -45,7 +45,7 @@ std::string check_trajectory(const Trajectory& t, const PolicySpec& policy) {
 }
 
 // The learner lives in libextract_qd_pg.so, the only code linked with libtorch: mapping torch
-// costs every run about 0.7 s and 150 MB at start-up, so the core loads it only for `pga`.
+// cost every run about 0.8 s of CPU and 150 MB at start-up, so the core loads it only for `pga`.
 namespace {
 const char* const kPolicyGradientLibrary = "libextract_qd_pg.so";
 

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "extract_qd/core/config.hpp"
+#include "extract_qd/core/config_yaml.hpp"
 
 namespace eqd {
 

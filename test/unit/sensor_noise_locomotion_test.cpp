@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/core/config.hpp"
 #include "extract_qd/runner/experiment.hpp"
 #include "extract_qd/tasks/mujoco/locomotion.hpp"

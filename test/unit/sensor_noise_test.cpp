@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/tasks/sensor_noise.hpp"
 
 namespace eqd {

@@ -8,7 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs sensor_msgs message_generation)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs std_srvs sensor_msgs message_generation)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
@@ -18,16 +18,20 @@ find_package(urdfdom REQUIRED)  # URDF parsing for the Bullet and MuJoCo robots
 find_package(Torch REQUIRED)    # Debian's libtorch-dev: the TD3 networks of the `pga` variation (src/pg/)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # Debian's libssl-dev: SHA-256 checksums, HMAC-SHA256 signing
 
+# --- Python client (issue 14): module `extract_qd` from src/extract_qd/ (setup.py) ---
+catkin_python_setup()
+# --- end Python client ---
+
 add_message_files(FILES
   EvaluationJob.msg EvaluationRequest.msg JobResult.msg EvaluationResults.msg Trajectory.msg
-  WorkerStatus.msg GenerationStats.msg Elite.msg FarmDecision.msg)
+  WorkerStatus.msg GenerationStats.msg Elite.msg FarmDecision.msg WorkerRefusal.msg)
 add_service_files(FILES GetArchive.srv GetCorrectedArchive.srv SaveCheckpoint.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES extract_qd_core extract_qd_ros
-  CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs sensor_msgs
+  CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs std_srvs sensor_msgs
 )
 
 set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
@@ -73,6 +77,14 @@ target_compile_options(extract_qd_core PRIVATE ${EQD_WARNINGS})
 target_compile_definitions(extract_qd_core PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
   EXTRACT_QD_SOURCE_URDF_DIR="${PROJECT_SOURCE_DIR}/urdf")
 
+# --- Task plugins (issue 14): C++ tasks of other packages, loaded by name with class_loader ---
+# Debian's libclass-loader-dev (ROS 2's class_loader); its CMake config runs Debian's python3
+# (ament_package), so /usr/bin must come first on PATH (scripts/env.sh does it).
+find_package(class_loader REQUIRED)
+target_sources(extract_qd_core PRIVATE src/plugins/task_plugins.cpp)
+target_link_libraries(extract_qd_core PRIVATE class_loader::class_loader)
+# --- end task plugins ---
+
 add_executable(eqd_run src/runner/eqd_run_main.cpp)
 target_link_libraries(eqd_run extract_qd_core)
 target_compile_options(eqd_run PRIVATE ${EQD_WARNINGS})
@@ -105,6 +117,11 @@ install(DIRECTORY include/extract_qd/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTI
 install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # `rosrun extract_qd run_experiment ...`: experiment.launch with the optimizer's exit status.
 install(PROGRAMS scripts/run_experiment DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+# --- Python client examples (issue 14): `rosrun extract_qd numpy_arm_evaluator.py` ---
+catkin_install_python(PROGRAMS scripts/examples/numpy_arm_evaluator.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# --- end Python client examples ---
 
 # Benchmarks (Google Benchmark); bench/run builds and runs them.
 find_package(benchmark QUIET)

@@ -17,6 +17,8 @@
   <depend>roscpp</depend>
   <depend>rosbag</depend>
   <depend>std_msgs</depend>
+  <!-- the optimizer's `pause` service (std_srvs/SetBool) -->
+  <depend>std_srvs</depend>
   <depend>sensor_msgs</depend>
   <!-- task backends: Bullet (hexapod), urdfdom (URDF parsing), MuJoCo 2.2 (Debian's libmujoco-dev;
        its CMake config needs libqhull-dev) -->
@@ -26,6 +28,11 @@
   <build_depend>libqhull-dev</build_depend>
   <!-- OpenSSL's libcrypto: SHA-256 checkpoint checksums, HMAC-SHA256 signed evaluation traffic -->
   <depend>libssl-dev</depend>
+  <!-- task plugins of other packages, loaded by name at run time (Debian's libclass-loader-dev) -->
+  <depend>libclass-loader-dev</depend>
+  <!-- the Python client `extract_qd` (catkin_python_setup) and its examples -->
+  <buildtool_depend>python3-setuptools</buildtool_depend>
+  <exec_depend>rospy</exec_depend>
   <build_depend>message_generation</build_depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>roslaunch</exec_depend>
@@ -37,7 +44,6 @@
 
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
-  <test_depend>rospy</test_depend>
   <test_depend>rosnode</test_depend>
   <test_depend>rosservice</test_depend>
   <test_depend>liburdfdom-tools</test_depend>

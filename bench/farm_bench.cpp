@@ -66,6 +66,9 @@ Figures run_once(const eqd::Experiment& e, const Setting& s) {
         hb.task = e.task->spec().name;
         hb.stamp = now;
         hb.threads = 1;
+        hb.protocol_version = eqd::kProtocolVersion;
+        hb.genotype_size = static_cast<std::uint32_t>(e.task->spec().genotype.dimension());
+        hb.descriptor_size = static_cast<std::uint32_t>(e.task->spec().descriptor.dimension());
         auto t = Clock::now();
         key.sign(hb);
         f.worker_sign_s += seconds_since(t);

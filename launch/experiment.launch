@@ -4,6 +4,8 @@
        roslaunch extract_qd experiment.launch task:=arm_fitness_noise algorithm:=eme workers:=2 -->
 <launch>
   <arg name="task" default="arm_fitness_noise" doc="config/tasks/TASK.yaml"/>
+  <arg name="task_file" default="$(find extract_qd)/config/tasks/$(arg task).yaml"
+       doc="the task's YAML; another package's file for a task plugin, e.g. $(find my_pkg)/config/my_task.yaml"/>
   <arg name="algorithm" default="eme" doc="config/algorithms/ALGORITHM.yaml"/>
   <arg name="workers" default="2" doc="simulator nodes started on this machine (0: only remote ones)"/>
   <arg name="worker_threads" default="1" doc="evaluation threads per simulator node"/>
@@ -27,7 +29,7 @@
   <node name="optimizer" pkg="extract_qd" type="optimizer_node" output="screen" required="$(arg exit_when_done)">
     <rosparam command="load" file="$(find extract_qd)/config/run_defaults.yaml"/>
     <rosparam command="load" file="$(find extract_qd)/config/algorithms/$(arg algorithm).yaml"/>
-    <rosparam command="load" file="$(find extract_qd)/config/tasks/$(arg task).yaml"/>
+    <rosparam command="load" file="$(arg task_file)"/>
     <rosparam command="load" file="$(arg config)" if="$(eval arg('config') != '')"/>
     <param name="run/seed" type="int" value="$(arg seed)"/>
     <param name="run/generations" type="int" value="$(arg generations)" if="$(eval arg('generations') != '')"/>

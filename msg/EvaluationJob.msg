@@ -6,3 +6,4 @@ uint32 samples         # number of independent samples (rollouts) to return
 uint64 noise_seed      # every random draw of this job derives from this seed
 float64 perturbation_sigma  # > 0: sample s evaluates genotype + sigma * eps_s (ARIA); 0: the genotype
 bool record_transitions     # return each sample's transitions (policy-gradient variations)
+bool noise_free             # return the noise-free value as one sample (ground truth of an external task)

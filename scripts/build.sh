@@ -4,6 +4,8 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 mkdir -p "$workspace/src"
 ln -sfn "$repo" "$workspace/src/extract_qd"
+# The example task plugin is a package of its own (catkin does not look inside another package).
+ln -sfn "$repo/examples/task_plugin" "$workspace/src/eqd_task_plugin_example"
 cd "$workspace"
 jobs="${EQD_JOBS:-$(nproc)}"
 catkin_make --force-cmake -DCMAKE_BUILD_TYPE=Release -j"$jobs" "$@" > "$workspace/build.log" 2>&1 || {

@@ -6,6 +6,7 @@ packages=(
   build-essential cmake pkg-config
   catkin python3-catkin-pkg python3-empy python3-nose
   ros-core-dev ros-message-generation ros-message-runtime ros-std-msgs
+  ros-std-srvs libstd-srvs-dev python3-std-srvs  # the optimizer's pause service (std_srvs/SetBool)
   python3-rospy python3-rostest python3-rosbag python3-roslaunch python3-rosservice python3-rostopic
   python3-rosnode python3-rosmsg rosbash
   libeigen3-dev libyaml-cpp-dev libgtest-dev googletest libbenchmark-dev
@@ -15,6 +16,8 @@ packages=(
   libtorch-dev libopenblas0-openmp  # TD3 networks of the pga variation; OpenBLAS is 10x the reference BLAS
   slurm-wlm munge  # campaign.py --backend slurm and its test (a real single-node Slurm)
   libssl-dev  # libcrypto: SHA-256 checkpoint checksums, HMAC-SHA256 signed traffic
+  libclass-loader-dev  # task plugins loaded by name (ROS 2's class_loader; needs /usr/bin first on PATH)
+  python3-setuptools  # catkin_python_setup: the Python client `extract_qd`
 )
 # Optional: the live view (rviz with config/rviz/extract_qd.rviz, scripts/live_view.py in a Tk
 # window) and its headless screenshot (Xvfb, ImageMagick). EQD_LIVE_VIEW=1 installs them too.

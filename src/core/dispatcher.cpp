@@ -75,6 +75,19 @@ void Dispatcher::set_deadline(std::uint64_t batch_id, double deadline) {
   it->second.deadline = std::min(deadline, it->second.sent + config_.result_timeout_s);
 }
 
+void Dispatcher::extend_deadline(std::uint64_t batch_id, double deadline) {
+  const auto it = batches_.find(batch_id);
+  if (it != batches_.end()) it->second.deadline = deadline;
+}
+
+void Dispatcher::shift_deadlines(double seconds) {
+  if (!(seconds > 0.0)) return;
+  for (auto& [id, batch] : batches_) {
+    batch.deadline += seconds;
+    batch.sent += seconds;
+  }
+}
+
 std::vector<std::string> Dispatcher::workers_holding(std::uint64_t job_id) const {
   std::vector<std::string> out;
   for (const auto& [id, batch] : batches_)

@@ -21,6 +21,7 @@ extract_qd::EvaluationJob to_msg(const Job& job) {
   msg.noise_seed = job.noise_seed;
   msg.perturbation_sigma = job.perturbation_sigma;
   msg.record_transitions = job.record_transitions;
+  msg.noise_free = job.noise_free;
   return msg;
 }
 
@@ -33,6 +34,7 @@ Job from_msg(const extract_qd::EvaluationJob& msg) {
   job.noise_seed = msg.noise_seed;
   job.perturbation_sigma = msg.perturbation_sigma;
   job.record_transitions = msg.record_transitions;
+  job.noise_free = msg.noise_free;
   return job;
 }
 
@@ -161,6 +163,11 @@ Heartbeat from_msg(const extract_qd::WorkerStatus& msg) {
   h.threads = msg.threads;
   h.jobs_done = msg.jobs_done;
   h.batches_pending = msg.batches_pending;
+  h.protocol_version = msg.protocol_version;
+  h.genotype_size = msg.genotype_size;
+  h.descriptor_size = msg.descriptor_size;
+  h.progress_batch = msg.progress_batch;
+  h.progress = msg.progress;
   h.signature = bytes(msg.signature);
   return h;
 }
@@ -173,6 +180,11 @@ extract_qd::WorkerStatus to_msg(const Heartbeat& h) {
   msg.threads = h.threads;
   msg.jobs_done = h.jobs_done;
   msg.batches_pending = h.batches_pending;
+  msg.protocol_version = h.protocol_version;
+  msg.genotype_size = h.genotype_size;
+  msg.descriptor_size = h.descriptor_size;
+  msg.progress_batch = h.progress_batch;
+  msg.progress = h.progress;
   msg.signature = bytes(h.signature);
   return msg;
 }

@@ -8,6 +8,7 @@
 
 #include <extract_qd/EvaluationRequest.h>
 #include <extract_qd/FarmDecision.h>
+#include <extract_qd/WorkerRefusal.h>
 
 #include <algorithm>
 #include <chrono>
@@ -132,6 +133,7 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   farm_pub_ = nh_.advertise<std_msgs::String>("farm_config", 1, /*latch=*/true);
   // Latched: a viewer that opens mid-run gets the latest archive at once.
   if (image_every_ > 0) image_pub_ = nh_.advertise<sensor_msgs::Image>("archive_image", 4, /*latch=*/true);
+  refusals_pub_ = nh_.advertise<extract_qd::WorkerRefusal>("worker_refusals", 100);
 
   ros::SubscribeOptions results_opts = ros::SubscribeOptions::create<extract_qd::EvaluationResults>(
       "evaluation_results", 1000, boost::bind(&OptimizerNode::on_results, this, boost::placeholders::_1),
@@ -146,12 +148,14 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   archive_srv_ = nh_.advertiseService("get_archive", &OptimizerNode::on_get_archive, this);
   corrected_srv_ = nh_.advertiseService("get_corrected_archive", &OptimizerNode::on_get_corrected_archive, this);
   checkpoint_srv_ = nh_.advertiseService("save_checkpoint", &OptimizerNode::on_save_checkpoint, this);
+  pause_srv_ = nh_.advertiseService("pause", &OptimizerNode::on_pause, this);
   if (master_period > 0.0)
     master_watch_ = std::make_unique<MasterWatch>(
         std::vector<MasterWatch::Subscription>{
             {results_sub_.getTopic(), ros::message_traits::datatype<extract_qd::EvaluationResults>()},
             {status_sub_.getTopic(), ros::message_traits::datatype<extract_qd::WorkerStatus>()}},
-        std::vector<std::string>{archive_srv_.getService(), corrected_srv_.getService(), checkpoint_srv_.getService()},
+        std::vector<std::string>{archive_srv_.getService(), corrected_srv_.getService(), checkpoint_srv_.getService(),
+                                 pause_srv_.getService()},
         master_period, [](bool warning, const std::string& text) {
           if (warning) {
             ROS_WARN("optimizer: %s", text.c_str());
@@ -209,6 +213,13 @@ void OptimizerNode::farm_log(LogLevel level, const std::string& text) const {
 void OptimizerNode::on_worker_status(const extract_qd::WorkerStatus::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   run_->heartbeat(conv::from_msg(*msg), now());
+  for (const WorkerRefusal& r : run_->take_refusals()) {
+    extract_qd::WorkerRefusal refusal;
+    refusal.worker_id = r.worker;
+    refusal.reason = r.reason;
+    refusal.protocol_version = kProtocolVersion;
+    refusals_pub_.publish(refusal);
+  }
 }
 
 void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& msg) {

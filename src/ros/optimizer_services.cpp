@@ -126,9 +126,11 @@ bool OptimizerNode::on_get_corrected_archive(extract_qd::GetCorrectedArchive::Re
     corrected = correct_archive(run_->algorithm().container(), *experiment_.task, nullptr);
     res.method = "ground_truth";
   } else {
-    // Re-evaluate the top layer as it is now, through the simulators; the archive may move on
+    // Re-evaluate the top layer as it is now, through the simulators (an external task's
+    // evaluators answer noise-free jobs when they have a ground truth); the archive may move on
     // meanwhile, so the correction is of the elites that were sent.
-    const std::shared_ptr<const DistributedRun::Correction> c = run_->start_correction(r);
+    const bool noise_free = experiment_.task->evaluators_have_ground_truth() && !req.force_reevaluation;
+    const std::shared_ptr<const DistributedRun::Correction> c = run_->start_correction(r, noise_free);
     const bool finished = changed_.wait_for(lock, std::chrono::duration<double>(correction_timeout_s_),
                                             [&] { return run_->finished(*c) || !ros::ok(); });
     if (!finished || !run_->finished(*c)) {
@@ -138,13 +140,30 @@ bool OptimizerNode::on_get_corrected_archive(extract_qd::GetCorrectedArchive::Re
       return true;
     }
     corrected = run_->corrected(*c);
-    res.method = std::to_string(r) + "_reevaluations";
+    res.method = noise_free ? "ground_truth" : std::to_string(r) + "_reevaluations";
   }
   res.success = true;
   res.corrected_qd_score = corrected.qd_score;
   res.coverage = corrected.coverage;
   res.max_fitness = corrected.max_fitness;
   for (const CorrectedElite& e : corrected.elites) res.elites.push_back(conv::to_msg(e));
+  return true;
+}
+
+bool OptimizerNode::on_pause(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  const bool was = run_->dispatching_paused();
+  run_->set_dispatching_paused(req.data, now());
+  res.success = true;
+  const std::string generation = " at generation " + std::to_string(run_->algorithm().generation());
+  if (req.data) {
+    res.message = std::string(was ? "already paused" : "paused") + generation +
+                  ": no new batch is sent; answers to the batches out are kept";
+  } else {
+    res.message = std::string(was ? "resumed" : "was not paused") + generation;
+  }
+  ROS_INFO("optimizer: pause service: %s", res.message.c_str());
+  changed_.notify_all();
   return true;
 }
 

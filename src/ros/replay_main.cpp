@@ -18,6 +18,7 @@
 
 #include "extract_qd/ros/conversions.hpp"
 #include "extract_qd/runner/experiment.hpp"
+#include "extract_qd/tasks/external.hpp"
 
 namespace {
 
@@ -65,6 +66,9 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
   root["run"]["checkpoint_every"] = 0;
   if (!threads.empty()) root["run"]["threads"] = threads;
   const eqd::Experiment e = eqd::experiment_from_tree(root);
+  // The corrected archive needs evaluations, and an external task's come from evaluators this
+  // process does not have.
+  if (e.task->external()) throw std::invalid_argument(eqd::external_task_refusal(e.task->spec().name, "eqd_replay"));
   const eqd::FarmConfig farm = eqd::FarmConfig::from_yaml(farm_text);
   const bool was_signed = YAML::Load(farm_text)["signed"] && YAML::Load(farm_text)["signed"].as<bool>();
   eqd::MessageKey key;

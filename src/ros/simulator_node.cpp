@@ -6,6 +6,7 @@
 
 #include <extract_qd/EvaluationRequest.h>
 #include <extract_qd/EvaluationResults.h>
+#include <extract_qd/WorkerRefusal.h>
 #include <extract_qd/WorkerStatus.h>
 
 #include <atomic>
@@ -19,6 +20,7 @@
 #include "extract_qd/ros/master_watch.hpp"
 #include "extract_qd/runner/experiment.hpp"
 #include "extract_qd/runner/limits.hpp"
+#include "extract_qd/tasks/external.hpp"
 
 namespace {
 
@@ -55,6 +57,7 @@ class SimulatorNode {
     results_pub_ = nh_.advertise<extract_qd::EvaluationResults>("evaluation_results", 4096);
     status_pub_ = nh_.advertise<extract_qd::WorkerStatus>("worker_status", 10);
     config_sub_ = nh_.subscribe("experiment_config", 1, &SimulatorNode::on_config, this);
+    refusals_sub_ = nh_.subscribe("worker_refusals", 10, &SimulatorNode::on_refusal, this);
     requests_sub_ = nh_.subscribe("evaluation_requests", 256, &SimulatorNode::on_request, this,
                                   ros::TransportHints().tcpNoDelay());
     heartbeat_ = nh_.createWallTimer(ros::WallDuration(1.0 / rate), [this](const ros::WallTimerEvent&) { beat(); });
@@ -95,6 +98,10 @@ class SimulatorNode {
       const YAML::Node root = YAML::Load(msg->data);
       eqd::check_raw_limits(root, eqd::machine_limits());
       std::shared_ptr<eqd::Task> task = eqd::make_experiment_task(root["task"], "task");
+      if (task->external()) {
+        ROS_ERROR("simulator %s: %s", name_.c_str(), eqd::external_task_refusal(task->spec().name, "simulator_node").c_str());
+        return;
+      }
       if (!expected_task_.empty() && task->spec().name != expected_task_) {
         ROS_ERROR("simulator %s: the optimiser runs task '%s' but this worker was started for '%s'; not joining",
                   name_.c_str(), task->spec().name.c_str(), expected_task_.c_str());
@@ -110,6 +117,10 @@ class SimulatorNode {
       ROS_ERROR("simulator %s: cannot build the task from experiment_config: %s", name_.c_str(), e.what());
     }
     beat();
+  }
+
+  void on_refusal(const extract_qd::WorkerRefusal::ConstPtr& msg) {
+    if (msg->worker_id == name_) ROS_ERROR("simulator %s: the optimiser refuses this worker: %s", name_.c_str(), msg->reason.c_str());
   }
 
   void on_request(const extract_qd::EvaluationRequest::ConstPtr& msg) {
@@ -137,8 +148,11 @@ class SimulatorNode {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       status.task = task_ ? task_->spec().name : std::string();
+      status.genotype_size = task_ ? static_cast<std::uint32_t>(task_->spec().genotype.dimension()) : 0;
+      status.descriptor_size = task_ ? static_cast<std::uint32_t>(task_->spec().descriptor.dimension()) : 0;
       status.batches_pending = queue_.size() + (busy_ ? 1 : 0);
     }
+    status.protocol_version = eqd::kProtocolVersion;
     status.threads = static_cast<std::uint32_t>(threads_);
     status.jobs_done = jobs_done_.load();
     if (key_.enabled()) {
@@ -210,6 +224,7 @@ class SimulatorNode {
   ros::Publisher results_pub_;
   ros::Publisher status_pub_;
   ros::Subscriber config_sub_;
+  ros::Subscriber refusals_sub_;
   ros::Subscriber requests_sub_;
   ros::WallTimer heartbeat_;
   std::unique_ptr<eqd::MasterWatch> master_watch_;

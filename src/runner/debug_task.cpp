@@ -1,10 +1,14 @@
-// make_experiment_task: the task of an experiment, with the run-level test hook
-// `task.debug_mujoco_error_above` (see experiment.hpp) taken off the task's own section.
+// make_experiment_task: the task of an experiment (a task plugin's when the section names one),
+// with the run-level test hook `task.debug_mujoco_error_above` (see experiment.hpp) taken off the
+// task's own section.
+#include <chrono>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 #include "extract_qd/core/config.hpp"
 #include "extract_qd/runner/experiment.hpp"
+#include "extract_qd/tasks/plugin.hpp"
 #include "extract_qd/tasks/mujoco/error_guard.hpp"
 
 namespace eqd {
@@ -12,6 +16,7 @@ namespace eqd {
 namespace {
 
 constexpr const char* kPoisonKey = "debug_mujoco_error_above";
+constexpr const char* kDelayKey = "debug_delay_per_job";  // s slept per job (benchmarks of slow evaluations)
 
 class PoisonWorker final : public TaskWorker {
  public:
@@ -55,21 +60,73 @@ class PoisonTask final : public Task {
   void ground_truth(const Vector& genotype, double& fitness, Vector& descriptor) const override {
     inner_->ground_truth(genotype, fitness, descriptor);
   }
+  bool external() const override { return inner_->external(); }
+  bool evaluators_have_ground_truth() const override { return inner_->evaluators_have_ground_truth(); }
+  double evaluation_deadline() const override { return inner_->evaluation_deadline(); }
 
  private:
   std::unique_ptr<Task> inner_;
   double threshold_;
 };
 
+// A task whose every job takes `delay` seconds more (benchmarks: an evaluation of known cost).
+class DelayWorker final : public TaskWorker {
+ public:
+  DelayWorker(std::unique_ptr<TaskWorker> inner, double delay) : inner_(std::move(inner)), delay_(delay) {}
+  EvaluationResult evaluate(std::uint64_t job_id, const Vector& genotype, std::uint32_t samples,
+                            std::uint64_t noise_seed) override {
+    std::this_thread::sleep_for(std::chrono::duration<double>(delay_));
+    Job job;
+    job.id = job_id;
+    job.genotype = genotype;
+    job.samples = samples;
+    job.noise_seed = noise_seed;
+    job.record_transitions = record_transitions_;
+    return inner_->evaluate(job);
+  }
+  bool can_record_transitions() const override { return inner_->can_record_transitions(); }
+
+ private:
+  std::unique_ptr<TaskWorker> inner_;
+  double delay_;
+};
+
+class DelayTask final : public Task {
+ public:
+  DelayTask(std::unique_ptr<Task> inner, double delay) : inner_(std::move(inner)), delay_(delay) {}
+  const TaskSpec& spec() const override { return inner_->spec(); }
+  std::unique_ptr<TaskWorker> make_worker() const override {
+    return std::make_unique<DelayWorker>(inner_->make_worker(), delay_);
+  }
+  bool has_ground_truth() const override { return inner_->has_ground_truth(); }
+  void ground_truth(const Vector& genotype, double& fitness, Vector& descriptor) const override {
+    inner_->ground_truth(genotype, fitness, descriptor);
+  }
+  bool external() const override { return inner_->external(); }
+  bool evaluators_have_ground_truth() const override { return inner_->evaluators_have_ground_truth(); }
+  double evaluation_deadline() const override { return inner_->evaluation_deadline(); }
+
+ private:
+  std::unique_ptr<Task> inner_;
+  double delay_;
+};
+
 }  // namespace
 
 std::unique_ptr<Task> make_experiment_task(const YAML::Node& section, const std::string& prefix) {
   const ConfigReader reader(section, prefix);
-  if (!reader.has(kPoisonKey)) return make_task(section, prefix);
-  const double threshold = reader.real(kPoisonKey, 0.0);
+  const bool poison = reader.has(kPoisonKey);
+  const bool slow = reader.has(kDelayKey);
+  const double threshold = poison ? reader.real(kPoisonKey, 0.0) : 0.0;
+  const double delay = slow ? reader.real_in(kDelayKey, 0.0, 0.0, 3600.0) : 0.0;
   YAML::Node task = YAML::Clone(section);
   task.remove(kPoisonKey);
-  return std::make_unique<PoisonTask>(make_task(task, prefix), threshold);
+  task.remove(kDelayKey);
+  // A C++ task of another package when the section names a plugin.
+  std::unique_ptr<Task> made = reader.has("plugin") ? make_plugin_task(task, prefix) : make_task(task, prefix);
+  if (poison) made = std::make_unique<PoisonTask>(std::move(made), threshold);
+  if (slow) made = std::make_unique<DelayTask>(std::move(made), delay);
+  return made;
 }
 
 }  // namespace eqd

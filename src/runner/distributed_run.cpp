@@ -107,21 +107,80 @@ void DistributedRun::pause(double seconds) {
   if (!(seconds > 0.0)) return;
   dispatcher_.pause(seconds);
   health_.pause(seconds);
-  for (auto& [id, b] : batches_) b.sent += seconds;
+  for (auto& [id, b] : batches_) {
+    b.sent += seconds;
+    b.progress_at += seconds;
+  }
+}
+
+void DistributedRun::set_dispatching_paused(bool paused, double now) {
+  if (paused == paused_) return;
+  paused_ = paused;
+  if (paused) {
+    paused_since_ = now;
+    log(LogLevel::kInfo, "dispatching paused: no new batch until resumed; answers to the " +
+                             std::to_string(open_batches_.size()) + " batches out are still taken");
+    return;
+  }
+  // Heartbeats went on while paused, so liveness is current: only the deadlines move.
+  const double seconds = std::max(0.0, now - paused_since_);
+  dispatcher_.shift_deadlines(seconds);
+  health_.pause(seconds);
+  for (auto& [id, b] : batches_) {
+    b.sent += seconds;
+    b.progress_at += seconds;
+  }
+  log(LogLevel::kInfo, "dispatching resumed after " + secs(seconds));
+}
+
+std::vector<WorkerRefusal> DistributedRun::take_refusals() {
+  std::vector<WorkerRefusal> out;
+  out.swap(refusals_);
+  return out;
+}
+
+void DistributedRun::refuse_worker(const std::string& worker, const std::string& what, double now,
+                                   const std::string& reason) {
+  const std::string key = "refuse " + what + " " + worker;
+  const auto it = throttle_.find(key);
+  if (it != throttle_.end() && now - it->second < 10.0) return;
+  throttle_[key] = now;
+  log(LogLevel::kWarn, "ignoring worker " + worker + ": " + reason);
+  refusals_.push_back({worker, reason});
 }
 
 void DistributedRun::heartbeat(const Heartbeat& hb, double now) {
-  const std::string& task = experiment_.task->spec().name;
+  const TaskSpec& spec = experiment_.task->spec();
+  const std::string& task = spec.name;
+  if (hb.protocol_version != kProtocolVersion) {
+    refuse_worker(hb.worker, "protocol", now,
+                  "it speaks protocol version " + std::to_string(hb.protocol_version) +
+                      (hb.protocol_version == 0 ? " (none announced)" : "") + ", this optimiser speaks version " +
+                      std::to_string(kProtocolVersion) + " (docs/protocol.md): it gets no work");
+    return;
+  }
+  if (hb.task.empty()) return;  // a worker still waiting for experiment_config
   if (hb.task != task) {
-    log_throttled(LogLevel::kWarn, "task " + hb.worker, now, 10.0,
-                  "ignoring worker " + hb.worker + ": it runs task '" + hb.task + "', this run needs '" + task + "'");
+    refuse_worker(hb.worker, "task", now, "it serves task '" + hb.task + "', this run needs '" + task + "'");
+    return;
+  }
+  if (hb.genotype_size != spec.genotype.dimension()) {
+    refuse_worker(hb.worker, "genotype", now,
+                  "it announces genotype_size " + std::to_string(hb.genotype_size) + ", task '" + task + "' has " +
+                      std::to_string(spec.genotype.dimension()) + " genes");
+    return;
+  }
+  if (hb.descriptor_size != spec.descriptor.dimension()) {
+    refuse_worker(hb.worker, "descriptor", now,
+                  "it announces descriptor_size " + std::to_string(hb.descriptor_size) + ", task '" + task +
+                      "' has " + std::to_string(spec.descriptor.dimension()) + " descriptor dimensions");
     return;
   }
   if (key_.enabled()) {
     if (!key_.verify(hb)) {
       ++counters_.unsigned_rejected;
-      log_throttled(LogLevel::kWarn, "unsigned " + hb.worker, now, 10.0,
-                    "ignoring worker " + hb.worker + ": its heartbeat " +
+      refuse_worker(hb.worker, "unsigned", now,
+                    std::string("its heartbeat ") +
                         (hb.signature.empty() ? "is unsigned" : "has a tag that does not verify") +
                         " and this run requires the shared key (~key_file): it gets no work");
       return;
@@ -136,6 +195,18 @@ void DistributedRun::heartbeat(const Heartbeat& hb, double now) {
     log(LogLevel::kInfo, "worker " + hb.worker + " joined (" + std::to_string(hb.threads) + " evaluation threads)");
   health_.record(hb.worker);
   dispatcher_.heartbeat(hb.worker, now);
+  note_progress(hb, now);
+}
+
+void DistributedRun::note_progress(const Heartbeat& hb, double now) {
+  if (hb.progress_batch == 0 || paused_) return;
+  const auto it = batches_.find(hb.progress_batch);
+  if (it == batches_.end()) return;
+  SentBatch& b = it->second;
+  // Only the batch's own worker, while the batch is out and on time, and only real progress.
+  if (b.worker != hb.worker || b.answered || b.late || b.closed || hb.progress <= b.progress) return;
+  b.progress = hb.progress;
+  b.progress_at = now;
 }
 
 std::vector<std::string> DistributedRun::eligible_workers(double now) const {
@@ -188,12 +259,15 @@ void DistributedRun::open_round() {
   if (mode_ == Mode::kLive) dispatcher_.submit(ids);
 }
 
-std::shared_ptr<const DistributedRun::Correction> DistributedRun::start_correction(std::uint64_t reevaluations) {
+std::shared_ptr<const DistributedRun::Correction> DistributedRun::start_correction(std::uint64_t reevaluations,
+                                                                                  bool noise_free) {
   auto c = std::make_shared<Correction>();
   c->tag = next_correction_tag_++;
-  c->reevaluations = reevaluations;
+  c->reevaluations = noise_free ? 1 : reevaluations;
+  c->noise_free = noise_free;
   c->entries = top_layer_entries(algorithm_->container());
-  c->jobs = corrected_archive_jobs(algorithm_->container(), reevaluations, experiment_.run.seed);
+  c->jobs = corrected_archive_jobs(algorithm_->container(), c->reevaluations, experiment_.run.seed);
+  for (Job& job : c->jobs) job.noise_free = noise_free;
   auto group = std::make_unique<Group>();
   group->round = false;
   group->correction = c;
@@ -273,6 +347,7 @@ std::vector<RequestBatch> DistributedRun::publish(const std::vector<Assignment>&
       if (p != BatchPurpose::kWork) counters_.copy_evaluations += job->samples;
       r.jobs.push_back(*job);
       sb.job_ids.push_back(id);
+      sb.samples += job->samples;
       if (p == BatchPurpose::kProbe) sb.probe_jobs.push_back(*job);
     }
     highest_batch_ = std::max(highest_batch_, a.batch_id);
@@ -290,14 +365,32 @@ std::vector<RequestBatch> DistributedRun::publish(const std::vector<Assignment>&
 }
 
 void DistributedRun::update_deadlines() {
-  if (!config_.health.enabled) return;
-  std::map<std::string, std::size_t> ahead;
+  const double per_sample = experiment_.task->evaluation_deadline();
+  std::map<std::string, std::size_t> jobs_ahead;
+  std::map<std::string, std::uint64_t> samples_ahead;
+  std::map<std::string, double> progress_at;  // latest progress on the worker's batches so far
   for (std::uint64_t id : open_batches_) {
     const SentBatch& b = batches_.at(id);
-    if (b.late || b.answered) continue;
-    std::size_t& n = ahead[b.worker];
-    n += b.job_ids.size();
-    dispatcher_.set_deadline(id, health_.deadline(b.worker, b.sent, n));
+    if (b.late) continue;
+    // Progress restarts the clock, of this batch and of the later ones waiting behind it: a slow
+    // evaluation that reports is not resent early.
+    double& progressed = progress_at.emplace(b.worker, -1e300).first->second;
+    progressed = std::max(progressed, b.progress_at);
+    if (b.answered) continue;
+    const std::size_t jobs = jobs_ahead[b.worker] += b.job_ids.size();
+    const std::uint64_t samples = samples_ahead[b.worker] += b.samples;
+    const double start = std::max(b.sent, progressed);
+    const bool beyond_timeout = per_sample > 0.0 || start > b.sent;
+    if (!config_.health.enabled && !beyond_timeout) continue;  // the dispatcher's result_timeout
+    double deadline = config_.health.enabled ? health_.deadline(b.worker, start, jobs)
+                                             : start + config_.dispatch.result_timeout_s;
+    // The task's own deadline per sample, for every sample the worker has before this batch ends.
+    if (per_sample > 0.0) deadline = std::max(deadline, start + per_sample * static_cast<double>(samples));
+    if (beyond_timeout) {
+      dispatcher_.extend_deadline(id, deadline);
+    } else {
+      dispatcher_.set_deadline(id, deadline);
+    }
   }
 }
 
@@ -376,7 +469,7 @@ std::vector<RequestBatch> DistributedRun::send_probes(double now) {
 
 std::vector<RequestBatch> DistributedRun::step(double now) {
   std::vector<RequestBatch> out;
-  if (mode_ != Mode::kLive) return out;
+  if (mode_ != Mode::kLive || paused_) return out;
   const std::uint64_t total = experiment_.run.generations;
   if (!round_open() && (algorithm_->generation_open() || algorithm_->generation() < total)) open_round();
   if (algorithm_->generation() >= total && !final_run_correction_ && !done_) {
@@ -384,7 +477,8 @@ std::vector<RequestBatch> DistributedRun::step(double now) {
       final_ = correct_archive(algorithm_->container(), *experiment_.task, nullptr);
       done_ = true;
     } else {
-      final_run_correction_ = std::const_pointer_cast<Correction>(start_correction(experiment_.run.reevaluations));
+      final_run_correction_ = std::const_pointer_cast<Correction>(
+          start_correction(experiment_.run.reevaluations, experiment_.task->evaluators_have_ground_truth()));
       if (final_run_correction_->finished) {
         final_ = corrected(*final_run_correction_);
         done_ = true;

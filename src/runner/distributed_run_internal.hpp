@@ -23,6 +23,7 @@ struct DistributedRun::Correction {
   std::vector<Job> jobs;                // aligned with entries
   std::vector<EvaluationResult> results;
   bool finished = false;
+  bool noise_free = false;  // one noise-free sample per elite (evaluators' ground truth)
 };
 
 struct DistributedRun::Group {
@@ -67,6 +68,9 @@ struct DistributedRun::SentBatch {
   bool answered = false;  // its worker answered it: a second answer is refused
   bool closed = false;    // every job settled: an answer now only tells how fast the worker was
   std::vector<Job> probe_jobs;  // a probe's jobs, to judge its answer after they settled elsewhere
+  std::uint64_t samples = 0;     // samples asked in the batch (the task's per-sample deadline)
+  std::uint64_t progress = 0;    // the worker's last progress count on it
+  double progress_at = -1e300;   // when that count last grew: its deadline runs from then
 };
 
 // Two answers are the same value: both failures, or bit-identical samples and transitions.

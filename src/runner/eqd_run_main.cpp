@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "extract_qd/runner/experiment.hpp"
+#include "extract_qd/tasks/external.hpp"
 
 namespace {
 
@@ -19,7 +20,8 @@ const char* kUsage =
     "          [--checkpoint-every K] [--resume CHECKPOINT] [--quiet] [--print-config]\n"
     "  eqd_run --task TASK --evaluate G1,G2,... [--seed N] [--config FILE] [--set KEY=VALUE ...]\n"
     "\n"
-    "Presets live in config/algorithms/, tasks in config/tasks/ (EXTRACT_QD_CONFIG_DIR overrides the folder).\n"
+    "Presets live in config/algorithms/, tasks in config/tasks/ (EXTRACT_QD_CONFIG_DIR overrides the folder);\n"
+    "TASK may also be a task file's path (FILE.yaml), e.g. a task plugin's.\n"
     "--set overrides any configuration key, for example --set algorithm.depth=4 --set task.fitness_noise=0.2.\n"
     "Writes DIR/metrics.csv, DIR/summary.json and DIR/corrected_archive.csv.\n"
     "--print-config prints the resolved configuration and its fingerprint, and runs nothing.\n"
@@ -84,6 +86,7 @@ int evaluate_one(const Arguments& a) {
   eqd::ExperimentRequest request = a.request;
   request.algorithm = "me";  // only the task section matters here
   const eqd::Experiment e = eqd::compose_experiment(request);
+  if (e.task->external()) throw std::invalid_argument(eqd::external_task_refusal(e.task->spec().name, "eqd_run"));
   std::vector<double> genes;
   std::stringstream ss(a.evaluate);
   for (std::string item; std::getline(ss, item, ',');) {
@@ -148,6 +151,7 @@ int run(const Arguments& a) {
   if (a.request.algorithm.empty()) throw std::invalid_argument(std::string("--algorithm is required\n") + kUsage);
   const eqd::Experiment e = eqd::compose_experiment(a.request);
   if (a.print_config) return print_config(e);
+  if (e.task->external()) throw std::invalid_argument(eqd::external_task_refusal(e.task->spec().name, "eqd_run"));
   eqd::ExtractQD algorithm(e.algorithm, e.task->spec(), e.run.seed);
   eqd::Evaluator evaluator(e.task, e.run.threads);
   const eqd::Budget& b = algorithm.budget();

@@ -21,6 +21,12 @@ namespace {
 
 std::string named_file(const std::string& kind, const std::string& name) {
   if (name.empty()) throw std::invalid_argument("no " + kind + " given");
+  // A task file of another package (a task plugin's), given by its path.
+  const std::string suffix = ".yaml";
+  if (kind == "task" && name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    if (!std::filesystem::exists(name)) throw std::invalid_argument("task file '" + name + "' does not exist");
+    return name;
+  }
   if (name.find('/') != std::string::npos || name.find("..") != std::string::npos)
     throw std::invalid_argument(kind + " name '" + name + "' must be a plain name");
   const std::string dir = config_directory() + "/" + (kind == "task" ? "tasks" : "algorithms");

@@ -52,7 +52,7 @@ class Encoder {
 }  // namespace
 
 std::string canonical_bytes(const RequestBatch& r) {
-  Encoder e("extract_qd/EvaluationRequest/1");
+  Encoder e("extract_qd/EvaluationRequest/2");
   e.text(r.run_id);
   e.text(r.worker);
   e.u64(r.batch_id);
@@ -68,6 +68,7 @@ std::string canonical_bytes(const RequestBatch& r) {
     e.u64(j.noise_seed);
     e.f64(j.perturbation_sigma);
     e.u8(j.record_transitions ? 1 : 0);
+    e.u8(j.noise_free ? 1 : 0);
   }
   return e.take();
 }
@@ -99,13 +100,18 @@ std::string canonical_bytes(const ResultBatch& b) {
 }
 
 std::string canonical_bytes(const Heartbeat& h) {
-  Encoder e("extract_qd/WorkerStatus/1");
+  Encoder e("extract_qd/WorkerStatus/2");
   e.text(h.worker);
   e.text(h.task);
   e.f64(h.stamp);
   e.u32(h.threads);
   e.u64(h.jobs_done);
   e.u64(h.batches_pending);
+  e.u32(h.protocol_version);
+  e.u32(h.genotype_size);
+  e.u32(h.descriptor_size);
+  e.u64(h.progress_batch);
+  e.u64(h.progress);
   return e.take();
 }
 

@@ -82,10 +82,11 @@ void check_raw_limits(const YAML::Node& root, const ResourceLimits& limits) {
                                 "simulator; use 0 for one per core");
   const YAML::Node task = tree["task"];
   if (!task || !task.IsMap()) return;
-  if (as_number(task["dofs"], v) && v > static_cast<long double>(limits.max_genes))
-    throw std::invalid_argument("config key 'task.dofs' = " + number(v) + " asks for " + number(v) +
-                                " genes per genotype; at most " + std::to_string(limits.max_genes) + " are supported (" +
-                                human_bytes(8.0L * v) + " per genotype)");
+  for (const char* key : {"dofs", "genotype_size"})  // the arm's joints; an external task's genes
+    if (as_number(task[key], v) && v > static_cast<long double>(limits.max_genes))
+      throw std::invalid_argument("config key 'task." + std::string(key) + "' = " + number(v) + " asks for " +
+                                  number(v) + " genes per genotype; at most " + std::to_string(limits.max_genes) +
+                                  " are supported (" + human_bytes(8.0L * v) + " per genotype)");
   const YAML::Node hidden = task["hidden_layers"];
   if (hidden && hidden.IsSequence()) {
     // Weights between consecutive hidden layers alone (inputs and outputs add more).
@@ -126,9 +127,10 @@ void check_experiment_limits(const Experiment& e, const ResourceLimits& limits) 
   const long double dim = static_cast<long double>(spec.descriptor.dimension());
   const YAML::Node& root = e.root;
   const YAML::Node task = root["task"];
-  const std::string gene_key = task && task["dofs"]       ? "task.dofs"
+  const std::string gene_key = task && task["dofs"]            ? "task.dofs"
+                               : task && task["genotype_size"] ? "task.genotype_size"
                                : task && task["hidden_layers"] ? "task.hidden_layers"
-                                                                 : "task.name";
+                                                               : "task.name";
   if (genes > static_cast<long double>(limits.max_genes))
     throw std::invalid_argument("config key '" + gene_key + "': the task's genotype has " + number(genes) +
                                 " genes; at most " + std::to_string(limits.max_genes) + " are supported");

@@ -140,7 +140,8 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
          << "  \"descriptor_lower\": " << number_list(geometry.bounds().lower) << ",\n"
          << "  \"descriptor_upper\": " << number_list(geometry.bounds().upper) << ",\n"
          << "  \"corrected_with\": "
-         << quoted(experiment.task->has_ground_truth() ? "ground_truth"
+         << quoted(experiment.task->has_ground_truth() || experiment.task->evaluators_have_ground_truth()
+                       ? "ground_truth"
                                                        : std::to_string(experiment.run.reevaluations) + "_reevaluations")
          << ",\n"
          << "  \"corrected_qd_score\": " << number(output.corrected.qd_score) << ",\n"

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "extract_qd/core/config.hpp"
+#include "extract_qd/tasks/external.hpp"
 
 namespace eqd {
 
@@ -26,6 +27,13 @@ EvaluationResult TaskWorker::evaluate(const Job& job) {
     refused.job_id = job.id;
     refused.ok = false;
     refused.error = "this task's worker cannot record transitions (it has no neural-network controller)";
+    return refused;
+  }
+  if (job.noise_free) {
+    EvaluationResult refused;
+    refused.job_id = job.id;
+    refused.ok = false;
+    refused.error = "noise-free evaluations are asked of external evaluators only (task.has_ground_truth)";
     return refused;
   }
   // Only for this job: a later direct evaluate() must not inherit the request.
@@ -65,6 +73,10 @@ std::vector<std::string> task_names() {
 
 std::unique_ptr<Task> make_task(const YAML::Node& task_section, const std::string& prefix) {
   const ConfigReader r(task_section, prefix);
+  if (r.has("kind")) {
+    const std::string kind = r.choice("kind", "external", {"external"});
+    if (kind == "external") return std::make_unique<ExternalTask>(ExternalTaskConfig::from_yaml(task_section, prefix));
+  }
   if (!r.has("name")) throw std::invalid_argument("config key '" + r.path("name") + "' is required");
   const std::string name = r.string("name", "");
   const auto found = registry().find(name);

@@ -16,6 +16,7 @@ import time
 import rospy
 
 PKG = 'extract_qd'
+PROTOCOL_VERSION = 1  # include/extract_qd/runner/farm_messages.hpp kProtocolVersion, docs/protocol.md
 
 
 def find_executable(name):
@@ -242,9 +243,11 @@ def canonical_status(msg):
     """The bytes a WorkerStatus tag covers (the stamp as roscpp's toSec() computes it)."""
     import struct
     stamp = float(msg.stamp.secs) + 1e-9 * float(msg.stamp.nsecs)
-    return b''.join([_text('extract_qd/WorkerStatus/1'), _text(msg.worker_id), _text(msg.task),
+    return b''.join([_text('extract_qd/WorkerStatus/2'), _text(msg.worker_id), _text(msg.task),
                      struct.pack('<d', stamp), struct.pack('<I', msg.threads), _u64(msg.jobs_done),
-                     _u64(msg.batches_pending)])
+                     _u64(msg.batches_pending), struct.pack('<III', msg.protocol_version, msg.genotype_size,
+                                                            msg.descriptor_size),
+                     _u64(msg.progress_batch), _u64(msg.progress)])
 
 
 def read_key(path):

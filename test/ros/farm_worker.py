@@ -32,6 +32,7 @@ class FarmWorker(object):
         self.behaviour = rospy.get_param('~behaviour')
         self.task = rospy.get_param('~task', 'arm_fitness_noise')
         self.dim = int(rospy.get_param('~descriptor_dimension', 2))
+        self.genes = int(rospy.get_param('~genotype_size', 8))
         key_file = rospy.get_param('~key_file', '')
         self.key = support.read_key(key_file) if key_file else b''
         self.wrong_key = b'not-the-key-of-this-run-0123456789'
@@ -50,7 +51,9 @@ class FarmWorker(object):
 
     def beat(self, _event):
         status = WorkerStatus(stamp=rospy.Time.now(), worker_id=self.name, task=self.task, threads=1,
-                              jobs_done=self.answered, batches_pending=0)
+                              jobs_done=self.answered, batches_pending=0,
+                              protocol_version=support.PROTOCOL_VERSION, genotype_size=self.genes,
+                              descriptor_size=self.dim)
         if self.behaviour != 'forger':
             status.signature = list(support.sign(self.key, support.canonical_status(status)))
         self.status_pub.publish(status)

@@ -92,7 +92,9 @@ class Saboteur(object):
             if self.silent:
                 return
         self.status_pub.publish(WorkerStatus(stamp=rospy.Time.now(), worker_id=self.name, task=TASK, threads=1,
-                                             jobs_done=0, batches_pending=0))
+                                             jobs_done=0, batches_pending=0,
+                                             protocol_version=support.PROTOCOL_VERSION, genotype_size=8,
+                                             descriptor_size=DIM))
 
     def warn(self, reason, n=1):
         self.expected_warnings[reason] = self.expected_warnings.get(reason, 0) + n

@@ -74,6 +74,8 @@ TEST(Conversions, TransitionsTravelAsFloat32AndComeBackExactly) {
   EXPECT_TRUE(conv::from_msg(conv::to_msg(job)).record_transitions);
   job.record_transitions = false;
   EXPECT_FALSE(conv::from_msg(conv::to_msg(job)).record_transitions);
+  job.noise_free = true;
+  EXPECT_TRUE(conv::from_msg(conv::to_msg(job)).noise_free);
 
   EvaluationResult r;
   r.job_id = 3;
@@ -206,9 +208,24 @@ TEST(Conversions, TagsSurviveTheTripThroughMessages) {
   status.worker_id = "/simulator_1";
   status.task = "arm_fitness_noise";
   status.threads = 4;
+  status.protocol_version = kProtocolVersion;
+  status.genotype_size = 8;
+  status.descriptor_size = 2;
+  status.progress_batch = 17;
+  status.progress = 3;
+  const Heartbeat beat = conv::from_msg(status);
+  EXPECT_EQ(beat.protocol_version, kProtocolVersion);
+  EXPECT_EQ(beat.genotype_size, 8u);
+  EXPECT_EQ(beat.descriptor_size, 2u);
+  EXPECT_EQ(beat.progress_batch, 17u);
+  EXPECT_EQ(beat.progress, 3u);
+  EXPECT_EQ(conv::to_msg(beat).progress, 3u);
   const std::string tag = key.tag(canonical_bytes(conv::from_msg(status)));
   status.signature.assign(tag.begin(), tag.end());
   EXPECT_TRUE(key.verify(conv::from_msg(status)));
+  status.progress = 4;
+  EXPECT_FALSE(key.verify(conv::from_msg(status))) << "the progress counter is not covered by the tag";
+  status.progress = 3;
   EXPECT_FALSE(MessageKey::from_secret("another-key-0123456789").verify(conv::from_msg(status)));
 }
 

@@ -41,6 +41,12 @@ struct FakeWorker {
   double drop_rate = 0.0;  // share of its answers lost on the way
   double hang_until = -1.0;  // heartbeats but answers nothing before this time (a hung simulator)
   bool offline(double now) const { return now >= offline_from && now < offline_until; }
+  // Set: answers every job with this instead of `evaluator` (external tasks, noise-free jobs).
+  std::function<EvaluationResult(const Job&)> answer_with;
+  bool reports_progress = false;  // heartbeats carry its progress on the batch it is evaluating
+  std::uint64_t current_batch = 0;
+  double current_start = 0.0;
+  double current_end = 0.0;
 };
 
 inline std::string archive_text(const GridContainer& container) {
@@ -79,7 +85,7 @@ class Farm {
     w->behaviour = b;
     w->per_job_s = per_job_s;
     w->key = key;
-    w->evaluator = experiment_.task->make_worker();
+    if (!experiment_.task->external()) w->evaluator = experiment_.task->make_worker();
     workers_.push_back(std::move(w));
     return *workers_.back();
   }
@@ -102,6 +108,13 @@ class Farm {
         hb.task = experiment_.task->spec().name;
         hb.stamp = now;
         hb.threads = 1;
+        hb.protocol_version = kProtocolVersion;
+        hb.genotype_size = static_cast<std::uint32_t>(experiment_.task->spec().genotype.dimension());
+        hb.descriptor_size = static_cast<std::uint32_t>(experiment_.task->spec().descriptor.dimension());
+        if (w->reports_progress && now >= w->current_start && now < w->current_end) {
+          hb.progress_batch = w->current_batch;
+          hb.progress = 1 + static_cast<std::uint64_t>((now - w->current_start) / w->per_job_s);  // jobs begun
+        }
         if (w->behaviour != Behaviour::kUnsigned) w->key.sign(hb);
         run->heartbeat(hb, now);
       }
@@ -148,7 +161,7 @@ class Farm {
     b.batch_id = r.batch_id;
     for (const Job& job : r.jobs) {
       ReceivedResult rr;
-      rr.result = w.evaluator->evaluate(job);
+      rr.result = w.answer_with ? w.answer_with(job) : w.evaluator->evaluate(job);
       rr.status = rr.result.ok ? kResultOk : kResultFailed;
       switch (w.behaviour) {
         case Behaviour::kMalformed: rr.result.fitness[0] = std::nan(""); break;
@@ -169,7 +182,10 @@ class Farm {
     }
     b.compute_time_s = w.per_job_s * static_cast<double>(r.jobs.size());
     if (w.behaviour != Behaviour::kUnsigned) w.key.sign(b);
-    w.busy_until = std::max(w.busy_until, now) + b.compute_time_s;
+    w.current_batch = r.batch_id;
+    w.current_start = std::max(w.busy_until, now);
+    w.busy_until = w.current_start + b.compute_time_s;
+    w.current_end = w.busy_until;
     const double arrival = w.busy_until + latency_;
     if (w.offline(arrival)) return;
     if (w.drop_rate > 0.0 && std::uniform_real_distribution<double>(0.0, 1.0)(loss_) < w.drop_rate) return;

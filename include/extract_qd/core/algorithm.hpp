@@ -32,6 +32,9 @@ struct Job {
   double perturbation_sigma = 0.0;
   // The worker returns each sample's transitions (the policy-gradient variation learns from them).
   bool record_transitions = false;
+  // The worker returns the noise-free value (one sample): ground truth of an external task whose
+  // evaluators have one (corrected archives only).
+  bool noise_free = false;
 };
 
 // The standard-normal direction of sample `sample` of a perturbed job, reproducible from its seed.

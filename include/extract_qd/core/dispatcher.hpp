@@ -67,6 +67,11 @@ class Dispatcher {
   void answered(std::uint64_t batch_id);
   // Moves a batch's deadline (adaptive deadlines; never beyond result_timeout after it was sent).
   void set_deadline(std::uint64_t batch_id, double deadline);
+  // Moves a batch's deadline to `deadline`, beyond result_timeout too (a task's per-sample
+  // deadline, a worker's progress report).
+  void extend_deadline(std::uint64_t batch_id, double deadline);
+  // Every open batch's deadline moves by `seconds` (a pause of dispatching); liveness does not.
+  void shift_deadlines(double seconds);
   bool outstanding(std::uint64_t job_id) const { return attempts_.count(job_id) > 0; }
   bool issued_batch(std::uint64_t batch_id) const { return batch_id > 0 && batch_id < next_batch_id_; }
   bool open_batch(std::uint64_t batch_id) const { return batches_.count(batch_id) > 0; }

@@ -17,6 +17,7 @@
 #include <extract_qd/GetCorrectedArchive.h>
 #include <extract_qd/SaveCheckpoint.h>
 #include <extract_qd/WorkerStatus.h>
+#include <std_srvs/SetBool.h>
 
 #include "extract_qd/ros/master_watch.hpp"
 #include "extract_qd/runner/archive_image.hpp"
@@ -42,6 +43,8 @@ class OptimizerNode {
   bool on_get_corrected_archive(extract_qd::GetCorrectedArchive::Request& req,
                                 extract_qd::GetCorrectedArchive::Response& res);
   bool on_save_checkpoint(extract_qd::SaveCheckpoint::Request& req, extract_qd::SaveCheckpoint::Response& res);
+  // `pause` (std_srvs/SetBool): true stops dispatching between batches, false resumes.
+  bool on_pause(std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res);
 
   // All of these run with mutex_ held.
   void step();
@@ -84,11 +87,13 @@ class OptimizerNode {
   ros::Publisher config_pub_;
   ros::Publisher farm_pub_;
   ros::Publisher image_pub_;
+  ros::Publisher refusals_pub_;
   ros::Subscriber results_sub_;
   ros::Subscriber status_sub_;
   ros::ServiceServer archive_srv_;
   ros::ServiceServer corrected_srv_;
   ros::ServiceServer checkpoint_srv_;
+  ros::ServiceServer pause_srv_;
   std::unique_ptr<MasterWatch> master_watch_;
 
   std::mutex mutex_;

@@ -47,6 +47,13 @@ struct FarmDecision {
   std::string reason;
 };
 
+// Why a worker gets no work (wrong protocol version, task, genotype or descriptor size, bad tag),
+// for the worker to read on the `worker_refusals` topic.
+struct WorkerRefusal {
+  std::string worker;
+  std::string reason;
+};
+
 // What receive() did with one message.
 struct ReceiveReport {
   std::size_t accepted = 0;  // answers filed (they count once their job settles)
@@ -92,21 +99,32 @@ class DistributedRun {
   const FarmConfig& config() const { return config_; }
   const WorkerHealth& health() const { return health_; }
 
+  // Accepts a worker's heartbeat when it speaks kProtocolVersion and announces the run's task,
+  // genotype size and descriptor size (else the worker is refused, see take_refusals); a progress
+  // report on one of its open batches restarts that batch's deadline.
   void heartbeat(const Heartbeat& heartbeat, double now);
+  // Refusals since the last call, at most one per worker and reason every 10 s.
+  std::vector<WorkerRefusal> take_refusals();
   ReceiveReport receive(ResultBatch batch, double now);
   // Live: opens rounds when due, starts the final correction, sends, resends, audits, probes, gives
   // up on hopeless jobs. Returns the batches to publish (signed when a key is set).
   std::vector<RequestBatch> step(double now);
   // The optimiser was busy for `seconds` outside the run's own calls.
   void pause(double seconds);
+  // An operator's pause (a robot to reset or recharge): while paused, step() sends nothing (no new
+  // round, batch, resend or correction) and no deadline runs; answers to batches already out are
+  // still taken. Resuming shifts every open batch's deadline by the time paused.
+  void set_dispatching_paused(bool paused, double now);
+  bool dispatching_paused() const { return paused_; }
 
   // Workers that may get work now (live, not quarantined or banned, out of back-off).
   std::vector<std::string> eligible_workers(double now) const;
   std::vector<std::string> live_workers(double now) const { return dispatcher_.live_workers(now); }
   FarmStats stats(double now) const;
 
-  // Re-evaluations of the current top layer through the workers (R samples each).
-  std::shared_ptr<const Correction> start_correction(std::uint64_t reevaluations);
+  // Re-evaluations of the current top layer through the workers (R samples each), or, with
+  // `noise_free`, one noise-free evaluation each (external tasks whose evaluators have a ground truth).
+  std::shared_ptr<const Correction> start_correction(std::uint64_t reevaluations, bool noise_free = false);
   bool finished(const Correction& correction) const;
   CorrectedArchive corrected(const Correction& correction) const;
 
@@ -170,6 +188,8 @@ class DistributedRun {
     if (log_) log_(level, text);
   }
   void log_throttled(LogLevel level, const std::string& key, double now, double period, const std::string& text);
+  void refuse_worker(const std::string& worker, const std::string& what, double now, const std::string& reason);
+  void note_progress(const Heartbeat& heartbeat, double now);
 
   const Experiment& experiment_;
   FarmConfig config_;
@@ -206,6 +226,9 @@ class DistributedRun {
   std::map<std::string, double> throttle_;
   std::map<std::string, std::uint64_t> applied_unverified_;  // worker -> its answers applied alone in closed rounds
   FarmStats counters_;
+  std::vector<WorkerRefusal> refusals_;
+  bool paused_ = false;
+  double paused_since_ = 0.0;
 };
 
 }  // namespace eqd

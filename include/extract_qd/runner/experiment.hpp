@@ -44,9 +44,11 @@ std::string checkpoint_path(const Experiment& experiment);  // OUTPUT/checkpoint
 Experiment experiment_from_tree(YAML::Node root);
 
 // The task of a `task` section, as every process of a run builds it (eqd_run, the nodes,
-// eqd_replay). Besides the task's own keys it takes one test hook: `debug_mujoco_error_above: X`
-// makes every evaluation of a genotype whose gene 0 exceeds X raise a MuJoCo error (mju_error)
-// inside the rollout, as a genotype that breaks the simulator would (MuJoCo tasks only).
+// eqd_replay): a task plugin's when the section has `plugin` (tasks/plugin.hpp). Besides the
+// task's own keys it takes two hooks: `debug_mujoco_error_above: X` makes every evaluation of a
+// genotype whose gene 0 exceeds X raise a MuJoCo error (mju_error) inside the rollout, as a
+// genotype that breaks the simulator would (MuJoCo tasks only); `debug_delay_per_job: S` makes
+// every job take S seconds more (benchmarks).
 std::unique_ptr<Task> make_experiment_task(const YAML::Node& section, const std::string& prefix = "task");
 
 // Evaluates jobs in parallel with one task worker per thread.

@@ -10,6 +10,10 @@
 
 namespace eqd {
 
+// The version of the evaluation protocol (docs/protocol.md) this optimiser speaks. Workers announce
+// theirs in every heartbeat; a worker announcing another version gets no work.
+constexpr std::uint32_t kProtocolVersion = 1;
+
 enum class BatchPurpose : std::uint8_t {
   kWork = 0,   // jobs for the algorithm or a correction
   kCopy = 1,   // extra copies of jobs another worker also has: audits, second opinions
@@ -51,6 +55,11 @@ struct Heartbeat {
   std::uint32_t threads = 0;
   std::uint64_t jobs_done = 0;
   std::uint64_t batches_pending = 0;
+  std::uint32_t protocol_version = 0;  // 0: not announced (refused)
+  std::uint32_t genotype_size = 0;     // genes the worker evaluates; must equal the task's
+  std::uint32_t descriptor_size = 0;   // descriptor dimensions it returns; must equal the task's
+  std::uint64_t progress_batch = 0;    // the batch it is evaluating now; 0: none
+  std::uint64_t progress = 0;          // grows while it makes progress on that batch
   std::string signature;
 };
 

@@ -37,6 +37,15 @@ class Task {
   virtual bool has_ground_truth() const { return false; }
   // Noise-free fitness and descriptor; only when has_ground_truth().
   virtual void ground_truth(const Vector& genotype, double& fitness, Vector& descriptor) const;
+  // External tasks (task.kind: external) are evaluated by nodes outside this package: no worker
+  // runs in process, make_worker() throws.
+  virtual bool external() const { return false; }
+  // External tasks whose evaluators return noise-free values (jobs with noise_free set): the
+  // corrected archive asks them instead of re-evaluating R times.
+  virtual bool evaluators_have_ground_truth() const { return false; }
+  // Seconds one sample may take at most (slow evaluations: a batch's deadline is at least this
+  // times its samples); 0: the optimiser's own deadlines only.
+  virtual double evaluation_deadline() const { return 0.0; }
 };
 
 using TaskFactory = std::unique_ptr<Task> (*)(const YAML::Node& task_section, const std::string& prefix);
@@ -49,7 +58,8 @@ struct TaskRegistration {
 
 // Known task names, sorted, for messages and --help.
 std::vector<std::string> task_names();
-// Builds the task named by `task.name` from its config section; throws std::invalid_argument naming the key.
+// Builds the task named by `task.name` from its config section (or, with `task.kind: external`, an
+// external task declared by the section); throws std::invalid_argument naming the key.
 std::unique_ptr<Task> make_task(const YAML::Node& task_section, const std::string& prefix = "task");
 
 }  // namespace eqd

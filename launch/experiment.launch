@@ -5,7 +5,7 @@
 <launch>
   <arg name="task" default="arm_fitness_noise" doc="config/tasks/TASK.yaml"/>
   <arg name="task_file" default="$(find extract_qd)/config/tasks/$(arg task).yaml"
-       doc="the task's YAML; another package's file for a task plugin, e.g. $(find my_pkg)/config/my_task.yaml"/>
+       doc="the task's YAML; for a task plugin, its own package's file (find my_pkg)/config/my_task.yaml"/>
   <arg name="algorithm" default="eme" doc="config/algorithms/ALGORITHM.yaml"/>
   <arg name="workers" default="2" doc="simulator nodes started on this machine (0: only remote ones)"/>
   <arg name="worker_threads" default="1" doc="evaluation threads per simulator node"/>

@@ -5,6 +5,7 @@
 <launch>
   <arg name="evaluators" default="2" doc="Python evaluator nodes started here (the run waits for this many)"/>
   <arg name="evaluator_workers" default="1" doc="parallel evaluations per evaluator"/>
+  <arg name="evaluator_processes" default="false" doc="true: each evaluator evaluates on a process pool"/>
   <arg name="algorithm" default="eme"/>
   <arg name="seed" default="0"/>
   <arg name="generations" default="" doc="run.generations; empty: from the configuration (1000)"/>
@@ -31,6 +32,7 @@
   <include file="$(find extract_qd)/launch/evaluators.launch" if="$(eval int(arg('evaluators')) > 0)">
     <arg name="count" value="$(arg evaluators)"/>
     <arg name="workers" value="$(arg evaluator_workers)"/>
+    <arg name="processes" value="$(arg evaluator_processes)"/>
     <arg name="key_file" value="$(arg key_file)"/>
   </include>
 </launch>

@@ -9,7 +9,8 @@ reports progress so slow batches are not sent elsewhere, and stops cleanly on sh
 
 Private parameters (all optional; constructor arguments win over class attributes, parameters
 over both): ~task, ~genotype_size, ~descriptor_size, ~workers (parallel evaluations, default 1),
-~processes (true: a process pool instead of threads), ~heartbeat_rate (Hz, default 2),
+~processes (true: a process pool, forked once configure() has run, instead of threads),
+~heartbeat_rate (Hz, default 2),
 ~key_file (the run's shared key, for a signed run), ~min_result_subscribers (default 1).
 """
 import concurrent.futures
@@ -158,7 +159,10 @@ class Evaluator(object):
         raise EvaluationError('this evaluator has no ground truth (set has_ground_truth: false)')
 
     def report_progress(self):
-        """Call it from a long evaluate() (threads only) to say it is still working on the batch."""
+        """Call it from a long evaluate() to say it is still working on the batch (threads only: in a
+        pool process it does nothing, and the client reports progress after each job instead)."""
+        if _PROCESS_EVALUATOR is not None:
+            return  # in a pool process: the parent reports after each job
         with self._lock:
             self._progress += 1
 
@@ -217,9 +221,14 @@ class Evaluator(object):
             rospy.logerr('%s: configure() failed, not joining: %s: %s', self.name, type(e).__name__, e)
             return
         self._deadline = float(task.get('evaluation_deadline', 0.0) or 0.0)
-        with self._lock:
+        try:
             if self._pool is None:
-                self._pool = self._make_pool()
+                self._pool = self._make_pool()  # outside the lock: a forked child must not inherit it held
+        except Exception as e:
+            rospy.logerr('%s: cannot start %d evaluation %s, not joining: %s: %s', self.name, self.workers,
+                         'processes' if self.use_processes else 'threads', type(e).__name__, e)
+            return
+        with self._lock:
             self.config = config
         rospy.loginfo('%s: joined the run of task %s', self.name, self.task)
         self._beat(None)
@@ -228,14 +237,13 @@ class Evaluator(object):
         if self.workers == 1 and not self.use_processes:
             return None  # evaluated inline: no hand-over cost for cheap evaluations
         if self.use_processes:
-            # spawn: a fresh interpreter per process, safe beside rospy's threads (fork is not).
-            context = multiprocessing.get_context('spawn')
+            # Forked once configure() has run, so every process holds what it built; nothing is
+            # pickled but the jobs' arguments and results (a script started through catkin's relay
+            # defines its classes where pickle cannot find them, so spawn would fail). Evaluate in
+            # them without ROS calls: only the forking thread lives on in a child.
+            context = multiprocessing.get_context('fork')
             return context.Pool(self.workers, initializer=_init_process, initargs=(self,))
         return concurrent.futures.ThreadPoolExecutor(self.workers)
-
-    def __getstate__(self):
-        # What a pool process needs: the user's settings, not the ROS handles.
-        return {k: v for k, v in self.__dict__.items() if not k.startswith('_') or k in ('_deadline',)}
 
     def _on_refusal(self, msg):
         if msg.worker_id != self.name:

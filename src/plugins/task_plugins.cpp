@@ -38,8 +38,10 @@ std::mutex& plugins_mutex() {
 }
 
 std::map<std::string, LoadedPlugin>& loaded() {
-  static std::map<std::string, LoadedPlugin> libraries;
-  return libraries;
+  // Never destroyed: at exit, class_loader's own registries may be gone before a static map here
+  // would release its plugins (a crash in ClassLoader::onPluginDeletion); the OS unloads them.
+  static auto* libraries = new std::map<std::string, LoadedPlugin>;
+  return *libraries;
 }
 
 LoadedPlugin& load(const std::string& path, const std::string& key) {

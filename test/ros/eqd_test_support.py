@@ -201,53 +201,12 @@ def remove_output(path):
         shutil.rmtree(path, ignore_errors=True)
 
 
-# --- Signed traffic, as the C++ nodes encode it (include/extract_qd/runner/farm_messages.hpp) ---
+# --- Signed traffic, as the C++ nodes encode it (include/extract_qd/runner/farm_messages.hpp); the
+# encoding is the Python client's, so the tests check it against the C++ side too ---
 
-def _u64(v):
-    import struct
-    return struct.pack('<Q', v)
+from extract_qd.protocol import PROTOCOL_VERSION as _CLIENT_VERSION, canonical_results, canonical_status  # noqa: E402,F401
 
-
-def _text(s):
-    b = s.encode('utf-8') if isinstance(s, str) else bytes(s)
-    return _u64(len(b)) + b
-
-
-def _doubles(values):
-    import struct
-    values = list(values)
-    return _u64(len(values)) + struct.pack('<%dd' % len(values), *values)
-
-
-def _floats(values):
-    import struct
-    values = list(values)
-    return _u64(len(values)) + struct.pack('<%df' % len(values), *values)
-
-
-def canonical_results(msg):
-    """The bytes an EvaluationResults tag covers."""
-    import struct
-    out = [_text('extract_qd/EvaluationResults/1'), _text(msg.run_id), _text(msg.worker_id), _u64(msg.batch_id),
-           struct.pack('<d', msg.compute_time), _u64(len(msg.results))]
-    for r in msg.results:
-        out += [_u64(r.job_id), struct.pack('<B', r.status), _text(r.error), _doubles(r.fitness),
-                _doubles(r.descriptors), _u64(len(r.trajectories))]
-        for t in r.trajectories:
-            out += [struct.pack('<I', t.steps), _floats(t.observations), _floats(t.actions), _floats(t.rewards),
-                    struct.pack('<B', 1 if t.terminated else 0)]
-    return b''.join(out)
-
-
-def canonical_status(msg):
-    """The bytes a WorkerStatus tag covers (the stamp as roscpp's toSec() computes it)."""
-    import struct
-    stamp = float(msg.stamp.secs) + 1e-9 * float(msg.stamp.nsecs)
-    return b''.join([_text('extract_qd/WorkerStatus/2'), _text(msg.worker_id), _text(msg.task),
-                     struct.pack('<d', stamp), struct.pack('<I', msg.threads), _u64(msg.jobs_done),
-                     _u64(msg.batches_pending), struct.pack('<III', msg.protocol_version, msg.genotype_size,
-                                                            msg.descriptor_size),
-                     _u64(msg.progress_batch), _u64(msg.progress)])
+assert _CLIENT_VERSION == PROTOCOL_VERSION, 'extract_qd.protocol and the tests disagree on the protocol version'
 
 
 def read_key(path):

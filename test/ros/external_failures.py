@@ -45,6 +45,7 @@ class ExternalFailures(unittest.TestCase):
         summary = support.wait_for_summary(out, 90)
         self.assertEqual(summary['generations'], generations)
         self.assertEqual(summary['corrected_with'], 'ground_truth')
+        self.assertEqual(summary['rejected_results'], 0, 'the client\'s tags or answers were refused')
 
         def refused():
             got = {m.worker_id: m for m in refusals.messages()}
@@ -85,7 +86,9 @@ class ExternalFailures(unittest.TestCase):
                         'no noise-free correction job: where does the ground truth come from?')
 
         with open(os.path.join(out, 'workers.json')) as f:
-            workers = {w['name']: w for w in json.load(f)['workers']}
+            farm = json.load(f)
+        self.assertEqual(farm['unsigned_rejected'], 0, 'a heartbeat or answer of the client did not verify')
+        workers = {w['name']: w for w in farm['workers']}
         evaluators = {'%s/evaluator_%d' % (ns, i) for i in (1, 2)}
         self.assertEqual(set(workers), evaluators, 'workers.json: %s' % sorted(workers))
         for name in evaluators:

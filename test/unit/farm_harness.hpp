@@ -44,9 +44,11 @@ struct FakeWorker {
   // Set: answers every job with this instead of `evaluator` (external tasks, noise-free jobs).
   std::function<EvaluationResult(const Job&)> answer_with;
   bool reports_progress = false;  // heartbeats carry its progress on the batch it is evaluating
-  std::uint64_t current_batch = 0;
-  double current_start = 0.0;
-  double current_end = 0.0;
+  struct Busy {
+    std::uint64_t batch;
+    double start, end;
+  };
+  std::deque<Busy> schedule;  // the batches it evaluates, one after the other
 };
 
 inline std::string archive_text(const GridContainer& container) {
@@ -111,9 +113,11 @@ class Farm {
         hb.protocol_version = kProtocolVersion;
         hb.genotype_size = static_cast<std::uint32_t>(experiment_.task->spec().genotype.dimension());
         hb.descriptor_size = static_cast<std::uint32_t>(experiment_.task->spec().descriptor.dimension());
-        if (w->reports_progress && now >= w->current_start && now < w->current_end) {
-          hb.progress_batch = w->current_batch;
-          hb.progress = 1 + static_cast<std::uint64_t>((now - w->current_start) / w->per_job_s);  // jobs begun
+        while (!w->schedule.empty() && w->schedule.front().end <= now) w->schedule.pop_front();
+        if (w->reports_progress && !w->schedule.empty() && now >= w->schedule.front().start) {
+          const FakeWorker::Busy& b = w->schedule.front();
+          hb.progress_batch = b.batch;
+          hb.progress = 1 + static_cast<std::uint64_t>((now - b.start) / w->per_job_s);  // jobs begun
         }
         if (w->behaviour != Behaviour::kUnsigned) w->key.sign(hb);
         run->heartbeat(hb, now);
@@ -182,10 +186,9 @@ class Farm {
     }
     b.compute_time_s = w.per_job_s * static_cast<double>(r.jobs.size());
     if (w.behaviour != Behaviour::kUnsigned) w.key.sign(b);
-    w.current_batch = r.batch_id;
-    w.current_start = std::max(w.busy_until, now);
-    w.busy_until = w.current_start + b.compute_time_s;
-    w.current_end = w.busy_until;
+    const double start = std::max(w.busy_until, now);
+    w.busy_until = start + b.compute_time_s;
+    w.schedule.push_back({r.batch_id, start, w.busy_until});
     const double arrival = w.busy_until + latency_;
     if (w.offline(arrival)) return;
     if (w.drop_rate > 0.0 && std::uniform_real_distribution<double>(0.0, 1.0)(loss_) < w.drop_rate) return;

@@ -24,12 +24,11 @@ from extract_qd import EvaluationError, Evaluator
 
 
 def arm(genes):
-    """Noise-free (fitness, descriptor) of a genotype."""
-    angles = numpy.cumsum(2.0 * numpy.pi * genes - numpy.pi)
-    n = genes.size
-    x = numpy.cos(angles).sum() / n
-    y = numpy.sin(angles).sum() / n
-    return -numpy.sqrt(numpy.mean((genes - genes.mean()) ** 2)), numpy.array([0.5 * (x + 1.0), 0.5 * (y + 1.0)])
+    """Noise-free fitness (n) and descriptors (n x 2) of an n x dofs array of genotypes."""
+    angles = numpy.cumsum(2.0 * numpy.pi * genes - numpy.pi, axis=1)
+    end = numpy.exp(1j * angles).mean(axis=1)  # end-effector position, links of length 1/dofs
+    fitness = -genes.std(axis=1)
+    return fitness, numpy.stack([0.5 * (end.real + 1.0), 0.5 * (end.imag + 1.0)], axis=1)
 
 
 class NumpyArm(Evaluator):
@@ -45,16 +44,31 @@ class NumpyArm(Evaluator):
         self.delay = float(settings.get('delay', 0.0))
 
     def evaluate(self, genotype, samples, rng):
-        if genotype[0] > self.fail_above:
-            raise EvaluationError('gene 0 = %.6f is above fail_above = %g' % (genotype[0], self.fail_above))
-        if self.delay > 0:
-            time.sleep(self.delay)
-        fitness, descriptor = arm(genotype)
-        noise = rng.standard_normal((samples, 3))  # row s: sample s's fitness, x and y noise
-        return fitness + self.fitness_noise * noise[:, 0], descriptor + self.descriptor_noise * noise[:, 1:]
+        answer = self.evaluate_batch(genotype[numpy.newaxis, :], [samples], [rng])[0]
+        if isinstance(answer, Exception):
+            raise answer
+        return answer
+
+    def evaluate_batch(self, genotypes, samples, rngs):
+        # Every job of a batch in one numpy call: this evaluation is so cheap that Python's cost per
+        # call would dominate. evaluate() goes through here too, so both give the same bits.
+        fitness, descriptors = arm(genotypes)
+        answers = []
+        for k, (n, rng) in enumerate(zip(samples, rngs)):
+            if genotypes[k, 0] > self.fail_above:
+                answers.append(EvaluationError('gene 0 = %.6f is above fail_above = %g' % (genotypes[k, 0],
+                                                                                         self.fail_above)))
+                continue
+            if self.delay > 0:
+                time.sleep(self.delay)
+            noise = rng.standard_normal((n, 3))  # row s: sample s's fitness, x and y noise
+            answers.append((fitness[k] + self.fitness_noise * noise[:, 0],
+                            descriptors[k] + self.descriptor_noise * noise[:, 1:]))
+        return answers
 
     def ground_truth(self, genotype):
-        return arm(genotype)
+        fitness, descriptors = arm(genotype[numpy.newaxis, :])
+        return fitness[0], descriptors[0]
 
 
 if __name__ == '__main__':

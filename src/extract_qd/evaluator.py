@@ -32,9 +32,37 @@ class EvaluationError(Exception):
     """Raise it (or anything else) from evaluate() for a failed evaluation; its text is the job's error."""
 
 
-def _rng(noise_seed):
-    """The job's random generator: every draw of a job derives from its noise seed alone."""
-    return numpy.random.Generator(numpy.random.PCG64(noise_seed))
+_MASK64 = (1 << 64) - 1
+_local = threading.local()  # one generator per evaluation thread (and per pool process)
+
+
+def _splitmix64(x):
+    """Next state and output of splitmix64 (Steele et al.): well-mixed 64-bit words from a seed."""
+    x = (x + 0x9E3779B97F4A7C15) & _MASK64
+    z = ((x ^ (x >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+    z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+    return x, z ^ (z >> 31)
+
+
+def pcg64_state(noise_seed):
+    """The PCG64 state of a job: its 128-bit state and odd increment from four splitmix64 words of the
+    seed. Setting it costs a few microseconds, where PCG64(seed)'s SeedSequence costs about 30."""
+    x, a = _splitmix64(noise_seed & _MASK64)
+    x, b = _splitmix64(x)
+    x, c = _splitmix64(x)
+    _, d = _splitmix64(x)
+    return {'bit_generator': 'PCG64', 'state': {'state': (a << 64) | b, 'inc': ((c << 64) | d) | 1},
+            'has_uint32': 0, 'uinteger': 0}
+
+
+def job_rng(noise_seed):
+    """The job's numpy.random.Generator: its draws depend on the job's noise seed alone (valid until the
+    thread's next job: keep the numbers, not the generator)."""
+    generator = getattr(_local, 'generator', None)
+    if generator is None:
+        generator = _local.generator = numpy.random.Generator(numpy.random.PCG64(0))
+    generator.bit_generator.state = pcg64_state(noise_seed)
+    return generator
 
 
 def _check_samples(fitness, descriptors, samples, descriptor_size):
@@ -64,15 +92,64 @@ def run_job(evaluator, genotype, samples, noise_seed, noise_free, perturbation_s
             fitness, descriptor = evaluator.ground_truth(genotype)
             f, d = _check_samples([fitness], [descriptor], 1, evaluator.descriptor_size)
         else:
-            fitness, descriptors = evaluator.evaluate(genotype, samples, _rng(noise_seed))
+            fitness, descriptors = evaluator.evaluate(genotype, samples, job_rng(noise_seed))
             f, d = _check_samples(fitness, descriptors, samples, evaluator.descriptor_size)
         return protocol.STATUS_OK, '', f, d
     except Exception as e:  # any failure of the user's code is a failed evaluation, never a dead node
-        text = '%s: %s' % (type(e).__name__, e) if str(e) else type(e).__name__
-        if not isinstance(e, EvaluationError):
-            where = traceback.extract_tb(e.__traceback__)[-1]
-            text += ' (at %s:%d, in %s)' % (where.filename, where.lineno, where.name)
-        return protocol.STATUS_FAILED, text, [], []
+        return protocol.STATUS_FAILED, _failure_text(e), [], []
+
+
+def _failure_text(e):
+    text = '%s: %s' % (type(e).__name__, e) if str(e) else type(e).__name__
+    if not isinstance(e, EvaluationError) and e.__traceback__ is not None:
+        where = traceback.extract_tb(e.__traceback__)[-1]
+        text += ' (at %s:%d, in %s)' % (where.filename, where.lineno, where.name)
+    return text
+
+
+def batch_rngs(noise_seeds):
+    """One generator per job of a batch, each in its job's state (see job_rng)."""
+    generators = getattr(_local, 'batch', None)
+    if generators is None:
+        generators = _local.batch = []
+    while len(generators) < len(noise_seeds):
+        generators.append(numpy.random.Generator(numpy.random.PCG64(0)))
+    for g, seed in zip(generators, noise_seeds):
+        g.bit_generator.state = pcg64_state(seed)
+    return generators[:len(noise_seeds)]
+
+
+def run_batch(evaluator, jobs):
+    """Every job of a batch, the plain ones (noisy samples of the genotype) through one call of
+    evaluator.evaluate_batch(); same outcomes as run_job() for each."""
+    outcomes = [None] * len(jobs)
+    plain = []
+    for i, j in enumerate(jobs):
+        if j.noise_free or j.perturbation_sigma > 0.0 or j.record_transitions:
+            outcomes[i] = run_job(evaluator, j.genotype, j.samples, j.noise_seed, j.noise_free,
+                                  j.perturbation_sigma, j.record_transitions)
+        else:
+            plain.append(i)
+    if not plain:
+        return outcomes
+    samples = [jobs[i].samples for i in plain]
+    try:
+        genotypes = numpy.array([jobs[i].genotype for i in plain], dtype=float)
+        answers = evaluator.evaluate_batch(genotypes, samples, batch_rngs([jobs[i].noise_seed for i in plain]))
+        if len(answers) != len(plain):
+            raise EvaluationError('evaluate_batch() returned %d answers for %d jobs' % (len(answers), len(plain)))
+    except Exception as e:  # the whole call failed: every job of it did
+        answers = [e] * len(plain)
+    for i, answer, n in zip(plain, answers, samples):
+        if isinstance(answer, BaseException):
+            outcomes[i] = (protocol.STATUS_FAILED, _failure_text(answer), [], [])
+            continue
+        try:
+            f, d = _check_samples(answer[0], answer[1], n, evaluator.descriptor_size)
+            outcomes[i] = (protocol.STATUS_OK, '', f, d)
+        except Exception as e:
+            outcomes[i] = (protocol.STATUS_FAILED, _failure_text(e), [], [])
+    return outcomes
 
 
 _PROCESS_EVALUATOR = None  # the evaluator in each pool process
@@ -149,10 +226,18 @@ class Evaluator(object):
     def evaluate(self, genotype, samples, rng):
         """Returns (fitness, descriptors): `samples` fitness values and a samples x descriptor_size array.
 
-        `genotype` is a numpy array; `rng` a numpy.random.Generator seeded by the job's noise seed:
-        draw every random number from it (the same draws for sample s whatever the run) and the run
-        is reproducible for any number of evaluators. Raise for a failed evaluation."""
+        `genotype` is a numpy array; `rng` a numpy.random.Generator (PCG64) whose state derives from
+        the job's noise seed alone (pcg64_state): draw every random number from it, in the same
+        order for every sample, and the run is reproducible for any number of evaluators. Raise for
+        a failed evaluation."""
         raise NotImplementedError('Evaluator.evaluate() must be overridden')
+
+    def evaluate_batch(self, genotypes, samples, rngs):
+        """Optional, for evaluations so cheap that Python's per-call cost matters: every plain job of a
+        batch at once (threads: 1, no processes). `genotypes` is an n x genotype_size array,
+        `samples` n counts, `rngs` n generators as evaluate() gets them. Returns n (fitness,
+        descriptors) pairs, an exception in place of a failed job's. Not overridden: evaluate()."""
+        raise NotImplementedError
 
     def ground_truth(self, genotype):
         """The noise-free (fitness, descriptor) of an external task with has_ground_truth: true."""
@@ -311,7 +396,11 @@ class Evaluator(object):
             args = [(j.genotype, j.samples, j.noise_seed, j.noise_free, j.perturbation_sigma, j.record_transitions)
                     for j in request.jobs]
             outcomes = []
-            if self._pool is None:
+            if self._pool is None and type(self).evaluate_batch is not Evaluator.evaluate_batch:
+                outcomes = run_batch(self, request.jobs)
+                with self._lock:
+                    self._progress += len(request.jobs)
+            elif self._pool is None:
                 for a in args:
                     if self._stopping:
                         return None

@@ -14,7 +14,9 @@ over both): ~task, ~genotype_size, ~descriptor_size, ~workers (parallel evaluati
 ~key_file (the run's shared key, for a signed run), ~min_result_subscribers (default 1).
 """
 import concurrent.futures
+import math
 import multiprocessing
+import struct
 import threading
 import time
 import traceback
@@ -67,16 +69,16 @@ def job_rng(noise_seed):
 
 def _check_samples(fitness, descriptors, samples, descriptor_size):
     """evaluate()'s return value as flat lists, or EvaluationError saying what is wrong with it."""
-    f = numpy.asarray(fitness, dtype=float).reshape(-1)
-    d = numpy.asarray(descriptors, dtype=float)
-    if f.size != samples:
-        raise EvaluationError('evaluate() returned %d fitness values for %d samples' % (f.size, samples))
-    if d.size != samples * descriptor_size:
-        raise EvaluationError('evaluate() returned descriptors of shape %s; expected (%d, %d)' %
-                              (d.shape, samples, descriptor_size))
-    if not (numpy.isfinite(f).all() and numpy.isfinite(d).all()):
+    f = numpy.asarray(fitness, dtype=float).reshape(-1).tolist()
+    d = numpy.asarray(descriptors, dtype=float).reshape(-1).tolist()
+    if len(f) != samples:
+        raise EvaluationError('evaluate() returned %d fitness values for %d samples' % (len(f), samples))
+    if len(d) != samples * descriptor_size:
+        raise EvaluationError('evaluate() returned %d descriptor values for %d samples of %d dimensions' %
+                              (len(d), samples, descriptor_size))
+    if not all(map(math.isfinite, f)) or not all(map(math.isfinite, d)):
         raise EvaluationError('evaluate() returned non-finite values')
-    return f.tolist(), d.reshape(-1).tolist()
+    return f, d
 
 
 def run_job(evaluator, genotype, samples, noise_seed, noise_free, perturbation_sigma, record_transitions):
@@ -194,6 +196,7 @@ class Evaluator(object):
         key_file = rospy.get_param('~key_file', '')
         self._key = protocol.read_key(key_file) if key_file else b''
         self.name = rospy.get_name()
+        self._name_bytes = self.name.encode('utf-8')
         self.config = None        # experiment_config as a dict, once received
         self.refusals = []        # reasons the optimiser gave for refusing this worker
         self.jobs_done = 0
@@ -210,7 +213,8 @@ class Evaluator(object):
         self._subscribers = [
             rospy.Subscriber('experiment_config', String, self._on_config, queue_size=1),
             rospy.Subscriber('worker_refusals', WorkerRefusal, self._on_refusal, queue_size=10),
-            rospy.Subscriber('evaluation_requests', EvaluationRequest, self._on_request, queue_size=1000,
+            # Raw, so that batches for other workers are dropped unread (see _on_raw_request).
+            rospy.Subscriber('evaluation_requests', rospy.AnyMsg, self._on_raw_request, queue_size=1000,
                              tcp_nodelay=True),
         ]
         self._heartbeat = rospy.Timer(rospy.Duration(1.0 / rate), self._beat)
@@ -336,6 +340,18 @@ class Evaluator(object):
         self.refusals.append(msg.reason)
         rospy.logerr('%s: the optimiser (protocol version %d) refuses this evaluator: %s', self.name,
                      msg.protocol_version, msg.reason)
+
+    def _on_raw_request(self, raw):
+        # Every worker hears every batch: read the addressee (second field; strings are a uint32
+        # length then bytes) and deserialise only our own.
+        buff = raw._buff
+        (n,) = struct.unpack_from('<I', buff, 0)
+        (m,) = struct.unpack_from('<I', buff, 4 + n)
+        if buff[8 + n:8 + n + m] != self._name_bytes:
+            return
+        msg = EvaluationRequest()
+        msg.deserialize(buff)
+        self._on_request(msg)
 
     def _on_request(self, msg):
         if msg.worker_id != self.name:

@@ -154,6 +154,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_nosetests(test/python/test_campaign_slurm.py DEPENDENCIES eqd_run TIMEOUT 180)  # starts a real single-node Slurm (root)
   catkin_add_nosetests(test/python/test_analyse.py TIMEOUT 120)
   catkin_add_nosetests(test/python/test_beyond_eme.py TIMEOUT 180)
+  # --- Python client (issue 14): its job handling without ROS running ---
+  catkin_add_nosetests(test/python/test_evaluator_client.py TIMEOUT 60)
+  # --- end Python client ---
   find_package(rostest REQUIRED)
   file(GLOB EQD_ROS_TESTS RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/test/ros/*.test)
   foreach(test_file ${EQD_ROS_TESTS})

@@ -365,8 +365,9 @@ class Evaluator(object):
             self._lock.notify_all()
 
     def _beat(self, _event):
-        if self.config is None or self._results_pub.get_num_connections() < self._min_subscribers:
-            return  # join only once the optimiser (and a recorder) hears our results
+        if (self.config is None or self._results_pub.get_num_connections() < self._min_subscribers or
+                self._subscribers[2].get_num_connections() < 1):
+            return  # join only once the optimiser (and a recorder) hears our results and we hear its requests
         with self._lock:
             status = WorkerStatus(stamp=rospy.Time.now(), worker_id=self.name, task=self.task,
                                   threads=self.workers, jobs_done=self.jobs_done,

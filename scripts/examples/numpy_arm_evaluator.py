@@ -53,17 +53,21 @@ class NumpyArm(Evaluator):
         # Every job of a batch in one numpy call: this evaluation is so cheap that Python's cost per
         # call would dominate. evaluate() goes through here too, so both give the same bits.
         fitness, descriptors = arm(genotypes)
-        answers = []
+        ends = numpy.cumsum(samples)
+        noise = numpy.empty((int(ends[-1]), 3))  # row: one sample's fitness, x and y noise
         for k, (n, rng) in enumerate(zip(samples, rngs)):
+            rng.standard_normal(out=noise[ends[k] - n:ends[k]])  # job k's rows, from its own generator
+            if self.delay > 0:
+                time.sleep(self.delay)
+        noisy_fitness = numpy.repeat(fitness, samples) + self.fitness_noise * noise[:, 0]
+        noisy_descriptors = numpy.repeat(descriptors, samples, axis=0) + self.descriptor_noise * noise[:, 1:]
+        answers = []
+        for k, n in enumerate(samples):
             if genotypes[k, 0] > self.fail_above:
                 answers.append(EvaluationError('gene 0 = %.6f is above fail_above = %g' % (genotypes[k, 0],
                                                                                          self.fail_above)))
-                continue
-            if self.delay > 0:
-                time.sleep(self.delay)
-            noise = rng.standard_normal((n, 3))  # row s: sample s's fitness, x and y noise
-            answers.append((fitness[k] + self.fitness_noise * noise[:, 0],
-                            descriptors[k] + self.descriptor_noise * noise[:, 1:]))
+            else:
+                answers.append((noisy_fitness[ends[k] - n:ends[k]], noisy_descriptors[ends[k] - n:ends[k]]))
         return answers
 
     def ground_truth(self, genotype):

@@ -109,15 +109,32 @@ def _failure_text(e):
     return text
 
 
+def _splitmix64_words(seeds, count):
+    """pcg64_state's splitmix64 words for many seeds at once (numpy's uint64 arithmetic wraps as the
+    masks above do): `count` arrays of words."""
+    x = numpy.array(seeds, dtype=numpy.uint64)
+    words = []
+    for _ in range(count):
+        x = x + numpy.uint64(0x9E3779B97F4A7C15)
+        z = (x ^ (x >> numpy.uint64(30))) * numpy.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> numpy.uint64(27))) * numpy.uint64(0x94D049BB133111EB)
+        words.append((z ^ (z >> numpy.uint64(31))).tolist())
+    return words
+
+
 def batch_rngs(noise_seeds):
-    """One generator per job of a batch, each in its job's state (see job_rng)."""
+    """One generator per job of a batch, each in its job's state (pcg64_state, computed for the
+    whole batch at once)."""
     generators = getattr(_local, 'batch', None)
     if generators is None:
         generators = _local.batch = []
     while len(generators) < len(noise_seeds):
         generators.append(numpy.random.Generator(numpy.random.PCG64(0)))
-    for g, seed in zip(generators, noise_seeds):
-        g.bit_generator.state = pcg64_state(seed)
+    a, b, c, d = _splitmix64_words(noise_seeds, 4)
+    for g, wa, wb, wc, wd in zip(generators, a, b, c, d):
+        g.bit_generator.state = {'bit_generator': 'PCG64', 'state': {'state': (wa << 64) | wb,
+                                                                      'inc': ((wc << 64) | wd) | 1},
+                                 'has_uint32': 0, 'uinteger': 0}
     return generators[:len(noise_seeds)]
 
 
@@ -410,10 +427,11 @@ class Evaluator(object):
             why = "the request is for task '%s', this evaluator serves '%s'" % (request.task, self.task)
             outcomes = [(protocol.STATUS_FAILED, why, [], []) for _ in request.jobs]
         else:
-            args = [(j.genotype, j.samples, j.noise_seed, j.noise_free, j.perturbation_sigma, j.record_transitions)
-                    for j in request.jobs]
+            batched = self._pool is None and type(self).evaluate_batch is not Evaluator.evaluate_batch
+            args = [] if batched else [(j.genotype, j.samples, j.noise_seed, j.noise_free, j.perturbation_sigma,
+                                        j.record_transitions) for j in request.jobs]
             outcomes = []
-            if self._pool is None and type(self).evaluate_batch is not Evaluator.evaluate_batch:
+            if batched:
                 outcomes = run_batch(self, request.jobs)
                 with self._lock:
                     self._progress += len(request.jobs)
@@ -436,8 +454,8 @@ class Evaluator(object):
                     outcomes.append(f.result())
         results = []
         for job, (status, error, fitness, descriptors) in zip(request.jobs, outcomes):
-            results.append(JobResult(job_id=job.id, status=status, error=error, fitness=fitness,
-                                     descriptors=descriptors))
+            # Positional: genpy's keyword path costs twice as much, per job.
+            results.append(JobResult(job.id, status, error, fitness, descriptors, []))
             if status != protocol.STATUS_OK:
                 self.failed_jobs += 1
         with self._lock:

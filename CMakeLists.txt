@@ -8,7 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs sensor_msgs message_generation)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_msgs std_srvs sensor_msgs message_generation)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
@@ -18,16 +18,20 @@ find_package(urdfdom REQUIRED)  # URDF parsing for the Bullet and MuJoCo robots
 find_package(Torch REQUIRED)    # Debian's libtorch-dev: the TD3 networks of the `pga` variation (src/pg/)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # Debian's libssl-dev: SHA-256 checksums, HMAC-SHA256 signing
 
+# --- Python client (issue 14): module `extract_qd` from src/extract_qd/ (setup.py) ---
+catkin_python_setup()
+# --- end Python client ---
+
 add_message_files(FILES
   EvaluationJob.msg EvaluationRequest.msg JobResult.msg EvaluationResults.msg Trajectory.msg
-  WorkerStatus.msg GenerationStats.msg Elite.msg FarmDecision.msg)
+  WorkerStatus.msg GenerationStats.msg Elite.msg FarmDecision.msg WorkerRefusal.msg)
 add_service_files(FILES GetArchive.srv GetCorrectedArchive.srv SaveCheckpoint.srv)
 generate_messages(DEPENDENCIES std_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES extract_qd_core extract_qd_tasks extract_qd_runner extract_qd_ros
-  CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs sensor_msgs
+  CATKIN_DEPENDS message_runtime roscpp rosbag std_msgs std_srvs sensor_msgs
 )
 
 set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
@@ -96,6 +100,15 @@ target_link_libraries(extract_qd_runner PUBLIC extract_qd_core extract_qd_tasks 
 target_compile_options(extract_qd_runner PRIVATE ${EQD_WARNINGS})
 target_compile_definitions(extract_qd_runner PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 
+# --- Task plugins (issue 14): C++ tasks of other packages, loaded by name with class_loader ---
+# Debian's libclass-loader-dev (ROS 2's class_loader); its CMake config runs Debian's python3
+# (ament_package), so /usr/bin must come first on PATH (scripts/env.sh does it).
+find_package(class_loader REQUIRED)
+# In the tasks library, beside the registry that asks for them (the core links no loader).
+target_sources(extract_qd_tasks PRIVATE src/plugins/task_plugins.cpp)
+target_link_libraries(extract_qd_tasks PRIVATE class_loader::class_loader)
+# --- end task plugins ---
+
 add_executable(eqd_run src/runner/eqd_run_main.cpp)
 target_link_libraries(eqd_run extract_qd_runner)
 # The programs load the learner only for `pga`: build it with them all the same.
@@ -132,6 +145,11 @@ install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINAT
 # `rosrun extract_qd run_experiment ...`: experiment.launch with the optimizer's exit status.
 install(PROGRAMS scripts/run_experiment DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
+# --- Python client examples (issue 14): `rosrun extract_qd numpy_arm_evaluator.py` ---
+catkin_install_python(PROGRAMS scripts/examples/numpy_arm_evaluator.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# --- end Python client examples ---
+
 # Benchmarks (Google Benchmark); bench/run builds and runs them.
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
@@ -167,6 +185,9 @@ if(CATKIN_ENABLE_TESTING)
   # What each library links, and the `pga` learner loaded only on demand (readelf, ldd, eqd_run).
   catkin_add_nosetests(test/python/test_libraries.py DEPENDENCIES eqd_run extract_qd_pg TIMEOUT 300)
   catkin_add_nosetests(test/python/test_beyond_eme.py TIMEOUT 180)
+  # --- Python client (issue 14): its job handling without ROS running ---
+  catkin_add_nosetests(test/python/test_evaluator_client.py TIMEOUT 60)
+  # --- end Python client ---
   find_package(rostest REQUIRED)
   file(GLOB EQD_ROS_TESTS RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/test/ros/*.test)
   foreach(test_file ${EQD_ROS_TESTS})

@@ -41,6 +41,14 @@ struct FakeWorker {
   double drop_rate = 0.0;  // share of its answers lost on the way
   double hang_until = -1.0;  // heartbeats but answers nothing before this time (a hung simulator)
   bool offline(double now) const { return now >= offline_from && now < offline_until; }
+  // Set: answers every job with this instead of `evaluator` (external tasks, noise-free jobs).
+  std::function<EvaluationResult(const Job&)> answer_with;
+  bool reports_progress = false;  // heartbeats carry its progress on the batch it is evaluating
+  struct Busy {
+    std::uint64_t batch;
+    double start, end;
+  };
+  std::deque<Busy> schedule;  // the batches it evaluates, one after the other
 };
 
 inline std::string archive_text(const GridContainer& container) {
@@ -79,7 +87,7 @@ class Farm {
     w->behaviour = b;
     w->per_job_s = per_job_s;
     w->key = key;
-    w->evaluator = experiment_.task->make_worker();
+    if (!experiment_.task->external()) w->evaluator = experiment_.task->make_worker();
     workers_.push_back(std::move(w));
     return *workers_.back();
   }
@@ -102,6 +110,15 @@ class Farm {
         hb.task = experiment_.task->spec().name;
         hb.stamp = now;
         hb.threads = 1;
+        hb.protocol_version = kProtocolVersion;
+        hb.genotype_size = static_cast<std::uint32_t>(experiment_.task->spec().genotype.dimension());
+        hb.descriptor_size = static_cast<std::uint32_t>(experiment_.task->spec().descriptor.dimension());
+        while (!w->schedule.empty() && w->schedule.front().end <= now) w->schedule.pop_front();
+        if (w->reports_progress && !w->schedule.empty() && now >= w->schedule.front().start) {
+          const FakeWorker::Busy& b = w->schedule.front();
+          hb.progress_batch = b.batch;
+          hb.progress = 1 + static_cast<std::uint64_t>((now - b.start) / w->per_job_s);  // jobs begun
+        }
         if (w->behaviour != Behaviour::kUnsigned) w->key.sign(hb);
         run->heartbeat(hb, now);
       }
@@ -148,7 +165,7 @@ class Farm {
     b.batch_id = r.batch_id;
     for (const Job& job : r.jobs) {
       ReceivedResult rr;
-      rr.result = w.evaluator->evaluate(job);
+      rr.result = w.answer_with ? w.answer_with(job) : w.evaluator->evaluate(job);
       rr.status = rr.result.ok ? kResultOk : kResultFailed;
       switch (w.behaviour) {
         case Behaviour::kMalformed: rr.result.fitness[0] = std::nan(""); break;
@@ -169,7 +186,9 @@ class Farm {
     }
     b.compute_time_s = w.per_job_s * static_cast<double>(r.jobs.size());
     if (w.behaviour != Behaviour::kUnsigned) w.key.sign(b);
-    w.busy_until = std::max(w.busy_until, now) + b.compute_time_s;
+    const double start = std::max(w.busy_until, now);
+    w.busy_until = start + b.compute_time_s;
+    w.schedule.push_back({r.batch_id, start, w.busy_until});
     const double arrival = w.busy_until + latency_;
     if (w.offline(arrival)) return;
     if (w.drop_rate > 0.0 && std::uniform_real_distribution<double>(0.0, 1.0)(loss_) < w.drop_rate) return;

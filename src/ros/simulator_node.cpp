@@ -142,6 +142,9 @@ class SimulatorNode {
   void beat() {
     // Announce ourselves only once everyone who must hear our results (optimizer, recorder) listens.
     if (results_pub_.getNumSubscribers() < min_result_subscribers_) return;
+    // ... and only once we can hear requests: a batch sent before our subscription is connected
+    // would be lost and cost the run a whole result_timeout.
+    if (requests_sub_.getNumPublishers() == 0) return;
     extract_qd::WorkerStatus status;
     status.stamp = ros::Time::now();
     status.worker_id = name_;

@@ -47,7 +47,9 @@ set(EQD_WARNINGS -Wall -Wextra -Wpedantic)
 add_library(extract_qd_core
   src/core/individual.cpp
   src/core/grid.cpp
-  src/core/operators.cpp
+  src/core/selection.cpp
+  src/core/variation.cpp
+  src/core/extraction.cpp
   src/core/orderings.cpp
   src/core/sequential_adaptive.cpp
   src/core/config.cpp

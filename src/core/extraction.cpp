@@ -1,0 +1,224 @@
+// Extraction operators: which elites leave the container to be re-evaluated.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "extract_qd/core/extraction.hpp"
+
+namespace eqd {
+
+RandomExponentialExtraction::RandomExponentialExtraction(std::size_t count) : count_(count) {}
+
+std::size_t RandomExponentialExtraction::max_extracts(const GridContainer& container) const {
+  return std::min(count_, container.capacity());
+}
+
+namespace {
+struct KeyedSlot {
+  double key;
+  std::size_t cell;
+  std::size_t rank;
+};
+
+// Takes the k slots with the largest keys out of the container, returned in (cell, rank) order.
+std::vector<std::unique_ptr<Individual>> take_largest(GridContainer& container, std::vector<KeyedSlot> slots,
+                                                      std::size_t count) {
+  const std::size_t k = std::min(count, slots.size());
+  // A strict total order, so nth_element picks the same set a full sort would.
+  std::nth_element(slots.begin(), slots.begin() + static_cast<long>(k), slots.end(),
+                   [](const KeyedSlot& a, const KeyedSlot& b) {
+                     if (a.key != b.key) return a.key > b.key;
+                     return a.cell != b.cell ? a.cell < b.cell : a.rank < b.rank;
+                   });
+  slots.resize(k);
+  // Take deeper ranks first so earlier indices stay valid; return in (cell, rank) order.
+  std::sort(slots.begin(), slots.end(), [](const KeyedSlot& a, const KeyedSlot& b) {
+    return a.cell != b.cell ? a.cell < b.cell : a.rank > b.rank;
+  });
+  std::vector<std::unique_ptr<Individual>> out;
+  out.reserve(k);
+  for (const KeyedSlot& s : slots) out.push_back(container.take(s.cell, s.rank));
+  // Within each cell we took deepest first; restore top-first order.
+  for (std::size_t begin = 0; begin < k;) {
+    std::size_t end = begin;
+    while (end < k && slots[end].cell == slots[begin].cell) ++end;
+    std::reverse(out.begin() + static_cast<long>(begin), out.begin() + static_cast<long>(end));
+    begin = end;
+  }
+  return out;
+}
+
+double positive_uniform(Rng& rng) {
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double u = uniform(rng);
+  return u <= 0.0 ? std::numeric_limits<double>::min() : u;
+}
+}  // namespace
+
+std::vector<std::unique_ptr<Individual>> RandomExponentialExtraction::extract(GridContainer& container,
+                                                                              Rng& rng) const {
+  std::vector<KeyedSlot> slots;
+  slots.reserve(container.size());
+  // Weighted sampling without replacement (Efraimidis & Spirakis): keep the k largest
+  // u^(1/w); with w = exp(-rank) its log is log(u) * exp(rank).
+  std::vector<double> growth(container.depth());
+  for (std::size_t r = 0; r < growth.size(); ++r) growth[r] = std::exp(static_cast<double>(r));
+  const auto& cells = container.cells();
+  for (std::size_t c = 0; c < cells.size(); ++c)
+    for (std::size_t r = 0; r < cells[c].size(); ++r) slots.push_back({std::log(positive_uniform(rng)) * growth[r], c, r});
+  return take_largest(container, std::move(slots), count_);
+}
+
+UncertaintyExtraction::UncertaintyExtraction(std::size_t count, double floor_weight)
+    : count_(count), floor_(floor_weight) {
+  if (!(floor_ > 0.0) || !std::isfinite(floor_))
+    throw std::invalid_argument("config key 'algorithm.extraction.floor_weight' must be finite and > 0");
+}
+
+std::size_t UncertaintyExtraction::max_extracts(const GridContainer& container) const {
+  return std::min(count_, container.capacity());
+}
+
+namespace {
+double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+
+// Unbiased variance of an individual's fitness samples (0 with fewer than two).
+double fitness_variance(const Individual& who) {
+  const auto& f = who.samples.fitness_values();
+  if (f.size() < 2) return 0.0;
+  double mean = 0.0;
+  for (double v : f) mean += v;
+  mean /= static_cast<double>(f.size());
+  double sq = 0.0;
+  for (double v : f) sq += (v - mean) * (v - mean);
+  return sq / static_cast<double>(f.size() - 1);
+}
+
+// Per-dimension descriptor variance from the spread (RMS distance to the mean over all dimensions).
+double descriptor_variance(const Individual& who) {
+  const std::size_t n = who.samples.size();
+  if (n < 2) return 0.0;
+  const double s = who.estimates.descriptor_spread;
+  return s * s * static_cast<double>(n) / static_cast<double>(n - 1) /
+         static_cast<double>(who.samples.descriptor_dimension());
+}
+
+// Shrinks an individual's variance towards the pooled one (prior weight of two samples).
+double shrunk(double own, std::size_t n, double pooled) {
+  constexpr double kPrior = 2.0;
+  const double dof = n >= 2 ? static_cast<double>(n - 1) : 0.0;
+  return (own * dof + pooled * kPrior) / (dof + kPrior);
+}
+
+// Probability that the true mean descriptor lies in the individual's cell, per dimension product.
+double probability_in_cell(const Individual& who, std::size_t cell, const GridGeometry& g, double variance) {
+  const std::size_t n = std::max<std::size_t>(who.samples.size(), 1);
+  const double se = std::sqrt(variance / static_cast<double>(n));
+  if (!(se > 0.0)) return 1.0;
+  double p = 1.0;
+  std::size_t rest = cell;
+  for (std::size_t k = g.dimension(); k-- > 0;) {
+    const auto e = static_cast<Eigen::Index>(k);
+    const auto bins = static_cast<std::size_t>(g.cells_per_dimension()[k]);
+    const std::size_t bin = rest % bins;
+    rest /= bins;
+    const double width = (g.bounds().upper[e] - g.bounds().lower[e]) / static_cast<double>(bins);
+    const double lo = g.bounds().lower[e] + width * static_cast<double>(bin);
+    const double mu = who.estimates.descriptor[e];
+    // Descriptors beyond the bounds go to the edge cells, so the edge bins are open.
+    const double below = bin == 0 ? 0.0 : normal_cdf((lo - mu) / se);
+    const double above = bin + 1 == bins ? 1.0 : normal_cdf((lo + width - mu) / se);
+    p *= std::max(0.0, above - below);
+  }
+  return p;
+}
+}  // namespace
+
+std::vector<std::vector<double>> UncertaintyExtraction::weights(const GridContainer& container) const {
+  // Pooled variances over individuals with at least two samples.
+  double fitness_pool = 0.0, descriptor_pool = 0.0;
+  std::size_t pooled = 0;
+  for (const auto& cell : container.cells())
+    for (const auto& m : cell)
+      if (m->samples.size() >= 2) {
+        fitness_pool += fitness_variance(*m);
+        descriptor_pool += descriptor_variance(*m);
+        ++pooled;
+      }
+  if (pooled > 0) {
+    fitness_pool /= static_cast<double>(pooled);
+    descriptor_pool /= static_cast<double>(pooled);
+  }
+  std::vector<std::vector<double>> out(container.cells().size());
+  for (std::size_t c = 0; c < container.cells().size(); ++c) {
+    const auto& cell = container.cells()[c];
+    if (cell.empty()) continue;
+    std::vector<double> se2(cell.size());
+    for (std::size_t r = 0; r < cell.size(); ++r) {
+      const Individual& m = *cell[r];
+      const std::size_t n = std::max<std::size_t>(m.samples.size(), 1);
+      se2[r] = shrunk(fitness_variance(m), m.samples.size(), fitness_pool) / static_cast<double>(n);
+    }
+    std::vector<double> rank(cell.size(), 0.0);
+    const double top = cell[0]->estimates.fitness;
+    for (std::size_t r = 1; r < cell.size(); ++r) {
+      const double sd = std::sqrt(se2[0] + se2[r]);
+      rank[r] = sd > 0.0 ? normal_cdf((cell[r]->estimates.fitness - top) / sd) : 0.0;
+      rank[0] = std::max(rank[0], rank[r]);
+    }
+    out[c].resize(cell.size());
+    for (std::size_t r = 0; r < cell.size(); ++r) {
+      const Individual& m = *cell[r];
+      const double variance = shrunk(descriptor_variance(m), m.samples.size(), descriptor_pool);
+      const double misplaced = 1.0 - probability_in_cell(m, c, container.geometry(), variance);
+      const double n = static_cast<double>(std::max<std::size_t>(m.samples.total_received(), 1));
+      out[c][r] = floor_ + (misplaced + rank[r]) / std::sqrt(n);
+    }
+  }
+  return out;
+}
+
+std::vector<std::unique_ptr<Individual>> UncertaintyExtraction::extract(GridContainer& container, Rng& rng) const {
+  const auto w = weights(container);
+  std::vector<KeyedSlot> slots;
+  slots.reserve(container.size());
+  for (std::size_t c = 0; c < w.size(); ++c)
+    for (std::size_t r = 0; r < w[c].size(); ++r) slots.push_back({std::log(positive_uniform(rng)) / w[c][r], c, r});
+  return take_largest(container, std::move(slots), count_);
+}
+
+std::vector<std::unique_ptr<Individual>> WholeContainerExtraction::extract(GridContainer& container, Rng&) const {
+  return container.take_all();
+}
+
+AdaptiveExtraction::AdaptiveExtraction(std::size_t max_extracts) : max_(max_extracts) {}
+
+std::size_t AdaptiveExtraction::planned_extracts(const GridContainer& container) const {
+  std::size_t n = container.pending().size();
+  for (const auto& cell : container.cells())
+    for (const auto& m : cell) n += m->challenged ? 1 : 0;
+  return std::min(n, max_);
+}
+
+std::vector<std::unique_ptr<Individual>> AdaptiveExtraction::extract(GridContainer& container, Rng&) const {
+  std::vector<std::unique_ptr<Individual>> out = container.take_pending(max_);
+  // Then challenged elites in (cell, rank) order; take deeper ranks first so indices stay valid.
+  std::vector<std::pair<std::size_t, std::size_t>> slots;
+  for (std::size_t c = 0; c < container.cells().size(); ++c)
+    for (std::size_t r = 0; r < container.cells()[c].size(); ++r)
+      if (container.cells()[c][r]->challenged) slots.emplace_back(c, r);
+  const std::size_t room = max_ - out.size();
+  if (slots.size() > room) slots.resize(room);
+  const std::size_t first = out.size();
+  for (auto it = slots.rbegin(); it != slots.rend(); ++it) {
+    out.push_back(container.take(it->first, it->second));
+    out.back()->challenged = false;
+    out.back()->returning_elite = true;
+  }
+  std::reverse(out.begin() + static_cast<long>(first), out.end());
+  return out;
+}
+
+}  // namespace eqd

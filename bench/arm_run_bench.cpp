@@ -60,8 +60,7 @@ Options parse(int argc, char** argv) {
   Options o;
   if (const char* env = std::getenv("EQD_BENCH_GENERATIONS"); env && *env)
     o.generations = parse_count("EQD_BENCH_GENERATIONS", env);
-  if (const char* env = std::getenv("EQD_BENCH_ROUNDS"); env && *env)
-    o.rounds = parse_count("EQD_BENCH_ROUNDS", env);
+  if (const char* env = std::getenv("EQD_BENCH_ROUNDS"); env && *env) o.rounds = parse_count("EQD_BENCH_ROUNDS", env);
   if (const char* env = std::getenv("EQD_BENCH_THREADS"); env && *env)
     o.threads = static_cast<long>(parse_count("EQD_BENCH_THREADS", env));
   for (int i = 1; i < argc; ++i) {
@@ -73,14 +72,22 @@ Options parse(int argc, char** argv) {
     }
     if (i + 1 >= argc) throw std::invalid_argument("option " + flag + " needs a value");
     const std::string value = argv[++i];
-    if (flag == "--generations") o.generations = parse_count(flag, value);
-    else if (flag == "--rounds") o.rounds = parse_count(flag, value);
-    else if (flag == "--threads") o.threads = static_cast<long>(parse_count(flag, value));
-    else if (flag == "--seed") o.seed = parse_count(flag, value);
-    else if (flag == "--sampling-size") o.sampling_size = parse_count(flag, value);
-    else if (flag == "--tasks") o.tasks = split(value);
-    else if (flag == "--presets") o.presets = split(value);
-    else throw std::invalid_argument("unknown option " + flag);
+    if (flag == "--generations")
+      o.generations = parse_count(flag, value);
+    else if (flag == "--rounds")
+      o.rounds = parse_count(flag, value);
+    else if (flag == "--threads")
+      o.threads = static_cast<long>(parse_count(flag, value));
+    else if (flag == "--seed")
+      o.seed = parse_count(flag, value);
+    else if (flag == "--sampling-size")
+      o.sampling_size = parse_count(flag, value);
+    else if (flag == "--tasks")
+      o.tasks = split(value);
+    else if (flag == "--presets")
+      o.presets = split(value);
+    else
+      throw std::invalid_argument("unknown option " + flag);
   }
   if (o.generations == 0) throw std::invalid_argument("--generations must be at least 1");
   if (o.rounds == 0) throw std::invalid_argument("--rounds must be at least 1");
@@ -103,8 +110,7 @@ Measurement run_one(const Options& o, const std::string& task, const std::string
   eqd::ExperimentRequest request;
   request.task = task;
   request.algorithm = preset;
-  request.overrides = {"run.generations=" + std::to_string(o.generations),
-                       "run.seed=" + std::to_string(o.seed),
+  request.overrides = {"run.generations=" + std::to_string(o.generations), "run.seed=" + std::to_string(o.seed),
                        "algorithm.sampling_size=" + std::to_string(o.sampling_size)};
   if (o.threads >= 0) request.overrides.push_back("run.threads=" + std::to_string(o.threads));
   const eqd::Experiment experiment = eqd::compose_experiment(request);

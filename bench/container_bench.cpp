@@ -34,13 +34,13 @@ using eqd::Rng;
 using Slot = std::unique_ptr<Individual>;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kSide = 32;              // 32 x 32 = 1024 cells
-constexpr std::size_t kDepth = 8;      // capacity 8192
-constexpr std::size_t kBatch = 1024;   // candidates per insertion
-constexpr std::size_t kExtract = 256;  // EME: p = 0.25 of S = 1024
-constexpr std::size_t kGenes = 8;      // arm genotype
-constexpr std::size_t kBuffer = 500;   // sample_buffer_size of the presets
-constexpr std::size_t kElitesSamples = 4;  // samples held by each elite of the prepared full grid
+constexpr int kSide = 32;                     // 32 x 32 = 1024 cells
+constexpr std::size_t kDepth = 8;             // capacity 8192
+constexpr std::size_t kBatch = 1024;          // candidates per insertion
+constexpr std::size_t kExtract = 256;         // EME: p = 0.25 of S = 1024
+constexpr std::size_t kGenes = 8;             // arm genotype
+constexpr std::size_t kBuffer = 500;          // sample_buffer_size of the presets
+constexpr std::size_t kElitesSamples = 4;     // samples held by each elite of the prepared full grid
 constexpr std::size_t kOffspringSamples = 2;  // EME's N
 
 // Explicit seeds, one per stream.

@@ -116,19 +116,24 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     const std::uint64_t v = std::strtoull(argv[i + 1], nullptr, 10);
-    if (a == "--generations") generations = v;
-    else if (a == "--rounds") rounds = v;
-    else if (a == "--seed") seed = v;
+    if (a == "--generations")
+      generations = v;
+    else if (a == "--rounds")
+      rounds = v;
+    else if (a == "--seed")
+      seed = v;
     else {
       std::fprintf(stderr, "farm_bench: unknown option %s\n", a.c_str());
       return 2;
     }
   }
   try {
-    const eqd::Experiment e = eqd::compose_experiment(
-        {"arm_fitness_noise", "eme", "",
-         {"run.seed=" + std::to_string(seed), "run.generations=" + std::to_string(generations),
-          "run.output=/tmp/eqd_farm_bench"}});
+    const eqd::Experiment e =
+        eqd::compose_experiment({"arm_fitness_noise",
+                                 "eme",
+                                 "",
+                                 {"run.seed=" + std::to_string(seed), "run.generations=" + std::to_string(generations),
+                                  "run.output=/tmp/eqd_farm_bench"}});
     const std::vector<Setting> settings{{"plain", false, false, 0.0},
                                         {"health", true, false, 0.0},
                                         {"health_signed", true, true, 0.0},
@@ -147,7 +152,8 @@ int main(int argc, char** argv) {
     for (std::size_t k = 0; k < settings.size(); ++k) {
       const double ms = best[k].optimizer_s / g * 1000.0;
       std::printf("figure farm_%s_optimizer_ms_per_generation %.4f ms\n", settings[k].name, ms);
-      if (k > 0) std::printf("figure farm_%s_vs_plain_overhead_pct %.2f %%\n", settings[k].name, 100.0 * (ms / plain - 1.0));
+      if (k > 0)
+        std::printf("figure farm_%s_vs_plain_overhead_pct %.2f %%\n", settings[k].name, 100.0 * (ms / plain - 1.0));
     }
     std::printf("figure farm_worker_signing_ms_per_generation %.4f ms\n", best[2].worker_sign_s / g * 1000.0);
 

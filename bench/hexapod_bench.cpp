@@ -165,11 +165,15 @@ int main(int argc, char** argv) {
       const std::string a = argv[i];
       if ((a == "--rollouts" || a == "--rounds" || a == "--seed") && i + 1 < argc) {
         const unsigned long long v = std::stoull(argv[++i]);
-        if (a == "--rollouts") rollouts = std::max<std::size_t>(3, v);
-        else if (a == "--rounds") rounds = std::max<std::size_t>(1, v);
-        else seed = v;
+        if (a == "--rollouts")
+          rollouts = std::max<std::size_t>(3, v);
+        else if (a == "--rounds")
+          rounds = std::max<std::size_t>(1, v);
+        else
+          seed = v;
       } else {
-        throw std::invalid_argument("unknown option " + a + " (usage: hexapod_bench [--rollouts N] [--rounds R] [--seed S])");
+        throw std::invalid_argument("unknown option " + a +
+                                    " (usage: hexapod_bench [--rollouts N] [--rounds R] [--seed S])");
       }
     }
     const std::vector<Gait> list = gaits(rollouts, seed);
@@ -258,8 +262,8 @@ int main(int argc, char** argv) {
       const HexapodOutcome& m = runs[1].outcomes[i];
       if (i < 10)
         std::fprintf(stderr, "%-16s %+9.3f %+9.3f %+8.3f %+9.1f %6llu   %+9.3f %+9.3f %+8.3f %+9.1f %6llu\n",
-                     list[i].name.c_str(), b.x, b.y, b.yaw, b.fitness, static_cast<unsigned long long>(b.steps), m.x, m.y,
-                     m.yaw, m.fitness, static_cast<unsigned long long>(m.steps));
+                     list[i].name.c_str(), b.x, b.y, b.yaw, b.fitness, static_cast<unsigned long long>(b.steps), m.x,
+                     m.y, m.yaw, m.fitness, static_cast<unsigned long long>(m.steps));
       if (i < 5)
         for (std::size_t s = 0; s < 2; ++s) {
           const HexapodOutcome& o = runs[s].outcomes[i];
@@ -276,7 +280,8 @@ int main(int argc, char** argv) {
     for (std::size_t i = 5; i < list.size(); ++i) {
       const HexapodOutcome& b = runs[0].outcomes[i];
       const HexapodOutcome& m = runs[1].outcomes[i];
-      bx.push_back(b.x), by.push_back(b.y), byaw.push_back(b.yaw), mx.push_back(m.x), my.push_back(m.y), myaw.push_back(m.yaw);
+      bx.push_back(b.x), by.push_back(b.y), byaw.push_back(b.yaw), mx.push_back(m.x), my.push_back(m.y),
+          myaw.push_back(m.yaw);
       same_x_sign += (b.x > 0) == (m.x > 0) ? 1 : 0;
       dist_sum += std::hypot(b.x - m.x, b.y - m.y);
       err_diff += std::abs(b.fitness - m.fitness);

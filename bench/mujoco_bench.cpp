@@ -27,8 +27,8 @@
 // per-core figures that hold on a busy machine; the wall rates and thread gains need idle cores.
 // Each of our measurements directly follows testspeed's on the same model, so both see the same
 // machine; each figure is the best of R rounds (default 2; 1 with --quick), since on a shared
-// machine the fastest run is the least disturbed (testspeed's: best over the tasks of a model). stdout: `figure <name> <value> <unit>` lines;
-// stderr: a table. See bench/README.md.
+// machine the fastest run is the least disturbed (testspeed's: best over the tasks of a model). stdout: `figure <name>
+// <value> <unit>` lines; stderr: a table. See bench/README.md.
 #include <sys/resource.h>
 #include <time.h>
 
@@ -164,7 +164,7 @@ eqd::SensorNoiseConfig sensor_noise(const eqd::LocomotionConfig& c, Noise level)
   n.contact_flip = contacts ? tiny : 0.0;
   n.actuator_torque = n.actuator_gain = tiny;
   n.pose_measurement = eqd::PoseMeasurement::kOdometry;  // reads the velocity and gyro channels
-  n.friction_scale_max = n.mass_scale_max = 1.0 + tiny;   // a model variation and mj_setConst per rollout
+  n.friction_scale_max = n.mass_scale_max = 1.0 + tiny;  // a model variation and mj_setConst per rollout
   return n;
 }
 
@@ -338,13 +338,15 @@ int main(int argc, char** argv) {
       figure(t + "_noise_named_steps_per_cpu_s", named_c, "steps/s");
       figure(t + "_noise_named_overhead", 100.0 * (off_c / named_c - 1.0), "%");
       figure(t + "_noise_task_overhead", 100.0 * (off_task_c / on_task_c - 1.0), "%");
-      std::snprintf(line, sizeof(line), "  sensor noise: matched off %.0f, on %.0f (%+.1f %%), named %.0f (%+.1f %%); task off %.0f, on %.0f (%+.1f %%) steps/cpu-s\n",
+      std::snprintf(line, sizeof(line),
+                    "  sensor noise: matched off %.0f, on %.0f (%+.1f %%), named %.0f (%+.1f %%); task off %.0f, on "
+                    "%.0f (%+.1f %%) steps/cpu-s\n",
                     off_c, on_c, 100.0 * (off_c / on_c - 1.0), named_c, 100.0 * (off_c / named_c - 1.0), off_task_c,
                     on_task_c, 100.0 * (off_task_c / on_task_c - 1.0));
       noise_table += line;
-      std::snprintf(line, sizeof(line), "%-13s %-12s %11.0f %11.0f %6.3f %11.0f %11.0f %6.3f %11.0f %11.0f %5.2f %5.2f\n",
-                    name.c_str(), model.c_str(), ts1, us1, us1 / ts1, ts1c, us1c, us1c / ts1c, task_c, us2, us2 / us1,
-                    ts2 / ts1);
+      std::snprintf(line, sizeof(line),
+                    "%-13s %-12s %11.0f %11.0f %6.3f %11.0f %11.0f %6.3f %11.0f %11.0f %5.2f %5.2f\n", name.c_str(),
+                    model.c_str(), ts1, us1, us1 / ts1, ts1c, us1c, us1c / ts1c, task_c, us2, us2 / us1, ts2 / ts1);
       table += line;
       table += noise_table;
       noise_table.clear();

@@ -30,9 +30,9 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kObservations = 17;
 constexpr int kActions = 6;
-constexpr std::uint32_t kSteps = 1000;       // one walker episode
-constexpr std::uint64_t kBuffer = 1000000;   // the paper's replay buffer
-constexpr std::uint64_t kCriticStepsPerCall = 2;  // one policy_delay cycle per timed train()
+constexpr std::uint32_t kSteps = 1000;             // one walker episode
+constexpr std::uint64_t kBuffer = 1000000;         // the paper's replay buffer
+constexpr std::uint64_t kCriticStepsPerCall = 2;   // one policy_delay cycle per timed train()
 constexpr std::uint64_t kPolicyStepsPerCall = 10;  // per timed improve()
 
 constexpr std::uint64_t kSeedTrajectory = 0x5EED0101;
@@ -77,12 +77,15 @@ eqd::Vector lecun_actor(std::uint64_t seed) {
 // A learner whose buffer is full (the same trajectory at every position: rows are at realistic
 // addresses, which is what batch gathering feels).
 std::unique_ptr<eqd::PolicyGradientLearner> full_learner(const eqd::Trajectory& trajectory) {
-  auto learner = eqd::make_policy_gradient_learner(walker_config(), walker_policy(), lecun_actor(kSeedActor), kSeedLearner);
+  auto learner =
+      eqd::make_policy_gradient_learner(walker_config(), walker_policy(), lecun_actor(kSeedActor), kSeedLearner);
   while (learner->buffer_size() < kBuffer) learner->add(trajectory);
   return learner;
 }
 
-double seconds_between(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
 
 void BM_PgCriticStep(benchmark::State& state) {
   auto learner = full_learner(synthetic_trajectory(kSeedTrajectory));

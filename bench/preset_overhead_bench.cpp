@@ -54,9 +54,9 @@ double seconds_between(Clock::time_point a, Clock::time_point b) {
 
 // The preset files, ME first, then the paper's table order, then any others by name.
 std::vector<std::string> presets() {
-  const std::vector<std::string> order = {"me",          "me_sampling",   "as",       "eme",      "deep_grid",
-                                          "adapt_me",    "me_reprod",     "me_weighted", "as_weighted",
-                                          "me_low_spread", "me_delta",    "as_delta", "mome_x",   "aria"};
+  const std::vector<std::string> order = {"me",       "me_sampling", "as",          "eme",         "deep_grid",
+                                          "adapt_me", "me_reprod",   "me_weighted", "as_weighted", "me_low_spread",
+                                          "me_delta", "as_delta",    "mome_x",      "aria"};
   std::vector<std::string> found;
   for (const auto& entry : std::filesystem::directory_iterator(eqd::config_directory() + "/algorithms"))
     if (entry.path().extension() == ".yaml") found.push_back(entry.path().stem().string());
@@ -81,7 +81,9 @@ const Prepared& prepared(const std::string& preset) {
   if (!slot) {
     slot = std::make_unique<Prepared>();
     slot->experiment = eqd::compose_experiment(
-        {g_task, preset, "",
+        {g_task,
+         preset,
+         "",
          {"run.seed=" + std::to_string(kSeed), "algorithm.sampling_size=" + std::to_string(kSamplingSize)}});
     const eqd::Experiment& e = slot->experiment;
     eqd::ExtractQD algorithm(e.algorithm, e.task->spec(), e.run.seed);
@@ -185,7 +187,8 @@ class RatioJsonReporter : public benchmark::JSONReporter {
     if (reported_ && base != chosen_.end() && base->second.second > 0.0) {
       std::ostream& out = GetOutputStream();
       for (const std::string& name : order_) {
-        const std::string preset = name.substr(std::strlen(kPrefix), name.size() - std::strlen(kPrefix) - std::strlen(kSuffix));
+        const std::string preset =
+            name.substr(std::strlen(kPrefix), name.size() - std::strlen(kPrefix) - std::strlen(kSuffix));
         const std::string ratio_name = std::string(kPrefix) + preset + "_optimizer_vs_me";
         const double ratio = chosen_[name].second / base->second.second;
         char value[64];
@@ -263,8 +266,8 @@ int main(int argc, char** argv) {
     benchmark::RunSpecifiedBenchmarks();
   }
   if (!file_reporter.ratios().empty()) {
-    std::cout << "\noptimizer time per generation on " << g_task << " (S = " << kSamplingSize
-              << ", after " << kWarmupGenerations << " warm-up generations), relative to ME:\n";
+    std::cout << "\noptimizer time per generation on " << g_task << " (S = " << kSamplingSize << ", after "
+              << kWarmupGenerations << " warm-up generations), relative to ME:\n";
     for (const auto& [preset, ratio] : file_reporter.ratios()) {
       const double us = file_reporter.chosen().at(std::string(kPrefix) + preset + kSuffix).second;
       char line[160];

@@ -39,10 +39,10 @@ struct Case {
 };
 
 std::vector<Case> cases() {
-  const std::vector<std::string> arm{"--task", "arm_fitness_noise", "--generations", "1", "--sampling-size", "64",
-                                     "--threads", "1", "--quiet"};
-  const std::vector<std::string> walker{"--task", "walker", "--generations", "1", "--sampling-size", "8",
-                                        "--reevaluations", "1", "--threads", "1", "--quiet"};
+  const std::vector<std::string> arm{
+      "--task", "arm_fitness_noise", "--generations", "1", "--sampling-size", "64", "--threads", "1", "--quiet"};
+  const std::vector<std::string> walker{"--task",          "walker", "--generations", "1", "--sampling-size", "8",
+                                        "--reevaluations", "1",      "--threads",     "1", "--quiet"};
   auto with = [](std::vector<std::string> base, const std::string& preset) {
     base.insert(base.end(), {"--algorithm", preset});
     return base;
@@ -84,7 +84,9 @@ Sample run_once(const std::string& program, std::vector<std::string> arguments, 
     throw std::runtime_error("failed (status " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) +
                              "): " + line);
   }
-  auto ms = [](const timeval& t) { return 1e3 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_usec); };
+  auto ms = [](const timeval& t) {
+    return 1e3 * static_cast<double>(t.tv_sec) + 1e-3 * static_cast<double>(t.tv_usec);
+  };
   return {wall_ms, ms(usage.ru_utime) + ms(usage.ru_stime), static_cast<double>(usage.ru_maxrss) / 1024.0};  // KiB
 }
 
@@ -130,9 +132,12 @@ int main(int argc, char** argv) {
       if (i + 1 >= argc) throw std::invalid_argument(flag + " needs a value");
       return argv[++i];
     };
-    if (flag == "--eqd-run") ours = value();
-    else if (flag == "--baseline") baseline = value();
-    else if (flag == "--repeats") repeats = std::max(1, std::atoi(value().c_str()));
+    if (flag == "--eqd-run")
+      ours = value();
+    else if (flag == "--baseline")
+      baseline = value();
+    else if (flag == "--repeats")
+      repeats = std::max(1, std::atoi(value().c_str()));
     else {
       std::fprintf(stderr, "startup_bench: unknown option %s\n", flag.c_str());
       return 2;

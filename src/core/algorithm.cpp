@@ -62,7 +62,8 @@ std::shared_ptr<const Variation> make_variation(const AlgorithmConfig& config) {
   const VariationConfig& v = config.variation;
   if (v.type == "gaussian") return std::make_shared<GaussianVariation>(v.sigma);
   // pga: the genetic share is iso+line-DD; the policy-gradient share is ExtractQD's learner.
-  if (v.type == "iso_line_dd" || v.type == "pga") return std::make_shared<IsoLineDDVariation>(v.sigma_iso, v.sigma_line);
+  if (v.type == "iso_line_dd" || v.type == "pga")
+    return std::make_shared<IsoLineDDVariation>(v.sigma_iso, v.sigma_line);
   if (v.type == "polynomial") return std::make_shared<PolynomialVariation>(v.eta, v.proportion);
   if (v.type == "aria_nes") return std::make_shared<AriaNesVariation>(v.perturbation, v.learning_rate);
   throw std::invalid_argument("config key 'algorithm.variation.type': unknown value '" + v.type + "'");
@@ -82,12 +83,12 @@ std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config)
   if (e.type == "whole_container") return std::make_shared<WholeContainerExtraction>();
   if (e.type == "adaptive") return std::make_shared<AdaptiveExtraction>(adaptive_cap(config));
   if (e.type == "adaptive_sequential")
-    return std::make_shared<SequentialAdaptiveExtraction>(config.sampling_size > config.samples
-                                                              ? config.sampling_size - config.samples
-                                                              : 0);
+    return std::make_shared<SequentialAdaptiveExtraction>(
+        config.sampling_size > config.samples ? config.sampling_size - config.samples : 0);
   if (e.type == "random_exponential" || e.type == "uncertainty") {
     const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
-    if (e.type == "uncertainty") return std::make_shared<UncertaintyExtraction>(std::min(share, e.max_extracts), e.floor_weight);
+    if (e.type == "uncertainty")
+      return std::make_shared<UncertaintyExtraction>(std::min(share, e.max_extracts), e.floor_weight);
     return std::make_shared<RandomExponentialExtraction>(std::min(share, e.max_extracts));
   }
   throw std::invalid_argument("config key 'algorithm.extraction.type': unknown value '" + e.type + "'");
@@ -103,7 +104,8 @@ Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
   std::string why;
   if (e.type == "whole_container") {
     b.max_extracts = capacity;
-    why = "the whole container (" + std::to_string(capacity) + " slots = cells x depth " + std::to_string(config.depth) + ")";
+    why = "the whole container (" + std::to_string(capacity) + " slots = cells x depth " +
+          std::to_string(config.depth) + ")";
   } else if (e.type == "adaptive") {
     b.max_extracts = adaptive_cap(config);
     why = "up to " + std::to_string(b.max_extracts) + " deferred offspring and challenged elites";
@@ -160,12 +162,14 @@ std::unique_ptr<PolicyGradientLearner> make_learner(const AlgorithmConfig& confi
   if (config.variation.type != "pga") return nullptr;
   const PolicySpec& policy = task.policy;
   if (!policy.defined())
-    throw std::invalid_argument("config key 'algorithm.variation.type': pga needs a task with a neural-network "
-                                "controller (walker, ant, qdrl_walker, qdrl_cheetah, qdrl_ant); task '" +
-                                task.name + "' has none");
+    throw std::invalid_argument(
+        "config key 'algorithm.variation.type': pga needs a task with a neural-network "
+        "controller (walker, ant, qdrl_walker, qdrl_cheetah, qdrl_ant); task '" +
+        task.name + "' has none");
   if (config.extraction.type == "adaptive")
-    throw std::invalid_argument("config key 'algorithm.extraction.type': adaptive extraction varies the offspring "
-                                "count, which the pga variation does not support");
+    throw std::invalid_argument(
+        "config key 'algorithm.extraction.type': adaptive extraction varies the offspring "
+        "count, which the pga variation does not support");
   // The greedy actor starts like a random initial genotype, from its own stream (the learner
   // refuses it if the genotype does not match the task's policy).
   Rng init(derive_seed(purpose_seed(seed, SeedPurpose::kPolicyGradient), 0));
@@ -188,11 +192,14 @@ ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
       learner_(make_learner(config_, task_, seed)) {
   if (config_.extraction.type == "adaptive_sequential") {
     if (config_.depth_ordering != "fitness")
-      throw std::invalid_argument("config key 'algorithm.depth_ordering': extraction adaptive_sequential (Adapt-ME) "
-                                  "ranks cells by fitness; got '" + config_.depth_ordering + "'");
+      throw std::invalid_argument(
+          "config key 'algorithm.depth_ordering': extraction adaptive_sequential (Adapt-ME) "
+          "ranks cells by fitness; got '" +
+          config_.depth_ordering + "'");
     if (learner_)
-      throw std::invalid_argument("config key 'algorithm.variation.type': pga does not run with extraction "
-                                  "adaptive_sequential");
+      throw std::invalid_argument(
+          "config key 'algorithm.variation.type': pga does not run with extraction "
+          "adaptive_sequential");
     SequentialAdaptiveOptions o;
     o.first_samples = config_.samples;
     o.estimator = config_.fitness_estimator;
@@ -360,16 +367,18 @@ TellOutcome ExtractQD::validate(const EvaluationResult& r) const {
     return reject(TellStatus::kStale, id + " belongs to a round or generation that is already closed");
   const std::size_t pos = job_index_.at(r.job_id);
   if (answered_[pos]) return reject(TellStatus::kDuplicate, id + " was already answered");
-  if (!r.ok) return TellOutcome{r.job_id, TellStatus::kEvaluationFailed, r.error.empty() ? "evaluation failed" : r.error};
+  if (!r.ok)
+    return TellOutcome{r.job_id, TellStatus::kEvaluationFailed, r.error.empty() ? "evaluation failed" : r.error};
   const Job& job = jobs_[pos];
   if (r.fitness.size() != job.samples)
     return reject(TellStatus::kWrongSampleCount, id + " asked for " + std::to_string(job.samples) + " samples, got " +
                                                      std::to_string(r.fitness.size()) + " fitness values");
   const std::size_t dim = task_.descriptor.dimension();
   if (r.descriptors.size() != job.samples * dim)
-    return reject(TellStatus::kWrongDescriptorDimension,
-                  id + " needs " + std::to_string(job.samples) + " descriptors of dimension " + std::to_string(dim) +
-                      " (" + std::to_string(job.samples * dim) + " values), got " + std::to_string(r.descriptors.size()));
+    return reject(TellStatus::kWrongDescriptorDimension, id + " needs " + std::to_string(job.samples) +
+                                                             " descriptors of dimension " + std::to_string(dim) + " (" +
+                                                             std::to_string(job.samples * dim) + " values), got " +
+                                                             std::to_string(r.descriptors.size()));
   for (double f : r.fitness)
     if (!std::isfinite(f)) return reject(TellStatus::kNonFinite, id + " has a non-finite fitness");
   for (double d : r.descriptors)

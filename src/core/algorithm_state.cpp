@@ -195,7 +195,8 @@ void ExtractQD::read_state(std::istream& in) {
   const bool has_learner = get<std::uint8_t>(in) != 0;
   if (has_learner != (learner_ != nullptr))
     throw std::runtime_error(std::string("checkpoint is damaged (") + (has_learner ? "has" : "lacks") +
-                             " a policy-gradient learner, this configuration " + (learner_ ? "has" : "lacks") + " one)");
+                             " a policy-gradient learner, this configuration " + (learner_ ? "has" : "lacks") +
+                             " one)");
   if (learner_) learner_->read_state(in);
 }
 

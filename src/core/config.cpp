@@ -145,8 +145,8 @@ std::string ConfigReader::choice(const std::string& key, const std::string& fall
     if (value == a) return value;
     list += std::string(list.empty() ? "" : ", ") + a;
   }
-  throw std::invalid_argument("config key '" + path(key) + "': unknown value '" + value + "' (choose one of: " +
-                              list + ")");
+  throw std::invalid_argument("config key '" + path(key) + "': unknown value '" + value + "' (choose one of: " + list +
+                              ")");
 }
 
 double ConfigReader::real(const std::string& key, double fallback) const {
@@ -187,7 +187,8 @@ std::uint64_t ConfigReader::count(const std::string& key, std::uint64_t fallback
         ok = false;
       }
     }
-    if (!ok) throw std::invalid_argument("config key '" + path(key) + "' must be a non-negative integer, got '" + text + "'");
+    if (!ok)
+      throw std::invalid_argument("config key '" + path(key) + "' must be a non-negative integer, got '" + text + "'");
   }
   if (out < minimum)
     throw std::invalid_argument("config key '" + path(key) + "' must be at least " + std::to_string(minimum) +
@@ -281,10 +282,9 @@ AlgorithmConfig algorithm_config_from_yaml(const YAML::Node& node, const std::st
   c.samples = r.count("samples", c.samples, 1);
   c.depth = r.count("depth", c.depth, 1);
   // depth_ordering: a name, or a map with `type` and that ordering's parameters.
-  const std::initializer_list<const char*> orderings = {"fitness",   "reproducibility", "weighted",
-                                                        "low_spread", "delta",          "seniority",
-                                                        "pareto_rank", "pareto_front",   "adaptive",
-                                                        "sample_gated"};
+  const std::initializer_list<const char*> orderings = {"fitness",  "reproducibility", "weighted",    "low_spread",
+                                                        "delta",    "seniority",       "pareto_rank", "pareto_front",
+                                                        "adaptive", "sample_gated"};
   if (r.has("depth_ordering") && node["depth_ordering"].IsMap()) {
     const ConfigReader o = r.child("depth_ordering");
     c.depth_ordering = o.choice("type", c.depth_ordering, orderings);
@@ -303,17 +303,15 @@ AlgorithmConfig algorithm_config_from_yaml(const YAML::Node& node, const std::st
     c.ordering.reproducibility_weight = o.real("reproducibility_weight", c.ordering.reproducibility_weight);
     c.ordering.delta_fitness = o.real_in("delta_fitness", c.ordering.delta_fitness, 0.0, 1e12);
     c.ordering.delta_reproducibility = o.real_in("delta_reproducibility", c.ordering.delta_reproducibility, 0.0, 1e12);
-    c.ordering.seniority_replacement =
-        o.choice("replacement", c.ordering.seniority_replacement, {"oldest", "random"});
+    c.ordering.seniority_replacement = o.choice("replacement", c.ordering.seniority_replacement, {"oldest", "random"});
     c.ordering.gate = o.count("gate", c.ordering.gate, 1);
     c.ordering.gate_descriptor_noise_only = o.boolean("descriptor_noise_only", c.ordering.gate_descriptor_noise_only);
   } else {
     c.depth_ordering = r.choice("depth_ordering", c.depth_ordering, orderings);
   }
   c.selection = r.choice("selection", c.selection, {"uniform", "fitness_proportional", "edge", "crowding"});
-  c.fitness_estimator =
-      r.choice("fitness_estimator", "mean", {"median", "mean"}) == "mean" ? FitnessEstimator::kMean
-                                                                         : FitnessEstimator::kMedian;
+  c.fitness_estimator = r.choice("fitness_estimator", "mean", {"median", "mean"}) == "mean" ? FitnessEstimator::kMean
+                                                                                            : FitnessEstimator::kMedian;
   c.sample_buffer_size = r.count("sample_buffer_size", c.sample_buffer_size, 1);
 
   const ConfigReader v = r.child("variation");
@@ -339,9 +337,9 @@ AlgorithmConfig algorithm_config_from_yaml(const YAML::Node& node, const std::st
   c.variation.learning_rate = v.real_in("learning_rate", c.variation.learning_rate, 1e-12, 1e9);
 
   const ConfigReader e = r.child("extraction");
-  c.extraction.type = e.choice("type", c.extraction.type,
-                               {"none", "random_exponential", "whole_container", "adaptive", "adaptive_sequential",
-                                "uncertainty"});
+  c.extraction.type =
+      e.choice("type", c.extraction.type,
+               {"none", "random_exponential", "whole_container", "adaptive", "adaptive_sequential", "uncertainty"});
   if (c.extraction.type == "random_exponential") {
     e.reject_unknown({"type", "proportion", "max_extracts"});
   } else if (c.extraction.type == "uncertainty") {

@@ -39,7 +39,8 @@ void Dispatcher::submit(const std::vector<std::uint64_t>& job_ids) {
 }
 
 void Dispatcher::submit_copy(std::uint64_t job_id, const std::vector<std::string>& avoid) {
-  if (!attempts_.count(job_id)) throw std::logic_error("copy of job " + std::to_string(job_id) + ", which is not outstanding");
+  if (!attempts_.count(job_id))
+    throw std::logic_error("copy of job " + std::to_string(job_id) + ", which is not outstanding");
   copies_.push_back(Copy{job_id, avoid});
 }
 
@@ -51,7 +52,8 @@ void Dispatcher::resend(std::uint64_t job_id, const std::string& not_to) {
 }
 
 void Dispatcher::requeue(std::uint64_t job_id) {
-  if (attempts_.count(job_id) && std::find(queue_.begin(), queue_.end(), job_id) == queue_.end()) queue_.push_back(job_id);
+  if (attempts_.count(job_id) && std::find(queue_.begin(), queue_.end(), job_id) == queue_.end())
+    queue_.push_back(job_id);
 }
 
 void Dispatcher::completed(std::uint64_t job_id) {
@@ -97,9 +99,9 @@ std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::stri
   // copies are reported only.
   for (auto it = batches_.begin(); it != batches_.end();) {
     Batch& b = it->second;
-    b.job_ids.erase(std::remove_if(b.job_ids.begin(), b.job_ids.end(),
-                                   [&](std::uint64_t id) { return !attempts_.count(id); }),
-                    b.job_ids.end());
+    b.job_ids.erase(
+        std::remove_if(b.job_ids.begin(), b.job_ids.end(), [&](std::uint64_t id) { return !attempts_.count(id); }),
+        b.job_ids.end());
     const bool dead = !std::binary_search(live.begin(), live.end(), b.worker);
     if (b.job_ids.empty()) {
       it = batches_.erase(it);
@@ -149,8 +151,10 @@ std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::stri
       // A resent chunk goes to another worker than last time when there is one.
       if (targets.size() > 1 && requeue_.count(queue_[begin]) && last_worker_[queue_[begin]] == worker)
         worker = targets[worker_index++ % targets.size()];
-      Assignment a{worker, next_batch_id_++,
-                   {queue_.begin() + static_cast<long>(begin), queue_.begin() + static_cast<long>(end)}, false};
+      Assignment a{worker,
+                   next_batch_id_++,
+                   {queue_.begin() + static_cast<long>(begin), queue_.begin() + static_cast<long>(end)},
+                   false};
       for (std::uint64_t id : a.job_ids) {
         if (requeue_.erase(id)) ++resent_;
         ++attempts_[id];

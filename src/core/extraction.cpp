@@ -67,7 +67,8 @@ std::vector<std::unique_ptr<Individual>> RandomExponentialExtraction::extract(Gr
   for (std::size_t r = 0; r < growth.size(); ++r) growth[r] = std::exp(static_cast<double>(r));
   const auto& cells = container.cells();
   for (std::size_t c = 0; c < cells.size(); ++c)
-    for (std::size_t r = 0; r < cells[c].size(); ++r) slots.push_back({std::log(positive_uniform(rng)) * growth[r], c, r});
+    for (std::size_t r = 0; r < cells[c].size(); ++r)
+      slots.push_back({std::log(positive_uniform(rng)) * growth[r], c, r});
   return take_largest(container, std::move(slots), count_);
 }
 

@@ -51,8 +51,8 @@ Vector GridGeometry::cell_center(std::size_t cell) const {
     const auto n = static_cast<std::size_t>(cells_per_dimension_[k]);
     const std::size_t bin = cell % n;
     cell /= n;
-    center[e] = bounds_.lower[e] + (static_cast<double>(bin) + 0.5) / static_cast<double>(n) *
-                                       (bounds_.upper[e] - bounds_.lower[e]);
+    center[e] = bounds_.lower[e] +
+                (static_cast<double>(bin) + 0.5) / static_cast<double>(n) * (bounds_.upper[e] - bounds_.lower[e]);
   }
   return center;
 }
@@ -110,8 +110,10 @@ InsertSummary GridContainer::insert(std::vector<Slot> candidates, Rng& rng) {
       for (std::size_t rank = 0; rank < cell.size(); ++rank) {
         if (cell[rank].get() != who) continue;
         InsertStatus& s = summary.status[by_cell[k].second];
-        if (rank > 0) s = InsertStatus::kKeptInDepth;
-        else s = was_empty ? InsertStatus::kNewCell : InsertStatus::kNewTop;
+        if (rank > 0)
+          s = InsertStatus::kKeptInDepth;
+        else
+          s = was_empty ? InsertStatus::kNewCell : InsertStatus::kNewTop;
         break;
       }
     }

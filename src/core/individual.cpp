@@ -66,8 +66,8 @@ void Individual::recompute_estimates(FitnessEstimator estimator) {
   Vector mean = first + offset / static_cast<double>(n);
   double squared = 0.0;
   for (std::size_t s = 0; s < n; ++s) {
-    squared += (Eigen::Map<const Vector>(samples.descriptor_at(s), static_cast<Eigen::Index>(dim)) - mean)
-                   .squaredNorm();
+    squared +=
+        (Eigen::Map<const Vector>(samples.descriptor_at(s), static_cast<Eigen::Index>(dim)) - mean).squaredNorm();
   }
   estimates.descriptor = std::move(mean);
   estimates.descriptor_spread = std::sqrt(squared / static_cast<double>(n));

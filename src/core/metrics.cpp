@@ -71,8 +71,8 @@ CorrectedArchive build_corrected_archive(const std::vector<CorrectedEntry>& entr
   for (std::size_t cell = 0; cell < best.size(); ++cell) {
     const CorrectedEntry* e = best[cell];
     if (!e) continue;
-    out.elites.push_back({cell, e->id, e->fitness, e->descriptor, e->illusory_fitness, e->illusory_descriptor,
-                          e->samples, e->genotype});
+    out.elites.push_back(
+        {cell, e->id, e->fitness, e->descriptor, e->illusory_fitness, e->illusory_descriptor, e->samples, e->genotype});
     out.qd_score += e->fitness + fitness_offset;
     top = std::max(top, e->fitness);
   }

@@ -52,7 +52,8 @@ void ReproducibilityRankOrdering::arrange(Members& members, std::size_t, std::si
 WeightedOrdering::WeightedOrdering(double fitness_weight, double reproducibility_weight)
     : fitness_weight_(fitness_weight), reproducibility_weight_(reproducibility_weight) {
   if (!std::isfinite(fitness_weight_) || !std::isfinite(reproducibility_weight_))
-    throw std::invalid_argument("config keys 'algorithm.depth_ordering.fitness_weight' and 'reproducibility_weight' must be finite");
+    throw std::invalid_argument(
+        "config keys 'algorithm.depth_ordering.fitness_weight' and 'reproducibility_weight' must be finite");
 }
 
 double WeightedOrdering::score(const Individual& who) const {
@@ -92,13 +93,15 @@ bool LowSpreadOrdering::replaces(const Individual& n, const Individual& m) const
 DeltaOrdering::DeltaOrdering(double delta_fitness, double delta_reproducibility)
     : delta_f_(delta_fitness), delta_r_(delta_reproducibility) {
   if (!(delta_f_ >= 0.0) || !(delta_r_ >= 0.0) || !std::isfinite(delta_f_) || !std::isfinite(delta_r_))
-    throw std::invalid_argument("config keys 'algorithm.depth_ordering.delta_fitness' and 'delta_reproducibility' must be finite and >= 0");
+    throw std::invalid_argument(
+        "config keys 'algorithm.depth_ordering.delta_fitness' and 'delta_reproducibility' must be finite and >= 0");
 }
 
 bool DeltaOrdering::replaces(const Individual& n, const Individual& m) const {
   const double df = n.estimates.fitness - m.estimates.fitness;
   const double dr = reproducibility(n) - reproducibility(m);
-  return (df >= delta_f_ && df > 0.0) || (df > 0.0 && dr >= -delta_r_) || (dr >= delta_r_ && dr > 0.0 && df >= -delta_f_);
+  return (df >= delta_f_ && df > 0.0) || (df > 0.0 && dr >= -delta_r_) ||
+         (dr >= delta_r_ && dr > 0.0 && df >= -delta_f_);
 }
 
 void SeniorityOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const {
@@ -196,8 +199,7 @@ std::vector<double> crowding_distances(const std::vector<const Individual*>& fro
     const double span = value(order.back()) - value(order.front());
     distance[order.front()] = distance[order.back()] = std::numeric_limits<double>::infinity();
     if (span <= 0.0) continue;
-    for (std::size_t k = 1; k + 1 < n; ++k)
-      distance[order[k]] += (value(order[k + 1]) - value(order[k - 1])) / span;
+    for (std::size_t k = 1; k + 1 < n; ++k) distance[order[k]] += (value(order[k + 1]) - value(order[k - 1])) / span;
   }
   return distance;
 }
@@ -243,8 +245,8 @@ void AdaptiveSamplingOrdering::arrange(Members& members, std::size_t incumbents,
   truncate(members, depth);
 }
 
-void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth,
-                                                Rng& rng, Members& deferred) const {
+void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
+                                                Members& deferred) const {
   Members kept;
   kept.reserve(members.size());
   const std::size_t ordered = std::min(incumbents, members.size());

@@ -136,15 +136,18 @@ void SequentialAdaptiveSampling::finish_cell(GridContainer& container, Rng& rng)
   std::vector<std::unique_ptr<Individual>> stay;
   std::vector<std::unique_ptr<Individual>> drifted;
   for (auto& m : cell_members_) {
-    if (container.geometry().cell_of(m->estimates.descriptor) == c) stay.push_back(std::move(m));
-    else drifted.push_back(std::move(m));
+    if (container.geometry().cell_of(m->estimates.descriptor) == c)
+      stay.push_back(std::move(m));
+    else
+      drifted.push_back(std::move(m));
   }
   cell_members_.clear();
   if (options_.emptied_slots_count_as_full) phantoms_[c] = container.depth() - stay.size();
   if (!stay.empty()) container.insert(std::move(stay), rng);
   // Drifted elites are considered in rank order, each before the one below it and before the
   // candidate that triggered the re-sampling.
-  for (auto it = drifted.rbegin(); it != drifted.rend(); ++it) stack_.push_back(Frame{std::move(*it), Phase::kDecide, 0});
+  for (auto it = drifted.rbegin(); it != drifted.rend(); ++it)
+    stack_.push_back(Frame{std::move(*it), Phase::kDecide, 0});
 }
 
 void SequentialAdaptiveSampling::enter(std::unique_ptr<Individual> who, std::size_t cell, GridContainer& container,

@@ -42,7 +42,8 @@ Vector IsoLineDDVariation::vary(const std::vector<const Vector*>& parents, const
 }
 
 PolynomialVariation::PolynomialVariation(double eta, double proportion) : eta_(eta), proportion_(proportion) {
-  if (!(eta_ >= 0.0) || !std::isfinite(eta_)) throw std::invalid_argument("algorithm.variation.eta must be a finite value >= 0");
+  if (!(eta_ >= 0.0) || !std::isfinite(eta_))
+    throw std::invalid_argument("algorithm.variation.eta must be a finite value >= 0");
   if (!(proportion_ >= 0.0 && proportion_ <= 1.0))
     throw std::invalid_argument("algorithm.variation.proportion must lie in [0, 1]");
 }
@@ -136,8 +137,8 @@ Vector AriaNesVariation::step(const Individual& parent, const GridContainer& con
   return learning_rate_ / (static_cast<double>(n) * parent.perturbation_sigma) * direction;
 }
 
-Vector AriaNesVariation::vary_individuals(const std::vector<const Individual*>& parents,
-                                          const GridContainer& container, const Bounds& bounds, Rng& rng) const {
+Vector AriaNesVariation::vary_individuals(const std::vector<const Individual*>& parents, const GridContainer& container,
+                                          const Bounds& bounds, Rng& rng) const {
   const Individual& parent = *parents.at(0);
   // An edge parent aims at one of its empty neighbours (exploration); an inner one at its own cell.
   const std::size_t own = container.geometry().cell_of(parent.estimates.descriptor);

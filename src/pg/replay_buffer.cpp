@@ -32,8 +32,8 @@ std::vector<float> get_floats(std::istream& in, std::uint64_t expected, const ch
 
 // Rows `rows` of a row-major matrix with `width` columns, as a [rows.size(), width] tensor.
 torch::Tensor gather_rows(const std::vector<float>& matrix, std::size_t width, const std::vector<std::size_t>& rows) {
-  torch::Tensor out = torch::empty({static_cast<std::int64_t>(rows.size()), static_cast<std::int64_t>(width)},
-                                   torch::kFloat32);
+  torch::Tensor out =
+      torch::empty({static_cast<std::int64_t>(rows.size()), static_cast<std::int64_t>(width)}, torch::kFloat32);
   float* p = out.data_ptr<float>();
   for (std::size_t r : rows) {
     std::memcpy(p, matrix.data() + r * width, width * sizeof(float));

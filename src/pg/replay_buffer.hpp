@@ -18,7 +18,7 @@ struct TransitionBatch {
   torch::Tensor actions;
   torch::Tensor rewards;  // unscaled: reward_scaling applies in the critic's target
   torch::Tensor next_observations;
-  torch::Tensor dones;    // 1 for a terminal transition (no bootstrap), else 0
+  torch::Tensor dones;  // 1 for a terminal transition (no bootstrap), else 0
 };
 
 // A ring of transitions: rows are appended until `capacity`, then the oldest row is
@@ -56,7 +56,7 @@ class ReplayBuffer {
   std::size_t observation_size_;
   std::size_t action_size_;
   std::size_t size_ = 0;
-  std::size_t next_ = 0;  // row the next transition goes to
+  std::size_t next_ = 0;                  // row the next transition goes to
   std::vector<float> observations_;       // size_ x observation_size_
   std::vector<float> actions_;            // size_ x action_size_
   std::vector<float> rewards_;            // size_

@@ -262,19 +262,18 @@ class Td3Learner final : public PolicyGradientLearner {
     torch::Tensor target;
     {
       torch::NoGradGuard no_grad;
-      torch::Tensor noise = torch::empty({static_cast<std::int64_t>(batch_size()), actor_sizes_.back()}, torch::kFloat32);
+      torch::Tensor noise =
+          torch::empty({static_cast<std::int64_t>(batch_size()), actor_sizes_.back()}, torch::kFloat32);
       pg::fill_standard_normal(rng_, noise.data_ptr<float>(), static_cast<std::size_t>(noise.numel()));
       noise = (noise * config_.policy_noise).clamp(-config_.noise_clip, config_.noise_clip);
-      const torch::Tensor next_actions =
-          (target_greedy_->forward(batch.next_observations) + noise).clamp(-1.0, 1.0);
+      const torch::Tensor next_actions = (target_greedy_->forward(batch.next_observations) + noise).clamp(-1.0, 1.0);
       const torch::Tensor next_q =
           torch::min(pg::critic_value(*target_critic1_, batch.next_observations, next_actions),
                      pg::critic_value(*target_critic2_, batch.next_observations, next_actions));
       target = batch.rewards * config_.reward_scaling + (1.0 - batch.dones) * next_q * config_.discount;
     }
-    const torch::Tensor loss =
-        torch::mse_loss(pg::critic_value(*critic1_, batch.observations, batch.actions), target) +
-        torch::mse_loss(pg::critic_value(*critic2_, batch.observations, batch.actions), target);
+    const torch::Tensor loss = torch::mse_loss(pg::critic_value(*critic1_, batch.observations, batch.actions), target) +
+                               torch::mse_loss(pg::critic_value(*critic2_, batch.observations, batch.actions), target);
     critic_optimizer_->zero_grad();
     loss.backward();
     critic_optimizer_->step();
@@ -313,7 +312,7 @@ class Td3Learner final : public PolicyGradientLearner {
   std::unique_ptr<torch::optim::Adam> critic_optimizer_;
   std::unique_ptr<torch::optim::Adam> greedy_optimizer_;
   pg::ReplayBuffer buffer_;
-  Rng rng_;                        // replay batches and target-policy noise
+  Rng rng_;                         // replay batches and target-policy noise
   std::uint64_t critic_steps_ = 0;  // critic steps ever made: paces the delayed updates
 };
 
@@ -333,8 +332,7 @@ void require_in(const std::string& key, double value, double low, double high, b
 }
 
 void require_at_least(const std::string& key, std::uint64_t value, std::uint64_t minimum) {
-  if (value < minimum)
-    bad_key(key, "must be at least " + std::to_string(minimum) + ", got " + std::to_string(value));
+  if (value < minimum) bad_key(key, "must be at least " + std::to_string(minimum) + ", got " + std::to_string(value));
 }
 
 void validate(const PolicyGradientConfig& c, const PolicySpec& policy, const Vector& initial_actor) {
@@ -347,8 +345,8 @@ void validate(const PolicyGradientConfig& c, const PolicySpec& policy, const Vec
   if (c.replay_buffer_size > (1ULL << 32)) bad_key("replay_buffer_size", "must be at most 2^32");
   for (std::size_t i = 0; i < c.critic_hidden_layers.size(); ++i)
     if (c.critic_hidden_layers[i] < 1)
-      bad_key("critic_hidden_layers", "entry " + std::to_string(i) + " must be at least 1, got " +
-                                          std::to_string(c.critic_hidden_layers[i]));
+      bad_key("critic_hidden_layers",
+              "entry " + std::to_string(i) + " must be at least 1, got " + std::to_string(c.critic_hidden_layers[i]));
   require_in("critic_learning_rate", c.critic_learning_rate, 0.0, 10.0, true);
   require_in("greedy_learning_rate", c.greedy_learning_rate, 0.0, 10.0, true);
   require_in("policy_learning_rate", c.policy_learning_rate, 0.0, 10.0, true);
@@ -380,9 +378,9 @@ PolicyGradientLearner* make_td3_learner(const PolicyGradientConfig& config, cons
 
 // What the core looks up after loading this library (core/policy_gradient_plugin.hpp).
 extern "C" eqd::PolicyGradientLearner* eqd_make_policy_gradient_learner_v1(const eqd::PolicyGradientConfig& config,
-                                                                          const eqd::PolicySpec& policy,
-                                                                          const eqd::Vector& initial_actor,
-                                                                          std::uint64_t seed) {
+                                                                           const eqd::PolicySpec& policy,
+                                                                           const eqd::Vector& initial_actor,
+                                                                           std::uint64_t seed) {
   return eqd::make_td3_learner(config, policy, initial_actor, seed);
 }
 static_assert(std::is_same_v<decltype(&eqd_make_policy_gradient_learner_v1), eqd::PolicyGradientFactory>,

@@ -63,12 +63,8 @@ torch::Tensor Network::forward(const torch::Tensor& input) const {
     x = torch::nn::functional::linear(x, weights_[l], biases_[l]);
     const bool hidden = l + 1 < layers;
     switch (activation_) {
-      case Activation::kTanhEverywhere:
-        x = torch::tanh(x);
-        break;
-      case Activation::kReluHiddenTanhOutput:
-        x = hidden ? torch::relu(x) : torch::tanh(x);
-        break;
+      case Activation::kTanhEverywhere: x = torch::tanh(x); break;
+      case Activation::kReluHiddenTanhOutput: x = hidden ? torch::relu(x) : torch::tanh(x); break;
       case Activation::kReluHiddenLinearOutput:
         if (hidden) x = torch::relu(x);
         break;
@@ -150,9 +146,7 @@ void Network::set_trainable(bool trainable) {
 
 namespace {
 // The key torch's optimisers file a parameter's state under (see torch/optim/serialize.h).
-std::string state_key(const torch::Tensor& parameter) {
-  return c10::guts::to_string(parameter.unsafeGetTensorImpl());
-}
+std::string state_key(const torch::Tensor& parameter) { return c10::guts::to_string(parameter.unsafeGetTensorImpl()); }
 
 void put_tensor(std::ostream& out, const torch::Tensor& t) {
   const torch::Tensor dense = t.contiguous();
@@ -174,7 +168,8 @@ torch::Tensor get_tensor(std::istream& in, const torch::Tensor& like, const std:
 }
 }  // namespace
 
-void write_adam_state(std::ostream& out, const torch::optim::Adam& optimizer, const std::vector<torch::Tensor>& parameters) {
+void write_adam_state(std::ostream& out, const torch::optim::Adam& optimizer,
+                      const std::vector<torch::Tensor>& parameters) {
   binary::put<std::uint64_t>(out, parameters.size());
   for (const torch::Tensor& p : parameters) {
     const auto found = optimizer.state().find(state_key(p));
@@ -203,7 +198,8 @@ std::unique_ptr<torch::optim::Adam> read_adam_state(std::istream& in, const std:
     if (present == 0) continue;
     auto state = std::make_unique<torch::optim::AdamParamState>();
     const auto step = binary::get<std::int64_t>(in);
-    if (step < 1) throw std::runtime_error("checkpoint is damaged (" + what + " optimiser step " + std::to_string(step) + ")");
+    if (step < 1)
+      throw std::runtime_error("checkpoint is damaged (" + what + " optimiser step " + std::to_string(step) + ")");
     state->step(step);
     state->exp_avg(get_tensor(in, p, what));
     state->exp_avg_sq(get_tensor(in, p, what));
@@ -216,7 +212,8 @@ torch::Tensor critic_value(const Network& critic, const torch::Tensor& observati
   return critic.forward(torch::cat({observations, actions}, 1));
 }
 
-std::vector<float> actor_actions(const PolicySpec& policy, const Vector& genotype, const std::vector<float>& observations) {
+std::vector<float> actor_actions(const PolicySpec& policy, const Vector& genotype,
+                                 const std::vector<float>& observations) {
   std::vector<int> sizes{policy.observation_size};
   sizes.insert(sizes.end(), policy.hidden_layers.begin(), policy.hidden_layers.end());
   sizes.push_back(policy.action_size);

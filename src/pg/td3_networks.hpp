@@ -95,7 +95,8 @@ class FrozenScope {
 
 // Adam's per-parameter state (step count, first and second moments), bit for bit, in the order
 // of `parameters`; our own format, so no torch parser ever sees checkpoint bytes.
-void write_adam_state(std::ostream& out, const torch::optim::Adam& optimizer, const std::vector<torch::Tensor>& parameters);
+void write_adam_state(std::ostream& out, const torch::optim::Adam& optimizer,
+                      const std::vector<torch::Tensor>& parameters);
 // A fresh Adam (learning_rate) over `parameters` holding the state read from `in`. Throws
 // std::runtime_error "checkpoint is damaged (<what> ...)" / "checkpoint is truncated".
 std::unique_ptr<torch::optim::Adam> read_adam_state(std::istream& in, const std::vector<torch::Tensor>& parameters,

@@ -9,6 +9,7 @@ namespace eqd::pg {
 
 // What the learner's float32 actor network, built from `genotype` for `policy`, outputs for the
 // row-major observations (count x observation_size): row-major count x action_size actions.
-std::vector<float> actor_actions(const PolicySpec& policy, const Vector& genotype, const std::vector<float>& observations);
+std::vector<float> actor_actions(const PolicySpec& policy, const Vector& genotype,
+                                 const std::vector<float>& observations);
 
 }  // namespace eqd::pg

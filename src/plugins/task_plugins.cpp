@@ -29,7 +29,8 @@ std::vector<std::string> split_path(const char* variable) {
 // a plugin made runs its code, so unloading it earlier would leave them dangling.
 struct LoadedPlugin {
   std::unique_ptr<class_loader::ClassLoader> loader;
-  std::vector<std::pair<std::string, class_loader::ClassLoader::UniquePtr<TaskPlugin>>> plugins;  // class name, instance
+  std::vector<std::pair<std::string, class_loader::ClassLoader::UniquePtr<TaskPlugin>>>
+      plugins;  // class name, instance
 };
 
 std::mutex& plugins_mutex() {
@@ -57,8 +58,9 @@ LoadedPlugin& load(const std::string& path, const std::string& key) {
     throw std::invalid_argument("config key '" + key + "': cannot load the task plugin " + path + ": " + e.what());
   }
   if (lib.plugins.empty())
-    throw std::invalid_argument("config key '" + key + "': " + path +
-                                " registers no eqd::TaskPlugin (CLASS_LOADER_REGISTER_CLASS(YourPlugin, eqd::TaskPlugin))");
+    throw std::invalid_argument(
+        "config key '" + key + "': " + path +
+        " registers no eqd::TaskPlugin (CLASS_LOADER_REGISTER_CLASS(YourPlugin, eqd::TaskPlugin))");
   return libraries.emplace(path, std::move(lib)).first->second;
 }
 
@@ -80,7 +82,8 @@ std::string find_task_plugin(const std::string& name, const std::string& prefix)
     if (std::filesystem::exists(candidate)) return candidate.string();
     tried += (tried.empty() ? "" : ", ") + d;
   }
-  throw std::invalid_argument("config key '" + key + "': no " + file + " in $EXTRACT_QD_PLUGIN_PATH or $LD_LIBRARY_PATH (" +
+  throw std::invalid_argument("config key '" + key + "': no " + file +
+                              " in $EXTRACT_QD_PLUGIN_PATH or $LD_LIBRARY_PATH (" +
                               (tried.empty() ? std::string("both empty") : "looked in " + tried) +
                               "); build the plugin's package and source its workspace's setup.bash");
 }

@@ -118,8 +118,8 @@ std::size_t MasterWatch::register_again() {
     XmlRpc::XmlRpcValue a = args({me, s.topic, s.datatype, api});
     n += call("registerSubscriber", a, payload) ? 1 : 0;
   }
-  const std::string service_api = "rosrpc://" + ros::network::getHost() + ":" +
-                                  std::to_string(ros::ConnectionManager::instance()->getTCPPort());
+  const std::string service_api =
+      "rosrpc://" + ros::network::getHost() + ":" + std::to_string(ros::ConnectionManager::instance()->getTCPPort());
   for (const std::string& service : services_) {
     XmlRpc::XmlRpcValue a = args({me, service, service_api, api});
     n += call("registerService", a, payload) ? 1 : 0;

@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
     return node.run();
   } catch (const std::invalid_argument& e) {
     ROS_FATAL("optimizer: bad configuration: %s", e.what());
-    eqd::write_run_status(output_folder(private_nh), {"failed", 2, std::string("bad configuration: ") + e.what(), 0, 0, program});
+    eqd::write_run_status(output_folder(private_nh),
+                          {"failed", 2, std::string("bad configuration: ") + e.what(), 0, 0, program});
     return 2;
   } catch (const std::exception& e) {
     ROS_FATAL("optimizer: %s", e.what());

@@ -111,17 +111,20 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   exit_delay_s_ = param(private_nh_, "exit_delay", exit_delay_s_);
   wait_for_recorder_ = param(private_nh_, "wait_for_recorder", wait_for_recorder_);
   const double master_period = param(private_nh_, "master_check_period", 1.0);
-  if (!(master_period >= 0.0)) throw std::invalid_argument("parameter '" + private_nh_.resolveName("master_check_period") + "' must be >= 0");
+  if (!(master_period >= 0.0))
+    throw std::invalid_argument("parameter '" + private_nh_.resolveName("master_check_period") + "' must be >= 0");
   const int image_every = param(private_nh_, "image_every", 10);
   const int image_scale = param(private_nh_, "image_scale", 0);
-  if (image_every < 0) throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_every") + "' must be >= 0");
-  if (image_scale < 0) throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_scale") + "' must be >= 0");
+  if (image_every < 0)
+    throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_every") + "' must be >= 0");
+  if (image_scale < 0)
+    throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_scale") + "' must be >= 0");
   image_every_ = static_cast<std::uint64_t>(image_every);
   image_options_.scale = static_cast<std::uint32_t>(image_scale);
   image_options_.encoding = param<std::string>(private_nh_, "image_encoding", "rgb8");
   if (image_options_.encoding != "rgb8" && image_options_.encoding != "mono8")
-    throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_encoding") + "' must be rgb8 or mono8, not '" +
-                                image_options_.encoding + "'");
+    throw std::invalid_argument("parameter '" + private_nh_.resolveName("image_encoding") +
+                                "' must be rgb8 or mono8, not '" + image_options_.encoding + "'");
   output_ = resume_if_requested(experiment_, run_->mutable_algorithm());
   resumed_rejected_ = output_.rejected_results;
   seen_generation_ = run_->algorithm().generation();
@@ -182,18 +185,20 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
     ROS_INFO("optimizer: recording requests, results, decisions and stats to %s", bag_path.c_str());
   }
   const Budget& b = run_->algorithm().budget();
-  ROS_INFO("optimizer: %s on %s, seed %llu, %llu generations; per generation %llu offspring x %llu samples + up to "
-           "%llu extracted elites; output %s",
-           experiment_.algorithm.name.c_str(), experiment_.task->spec().name.c_str(),
-           static_cast<unsigned long long>(experiment_.run.seed),
-           static_cast<unsigned long long>(experiment_.run.generations),
-           static_cast<unsigned long long>(b.offspring), static_cast<unsigned long long>(b.samples_per_offspring),
-           static_cast<unsigned long long>(b.max_extracts), experiment_.run.output.c_str());
-  ROS_INFO("optimizer: workers: health tracking %s (quarantine after %llu faults, deadlines %.1f-%.0f s), audits %.0f%%, "
-           "%s",
-           farm.health.enabled ? "on" : "off", static_cast<unsigned long long>(farm.health.max_faults),
-           farm.health.deadline_floor_s, farm.health.deadline_ceiling_s, 100.0 * farm.audit_fraction,
-           signed_ ? "signed traffic (shared key)" : "unsigned traffic (no ~key_file)");
+  ROS_INFO(
+      "optimizer: %s on %s, seed %llu, %llu generations; per generation %llu offspring x %llu samples + up to "
+      "%llu extracted elites; output %s",
+      experiment_.algorithm.name.c_str(), experiment_.task->spec().name.c_str(),
+      static_cast<unsigned long long>(experiment_.run.seed),
+      static_cast<unsigned long long>(experiment_.run.generations), static_cast<unsigned long long>(b.offspring),
+      static_cast<unsigned long long>(b.samples_per_offspring), static_cast<unsigned long long>(b.max_extracts),
+      experiment_.run.output.c_str());
+  ROS_INFO(
+      "optimizer: workers: health tracking %s (quarantine after %llu faults, deadlines %.1f-%.0f s), audits %.0f%%, "
+      "%s",
+      farm.health.enabled ? "on" : "off", static_cast<unsigned long long>(farm.health.max_faults),
+      farm.health.deadline_floor_s, farm.health.deadline_ceiling_s, 100.0 * farm.audit_fraction,
+      signed_ ? "signed traffic (shared key)" : "unsigned traffic (no ~key_file)");
   if (!experiment_.run.resume_from.empty())
     ROS_INFO("optimizer: resumed from %s at generation %llu", experiment_.run.resume_from.c_str(),
              static_cast<unsigned long long>(run_->algorithm().generation()));
@@ -251,9 +256,9 @@ void OptimizerNode::step() {
     if (eligible.size() < min_workers_) return;
     // A recorder must hear everything from the first request on: every worker plus the recorder
     // on requests and config, the recorder on stats (workers wait for it on their results).
-    if (wait_for_recorder_ && (requests_pub_.getNumSubscribers() < eligible.size() + 1 ||
-                               config_pub_.getNumSubscribers() < eligible.size() + 1 ||
-                               stats_pub_.getNumSubscribers() < 1)) {
+    if (wait_for_recorder_ &&
+        (requests_pub_.getNumSubscribers() < eligible.size() + 1 ||
+         config_pub_.getNumSubscribers() < eligible.size() + 1 || stats_pub_.getNumSubscribers() < 1)) {
       ROS_INFO_THROTTLE(5.0, "optimizer: waiting for the recorder to subscribe");
       return;
     }
@@ -302,7 +307,8 @@ void OptimizerNode::after_generation_closed() {
   if (t - last_log_ >= 2.0 || seen_generation_ == total) {
     last_log_ = t;
     const double rate = stats.elapsed > 0 ? static_cast<double>(m.evaluations) / stats.elapsed : 0.0;
-    const double left = stats.elapsed / static_cast<double>(seen_generation_) * static_cast<double>(total - seen_generation_);
+    const double left =
+        stats.elapsed / static_cast<double>(seen_generation_) * static_cast<double>(total - seen_generation_);
     char learner[96] = "";
     if (run_->algorithm().learner())
       std::snprintf(learner, sizeof(learner), "  critic loss %.3g (%llu transitions)", stats.critic_loss,
@@ -314,12 +320,12 @@ void OptimizerNode::after_generation_closed() {
                     static_cast<unsigned long long>(farm.banned_workers));
     ROS_INFO("gen %llu/%llu  evals %llu  QD %.2f  cov %.1f%%  samples %.1f  %.0f evals/s  workers %u%s  ETA %.0fs%s",
              static_cast<unsigned long long>(seen_generation_), static_cast<unsigned long long>(total),
-             static_cast<unsigned long long>(m.evaluations), m.illusory_qd_score, 100.0 * m.coverage,
-             m.average_samples, rate, stats.live_workers, farm_text, left, learner);
+             static_cast<unsigned long long>(m.evaluations), m.illusory_qd_score, 100.0 * m.coverage, m.average_samples,
+             rate, stats.live_workers, farm_text, left, learner);
   }
   // Rendered only for a listener, except the last one, which stays latched for late viewers.
-  if (image_every_ > 0 && ((seen_generation_ % image_every_ == 0 && image_pub_.getNumSubscribers() > 0) ||
-                           seen_generation_ == total))
+  if (image_every_ > 0 &&
+      ((seen_generation_ % image_every_ == 0 && image_pub_.getNumSubscribers() > 0) || seen_generation_ == total))
     publish_archive_image();
   const std::uint64_t every = experiment_.run.checkpoint_every;
   if (every > 0 && seen_generation_ % every == 0) write_checkpoint(checkpoint_path(experiment_));
@@ -345,9 +351,9 @@ int OptimizerNode::run() {
     busy_s_ += now() - step_begin;
     if (!started_ && now() - begin > startup_timeout_s_) {
       char text[256];
-      std::snprintf(text, sizeof(text), "fewer than %llu simulator workers for task %s appeared within startup_timeout (%.0f s)",
-                    static_cast<unsigned long long>(min_workers_), experiment_.task->spec().name.c_str(),
-                    startup_timeout_s_);
+      std::snprintf(
+          text, sizeof(text), "fewer than %llu simulator workers for task %s appeared within startup_timeout (%.0f s)",
+          static_cast<unsigned long long>(min_workers_), experiment_.task->spec().name.c_str(), startup_timeout_s_);
       ROS_FATAL("optimizer: %s", text);
       code = 1;
       why = text;
@@ -367,8 +373,9 @@ int OptimizerNode::run() {
           std::to_string(run_->algorithm().generation());
   }
   if (code != 0)
-    write_run_status(experiment_.run.output, {"failed", code, why, run_->algorithm().generation(),
-                                              experiment_.run.generations, "optimizer_node " + ros::this_node::getName()});
+    write_run_status(experiment_.run.output,
+                     {"failed", code, why, run_->algorithm().generation(), experiment_.run.generations,
+                      "optimizer_node " + ros::this_node::getName()});
   // Give recorders time to drain the last results and stats before roslaunch tears down.
   if (done_ && exit_when_done_) ros::WallDuration(exit_delay_s_).sleep();
   service_spinner.stop();

@@ -65,8 +65,8 @@ void OptimizerNode::write_workers_json() const {
   const FarmStats s = run_->stats(now());
   out << "\n  ],\n  \"late_batches\": " << s.late_batches << ",\n  \"audited_jobs\": " << s.audited_jobs
       << ",\n  \"audit_mismatches\": " << s.audit_mismatches << ",\n  \"copy_evaluations\": " << s.copy_evaluations
-      << ",\n  \"waived_jobs\": " << s.waived_jobs << ",\n  \"unsigned_rejected\": " << s.unsigned_rejected << ",\n  \"rejected_results\": " << s.rejected_results
-      << "\n}\n";
+      << ",\n  \"waived_jobs\": " << s.waived_jobs << ",\n  \"unsigned_rejected\": " << s.unsigned_rejected
+      << ",\n  \"rejected_results\": " << s.rejected_results << "\n}\n";
 }
 
 void OptimizerNode::finish_run() {
@@ -87,17 +87,18 @@ void OptimizerNode::finish_run() {
     failure = std::string("could not write outputs: ") + e.what();
     ROS_ERROR("optimizer: %s", failure.c_str());
   }
-  write_run_status(experiment_.run.output, {failure.empty() ? "ok" : "failed", failure.empty() ? 0 : 1, failure,
-                                            run_->algorithm().generation(), experiment_.run.generations,
-                                            "optimizer_node " + ros::this_node::getName()});
+  write_run_status(experiment_.run.output,
+                   {failure.empty() ? "ok" : "failed", failure.empty() ? 0 : 1, failure, run_->algorithm().generation(),
+                    experiment_.run.generations, "optimizer_node " + ros::this_node::getName()});
   const CorrectedArchive& corrected = output_.corrected;
-  ROS_INFO("optimizer: done. corrected QD-score %.4f (coverage %.1f%%, max fitness %.4f; illusory QD-score %.4f); "
-           "%llu results rejected, %llu jobs resent, %llu workers quarantined, %llu banned; wrote %s/summary.json",
-           corrected.qd_score, 100.0 * corrected.coverage, corrected.max_fitness,
-           output_.history.empty() ? 0.0 : output_.history.back().illusory_qd_score,
-           static_cast<unsigned long long>(output_.rejected_results),
-           static_cast<unsigned long long>(farm.resent_jobs), static_cast<unsigned long long>(farm.quarantined_workers),
-           static_cast<unsigned long long>(farm.banned_workers), experiment_.run.output.c_str());
+  ROS_INFO(
+      "optimizer: done. corrected QD-score %.4f (coverage %.1f%%, max fitness %.4f; illusory QD-score %.4f); "
+      "%llu results rejected, %llu jobs resent, %llu workers quarantined, %llu banned; wrote %s/summary.json",
+      corrected.qd_score, 100.0 * corrected.coverage, corrected.max_fitness,
+      output_.history.empty() ? 0.0 : output_.history.back().illusory_qd_score,
+      static_cast<unsigned long long>(output_.rejected_results), static_cast<unsigned long long>(farm.resent_jobs),
+      static_cast<unsigned long long>(farm.quarantined_workers), static_cast<unsigned long long>(farm.banned_workers),
+      experiment_.run.output.c_str());
   changed_.notify_all();
 }
 
@@ -135,8 +136,8 @@ bool OptimizerNode::on_get_corrected_archive(extract_qd::GetCorrectedArchive::Re
                                             [&] { return run_->finished(*c) || !ros::ok(); });
     if (!finished || !run_->finished(*c)) {
       res.success = false;
-      res.message = "re-evaluations did not complete within correction_timeout (" +
-                    std::to_string(correction_timeout_s_) + " s)";
+      res.message =
+          "re-evaluations did not complete within correction_timeout (" + std::to_string(correction_timeout_s_) + " s)";
       return true;
     }
     corrected = run_->corrected(*c);

@@ -57,7 +57,8 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
     throw std::runtime_error("bag '" + bag_path + "' has no experiment_config message: record it with the run");
   const std::string farm_text = first_string(bag, "farm_config");
   if (farm_text.empty())
-    throw std::runtime_error("bag '" + bag_path + "' has no farm_config message: it was not recorded by the optimizer's "
+    throw std::runtime_error("bag '" + bag_path +
+                             "' has no farm_config message: it was not recorded by the optimizer's "
                              "~record_bag (or by an older version)");
   YAML::Node root = YAML::Load(config_text);
   if (output.empty()) output = (std::filesystem::path(bag_path).parent_path() / "replay").string();
@@ -94,11 +95,12 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
       break;
     }
   }
-  if (run_id.empty()) throw std::runtime_error("bag '" + bag_path + "' holds no evaluation request (truncated or damaged)");
+  if (run_id.empty())
+    throw std::runtime_error("bag '" + bag_path + "' holds no evaluation request (truncated or damaged)");
 
   eqd::DistributedRun run(e, farm, key, run_id, eqd::DistributedRun::Mode::kReplay);
   eqd::RunOutput out;
-  std::set<std::uint64_t> requested;                          // batch ids seen in requests
+  std::set<std::uint64_t> requested;                                // batch ids seen in requests
   std::map<std::uint64_t, std::vector<eqd::ResultBatch>> deferred;  // results that came before their request
   auto note_generations = [&] {
     while (out.history.size() < run.algorithm().generation()) {
@@ -119,7 +121,8 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
     } else if (auto res = m.instantiate<extract_qd::EvaluationResults>()) {
       eqd::ResultBatch b = conv::from_msg(*res);
       // An external recorder may store a result before its request: wait for the request.
-      if (b.run_id == run_id && !requested.count(b.batch_id) && b.batch_id > (requested.empty() ? 0 : *requested.rbegin())) {
+      if (b.run_id == run_id && !requested.count(b.batch_id) &&
+          b.batch_id > (requested.empty() ? 0 : *requested.rbegin())) {
         deferred[b.batch_id].push_back(std::move(b));
         continue;
       }
@@ -148,11 +151,12 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
   eqd::Evaluator evaluator(e.task, e.run.threads);
   out.corrected = eqd::correct_in_process(e, run.algorithm().container(), evaluator);
   eqd::write_outputs(output, e, run.algorithm(), out);
-  std::printf("replayed %llu generations (%llu evaluations) from %s: corrected QD-score %.4f; %llu results rejected "
-              "as live; wrote %s/archive.csv\n",
-              static_cast<unsigned long long>(run.algorithm().generation()),
-              static_cast<unsigned long long>(run.algorithm().evaluations()), bag_path.c_str(), out.corrected.qd_score,
-              static_cast<unsigned long long>(out.rejected_results), output.c_str());
+  std::printf(
+      "replayed %llu generations (%llu evaluations) from %s: corrected QD-score %.4f; %llu results rejected "
+      "as live; wrote %s/archive.csv\n",
+      static_cast<unsigned long long>(run.algorithm().generation()),
+      static_cast<unsigned long long>(run.algorithm().evaluations()), bag_path.c_str(), out.corrected.qd_score,
+      static_cast<unsigned long long>(out.rejected_results), output.c_str());
   return 0;
 }
 
@@ -191,7 +195,10 @@ int main(int argc, char** argv) {
   try {
     return replay(bag, output, threads, partial, key_file);
   } catch (const rosbag::BagException& e) {
-    std::fprintf(stderr, "eqd_replay: cannot read bag '%s': %s (a bag cut short by a crash may be repaired with `rosbag reindex`)\n", bag.c_str(), e.what());
+    std::fprintf(
+        stderr,
+        "eqd_replay: cannot read bag '%s': %s (a bag cut short by a crash may be repaired with `rosbag reindex`)\n",
+        bag.c_str(), e.what());
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "eqd_replay: bad configuration in bag '%s': %s\n", bag.c_str(), e.what());
     return 2;

@@ -38,7 +38,8 @@ class SimulatorNode {
     threads_ = eqd::resolve_thread_count(static_cast<std::size_t>(threads));
     double rate = 2.0;
     private_nh.param("heartbeat_rate", rate, 2.0);
-    if (!(rate > 0)) throw std::invalid_argument("parameter '" + private_nh.resolveName("heartbeat_rate") + "' must be > 0");
+    if (!(rate > 0))
+      throw std::invalid_argument("parameter '" + private_nh.resolveName("heartbeat_rate") + "' must be > 0");
     private_nh.param<std::string>("task", expected_task_, "");
     int subscribers = 1;
     private_nh.param("min_result_subscribers", subscribers, 1);
@@ -58,8 +59,8 @@ class SimulatorNode {
     status_pub_ = nh_.advertise<extract_qd::WorkerStatus>("worker_status", 10);
     config_sub_ = nh_.subscribe("experiment_config", 1, &SimulatorNode::on_config, this);
     refusals_sub_ = nh_.subscribe("worker_refusals", 10, &SimulatorNode::on_refusal, this);
-    requests_sub_ = nh_.subscribe("evaluation_requests", 256, &SimulatorNode::on_request, this,
-                                  ros::TransportHints().tcpNoDelay());
+    requests_sub_ =
+        nh_.subscribe("evaluation_requests", 256, &SimulatorNode::on_request, this, ros::TransportHints().tcpNoDelay());
     heartbeat_ = nh_.createWallTimer(ros::WallDuration(1.0 / rate), [this](const ros::WallTimerEvent&) { beat(); });
     worker_ = std::thread([this] { work(); });
     if (master_period > 0.0)
@@ -99,7 +100,8 @@ class SimulatorNode {
       eqd::check_raw_limits(root, eqd::machine_limits());
       std::shared_ptr<eqd::Task> task = eqd::make_experiment_task(root["task"], "task");
       if (task->external()) {
-        ROS_ERROR("simulator %s: %s", name_.c_str(), eqd::external_task_refusal(task->spec().name, "simulator_node").c_str());
+        ROS_ERROR("simulator %s: %s", name_.c_str(),
+                  eqd::external_task_refusal(task->spec().name, "simulator_node").c_str());
         return;
       }
       if (!expected_task_.empty() && task->spec().name != expected_task_) {
@@ -120,7 +122,8 @@ class SimulatorNode {
   }
 
   void on_refusal(const extract_qd::WorkerRefusal::ConstPtr& msg) {
-    if (msg->worker_id == name_) ROS_ERROR("simulator %s: the optimiser refuses this worker: %s", name_.c_str(), msg->reason.c_str());
+    if (msg->worker_id == name_)
+      ROS_ERROR("simulator %s: the optimiser refuses this worker: %s", name_.c_str(), msg->reason.c_str());
   }
 
   void on_request(const extract_qd::EvaluationRequest::ConstPtr& msg) {

@@ -9,8 +9,8 @@ namespace eqd {
 
 void viridis(double t, std::uint8_t rgb[3]) {
   // Nine samples of matplotlib's viridis, linearly interpolated.
-  static const double kAnchors[9][3] = {{68, 1, 84},    {71, 44, 122},  {59, 81, 139},  {44, 113, 142}, {33, 144, 141},
-                                        {39, 173, 129}, {92, 200, 99},  {170, 220, 50}, {253, 231, 37}};
+  static const double kAnchors[9][3] = {{68, 1, 84},    {71, 44, 122}, {59, 81, 139},  {44, 113, 142}, {33, 144, 141},
+                                        {39, 173, 129}, {92, 200, 99}, {170, 220, 50}, {253, 231, 37}};
   if (!(t > 0.0)) t = 0.0;  // NaN too
   if (t > 1.0) t = 1.0;
   const double x = t * 8.0;

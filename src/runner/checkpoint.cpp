@@ -123,8 +123,9 @@ void load_checkpoint(const std::string& path, ExtractQD& algorithm, CheckpointHi
         throw std::invalid_argument("checkpoint '" + path + "' has format version " + std::string(1, version) +
                                     ", this build reads version " + std::string(1, mine) +
                                     " (written by another version of extract_qd, or damaged)");
-      throw damaged("its SHA-256 checksum does not match its contents (the file changed after it was written: "
-                    "a bad disk, an interrupted copy, an edit)");
+      throw damaged(
+          "its SHA-256 checksum does not match its contents (the file changed after it was written: "
+          "a bad disk, an interrupted copy, an edit)");
     }
     if (version != mine)  // intact, but another format (a future one with the same trailer)
       throw std::invalid_argument("checkpoint '" + path + "' has format version " + std::string(1, version) +
@@ -140,7 +141,8 @@ void load_checkpoint(const std::string& path, ExtractQD& algorithm, CheckpointHi
   try {
     const std::string stored_fingerprint = binary::get_string(in);
     if (stored_fingerprint != fingerprint)
-      throw std::invalid_argument("checkpoint '" + path + "' (intact: its checksum matches) was written by a different configuration:\n" +
+      throw std::invalid_argument("checkpoint '" + path +
+                                  "' (intact: its checksum matches) was written by a different configuration:\n" +
                                   stored_fingerprint + "\nthis run:\n" + fingerprint);
     algorithm.read_state(in);
     const auto n = get<std::uint64_t>(in);

@@ -37,7 +37,8 @@ class PoisonWorker final : public TaskWorker {
       r = EvaluationResult{};
       r.job_id = job_id;
       r.ok = false;
-      r.error = std::string("task.") + kPoisonKey + ": this task stepped no MuJoCo model (the key only works on "
+      r.error = std::string("task.") + kPoisonKey +
+                ": this task stepped no MuJoCo model (the key only works on "
                 "MuJoCo tasks)";
     }
     return r;

@@ -79,8 +79,8 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
   SentBatch& sb = it->second;
   if (sb.worker != b.worker)
     return refuse("wrong_worker", batch_name + " was sent to '" + sb.worker + "', not to '" + b.worker + "'");
-  if (health_.banned(b.worker)) return refuse("banned_worker", "worker '" + b.worker + "' is banned: " +
-                                                                   health_.find(b.worker)->reason);
+  if (health_.banned(b.worker))
+    return refuse("banned_worker", "worker '" + b.worker + "' is banned: " + health_.find(b.worker)->reason);
   if (sb.answered) return refuse("batch_answered", batch_name + " was answered already");
   sb.answered = true;
   if (mode_ == Mode::kLive) dispatcher_.answered(b.batch_id);
@@ -117,7 +117,8 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
       continue;
     }
     if (rr.status != kResultOk && rr.status != kResultFailed) {
-      reject(report, b.worker, "bad_status", job + " has unknown status " + std::to_string(rr.status), by_reason, shown);
+      reject(report, b.worker, "bad_status", job + " has unknown status " + std::to_string(rr.status), by_reason,
+             shown);
       malformed = true;
       continue;
     }
@@ -151,14 +152,16 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
   worker.results_rejected += report.rejected;
   if (report.rejected > shown) {
     std::string summary;
-    for (const auto& [reason, count] : by_reason) summary += (summary.empty() ? "" : ", ") + reason + " x" + std::to_string(count);
+    for (const auto& [reason, count] : by_reason)
+      summary += (summary.empty() ? "" : ", ") + reason + " x" + std::to_string(count);
     log(LogLevel::kWarn, "rejected " + std::to_string(report.rejected) + " results from " + b.worker + " in " +
                              batch_name + ": " + summary);
   }
   if (malformed) {
     ++worker.rejected;
     std::string summary;
-    for (const auto& [reason, count] : by_reason) summary += (summary.empty() ? "" : ", ") + reason + " x" + std::to_string(count);
+    for (const auto& [reason, count] : by_reason)
+      summary += (summary.empty() ? "" : ", ") + reason + " x" + std::to_string(count);
     health_.fault(b.worker, "malformed results in " + batch_name + " (" + summary + ")", now);
   } else if (on_time && !any_failed) {
     // A batch with failures is neutral: honest failures are no fault, but a worker that fails
@@ -194,7 +197,8 @@ ReceiveReport DistributedRun::receive_probe(const SentBatch& sb, const ResultBat
     } else if (it->status != kResultOk) {
       why = it->status == kResultFailed ? "reported its job as failed" : "an unknown status";
     } else if (it->result.fitness.size() != job.samples || it->result.descriptors.size() != job.samples * dim ||
-               !std::all_of(it->result.fitness.begin(), it->result.fitness.end(), [](double v) { return std::isfinite(v); }) ||
+               !std::all_of(it->result.fitness.begin(), it->result.fitness.end(),
+                            [](double v) { return std::isfinite(v); }) ||
                !std::all_of(it->result.descriptors.begin(), it->result.descriptors.end(),
                             [](double v) { return std::isfinite(v); }) ||
                it->result.trajectories.size() != (job.record_transitions ? job.samples : 0u)) {
@@ -206,8 +210,10 @@ ReceiveReport DistributedRun::receive_probe(const SentBatch& sb, const ResultBat
   report.accepted = why.empty() ? b.results.size() : 0;
   report.rejected = b.results.size() - report.accepted;
   if (why.empty()) {
-    health_.good(b.worker, "probe batch " + std::to_string(b.batch_id) + " answered well in " +
-                               std::to_string(now - sb.sent).substr(0, 5) + " s", now);
+    health_.good(b.worker,
+                 "probe batch " + std::to_string(b.batch_id) + " answered well in " +
+                     std::to_string(now - sb.sent).substr(0, 5) + " s",
+                 now);
   } else {
     health_.probe_failed(b.worker, why, now);
   }
@@ -218,7 +224,8 @@ void DistributedRun::record_sent(const RequestBatch& r) {
   if (mode_ != Mode::kReplay) throw std::logic_error("record_sent() is for replays");
   if (r.run_id != run_id_) return;  // another run's traffic
   if (key_.enabled() && !key_.verify(r))
-    throw std::runtime_error("request batch " + std::to_string(r.batch_id) + "'s tag does not verify with this key "
+    throw std::runtime_error("request batch " + std::to_string(r.batch_id) +
+                             "'s tag does not verify with this key "
                              "(another --key-file than the run's, or the bag is damaged)");
   highest_batch_ = std::max(highest_batch_, r.batch_id);
   std::vector<const Job*> jobs;
@@ -230,7 +237,8 @@ void DistributedRun::record_sent(const RequestBatch& r) {
   }
   if (!round_open()) {
     if (!algorithm_->generation_open() && algorithm_->generation() >= experiment_.run.generations)
-      throw std::runtime_error("batch " + std::to_string(r.batch_id) + " asks for jobs after the run's last generation");
+      throw std::runtime_error("batch " + std::to_string(r.batch_id) +
+                               " asks for jobs after the run's last generation");
     open_round();
   }
   SentBatch sb;
@@ -240,14 +248,14 @@ void DistributedRun::record_sent(const RequestBatch& r) {
     const Job* mine = algorithm_->find_job(j->id);
     const auto e = entries_.find(j->id);
     if (!mine || e == entries_.end())
-      throw std::runtime_error("batch " + std::to_string(r.batch_id) + " sends job " + std::to_string(j->id) +
-                               ", which the replayed run does not have open (the bag does not match its configuration)");
-    const bool same = mine->samples == j->samples && mine->noise_seed == j->noise_seed &&
-                      mine->genotype.size() == j->genotype.size() &&
-                      std::equal(mine->genotype.data(), mine->genotype.data() + mine->genotype.size(),
-                                 j->genotype.data()) &&
-                      mine->perturbation_sigma == j->perturbation_sigma &&
-                      mine->record_transitions == j->record_transitions;
+      throw std::runtime_error(
+          "batch " + std::to_string(r.batch_id) + " sends job " + std::to_string(j->id) +
+          ", which the replayed run does not have open (the bag does not match its configuration)");
+    const bool same =
+        mine->samples == j->samples && mine->noise_seed == j->noise_seed &&
+        mine->genotype.size() == j->genotype.size() &&
+        std::equal(mine->genotype.data(), mine->genotype.data() + mine->genotype.size(), j->genotype.data()) &&
+        mine->perturbation_sigma == j->perturbation_sigma && mine->record_transitions == j->record_transitions;
     if (!same)
       throw std::runtime_error("job " + std::to_string(j->id) +
                                " differs from the recorded request: the bag does not match its configuration");

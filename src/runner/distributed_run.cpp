@@ -30,7 +30,8 @@ void FarmConfig::validate(const std::string& prefix) const {
     throw std::invalid_argument("parameter '" + prefix + "worker_timeout' must be > 0");
   if (!(dispatch.result_timeout_s > 0) || !std::isfinite(dispatch.result_timeout_s))
     throw std::invalid_argument("parameter '" + prefix + "result_timeout' must be > 0");
-  if (dispatch.chunks_per_worker < 1) throw std::invalid_argument("parameter '" + prefix + "chunks_per_worker' must be >= 1");
+  if (dispatch.chunks_per_worker < 1)
+    throw std::invalid_argument("parameter '" + prefix + "chunks_per_worker' must be >= 1");
   if (dispatch.max_attempts < 1) throw std::invalid_argument("parameter '" + prefix + "max_attempts' must be >= 1");
   if (!(audit_fraction >= 0.0 && audit_fraction <= 1.0))
     throw std::invalid_argument("parameter '" + prefix + "audit_fraction' must lie in [0, 1]");
@@ -172,8 +173,8 @@ void DistributedRun::heartbeat(const Heartbeat& hb, double now) {
   }
   if (hb.descriptor_size != spec.descriptor.dimension()) {
     refuse_worker(hb.worker, "descriptor", now,
-                  "it announces descriptor_size " + std::to_string(hb.descriptor_size) + ", task '" + task +
-                      "' has " + std::to_string(spec.descriptor.dimension()) + " descriptor dimensions");
+                  "it announces descriptor_size " + std::to_string(hb.descriptor_size) + ", task '" + task + "' has " +
+                      std::to_string(spec.descriptor.dimension()) + " descriptor dimensions");
     return;
   }
   if (key_.enabled()) {
@@ -260,7 +261,7 @@ void DistributedRun::open_round() {
 }
 
 std::shared_ptr<const DistributedRun::Correction> DistributedRun::start_correction(std::uint64_t reevaluations,
-                                                                                  bool noise_free) {
+                                                                                   bool noise_free) {
   auto c = std::make_shared<Correction>();
   c->tag = next_correction_tag_++;
   c->reevaluations = noise_free ? 1 : reevaluations;
@@ -318,7 +319,8 @@ std::vector<RequestBatch> DistributedRun::publish(const std::vector<Assignment>&
                                                   BatchPurpose purpose) {
   std::vector<RequestBatch> out;
   for (const Assignment& a : assignments) {
-    const BatchPurpose p = purpose == BatchPurpose::kProbe ? purpose : (a.copy ? BatchPurpose::kCopy : BatchPurpose::kWork);
+    const BatchPurpose p =
+        purpose == BatchPurpose::kProbe ? purpose : (a.copy ? BatchPurpose::kCopy : BatchPurpose::kWork);
     RequestBatch r;
     r.run_id = run_id_;
     r.worker = a.worker;
@@ -382,8 +384,8 @@ void DistributedRun::update_deadlines() {
     const double start = std::max(b.sent, progressed);
     const bool beyond_timeout = per_sample > 0.0 || start > b.sent;
     if (!config_.health.enabled && !beyond_timeout) continue;  // the dispatcher's result_timeout
-    double deadline = config_.health.enabled ? health_.deadline(b.worker, start, jobs)
-                                             : start + config_.dispatch.result_timeout_s;
+    double deadline =
+        config_.health.enabled ? health_.deadline(b.worker, start, jobs) : start + config_.dispatch.result_timeout_s;
     // The task's own deadline per sample, for every sample the worker has before this batch ends.
     if (per_sample > 0.0) deadline = std::max(deadline, start + per_sample * static_cast<double>(samples));
     if (beyond_timeout) {
@@ -434,8 +436,8 @@ void DistributedRun::handle_exhausted(double) {
       dispatcher_.reopen(id);
       continue;
     }
-    const std::string why = "no valid answer from any worker after " + std::to_string(config_.dispatch.max_attempts) +
-                            " attempts";
+    const std::string why =
+        "no valid answer from any worker after " + std::to_string(config_.dispatch.max_attempts) + " attempts";
     log(LogLevel::kError, "job " + std::to_string(id) + " got " + why + "; counted as a failed evaluation");
     decisions_.push_back({FarmDecision::Kind::kGiveUp, id, why});
     settle_failed(e, why);

@@ -27,9 +27,9 @@ struct DistributedRun::Correction {
 };
 
 struct DistributedRun::Group {
-  bool round = true;                        // an algorithm round, else a correction
-  std::shared_ptr<Correction> correction;   // corrections only
-  std::vector<std::uint64_t> job_ids;       // ascending
+  bool round = true;                       // an algorithm round, else a correction
+  std::shared_ptr<Correction> correction;  // corrections only
+  std::vector<std::uint64_t> job_ids;      // ascending
   std::size_t unsettled = 0;
 };
 
@@ -39,19 +39,19 @@ struct DistributedRun::Entry {
   Group* group = nullptr;
   std::size_t index = 0;  // position in a correction's jobs
   bool audited = false;
-  std::vector<Answer> answers;         // valid answers, one per worker, in arrival order
-  std::vector<bool> judged;            // aligned: the worker was told off already
+  std::vector<Answer> answers;  // valid answers, one per worker, in arrival order
+  std::vector<bool> judged;     // aligned: the worker was told off already
   bool settled = false;
-  bool failed = false;                 // settled as a failure with no answer behind it
+  bool failed = false;  // settled as a failure with no answer behind it
   std::string failure;
-  std::size_t value = kNone;           // the settling answer
-  std::set<std::string> holders;       // workers with an open batch holding the job
-  std::set<std::string> asked;         // every worker it was sent to (copies go elsewhere)
+  std::size_t value = kNone;      // the settling answer
+  std::set<std::string> holders;  // workers with an open batch holding the job
+  std::set<std::string> asked;    // every worker it was sent to (copies go elsewhere)
   std::size_t queued_copies = 0;
   std::size_t copies_sent = 0;
   bool primary_exhausted = false;
   bool conflict = false;
-  double conflict_since = 0.0;         // when its answers first disagreed
+  double conflict_since = 0.0;  // when its answers first disagreed
   bool answered_by(const std::string& worker) const {
     for (const Answer& a : answers)
       if (a.worker == worker) return true;
@@ -64,13 +64,13 @@ struct DistributedRun::SentBatch {
   double sent = 0.0;
   std::vector<std::uint64_t> job_ids;
   BatchPurpose purpose = BatchPurpose::kWork;
-  bool late = false;      // missed its deadline (it may still be answered)
-  bool answered = false;  // its worker answered it: a second answer is refused
-  bool closed = false;    // every job settled: an answer now only tells how fast the worker was
+  bool late = false;            // missed its deadline (it may still be answered)
+  bool answered = false;        // its worker answered it: a second answer is refused
+  bool closed = false;          // every job settled: an answer now only tells how fast the worker was
   std::vector<Job> probe_jobs;  // a probe's jobs, to judge its answer after they settled elsewhere
-  std::uint64_t samples = 0;     // samples asked in the batch (the task's per-sample deadline)
-  std::uint64_t progress = 0;    // the worker's last progress count on it
-  double progress_at = -1e300;   // when that count last grew: its deadline runs from then
+  std::uint64_t samples = 0;    // samples asked in the batch (the task's per-sample deadline)
+  std::uint64_t progress = 0;   // the worker's last progress count on it
+  double progress_at = -1e300;  // when that count last grew: its deadline runs from then
 };
 
 // Two answers are the same value: both failures, or bit-identical samples and transitions.

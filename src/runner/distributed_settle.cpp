@@ -163,15 +163,18 @@ void DistributedRun::evaluate(Entry& e, double now) {
     const std::string job = "job " + std::to_string(e.job_id);
     if (value_ok && !e.answers[i].result.ok) {
       ++health_.record(w).false_failures;
-      health_.fault(w, "reported " + job + " as failed (" + e.answers[i].result.error + ") but " +
-                           e.answers[rep[chosen]].worker + " evaluated it", now);
+      health_.fault(w,
+                    "reported " + job + " as failed (" + e.answers[i].result.error + ") but " +
+                        e.answers[rep[chosen]].worker + " evaluated it",
+                    now);
     } else if (support[chosen] >= 2) {
       std::string majority;
       for (std::size_t j = 0; j < e.answers.size(); ++j)
         if (klass[j] == chosen) majority += (majority.empty() ? "" : " and ") + e.answers[j].worker;
-      pending_bans_.push_back({w, std::string("its answer to ") + job + (value_ok ? " differs from the bit-identical samples of "
-                                                                                  : " contradicts the failure seen by ") +
-                                      majority});
+      pending_bans_.push_back(
+          {w, std::string("its answer to ") + job +
+                  (value_ok ? " differs from the bit-identical samples of " : " contradicts the failure seen by ") +
+                  majority});
     }
   }
 }
@@ -257,10 +260,13 @@ void DistributedRun::handle_unplaced(double now) {
     } else if (disagreement_pending(e, now)) {
       copy_retry_.insert(id);
       log_throttled(LogLevel::kWarn, "tie", now, 10.0,
-                    "answers for job " + std::to_string(id) + " disagree and no third worker is there to settle it; "
-                    "waiting up to result_timeout for one");
+                    "answers for job " + std::to_string(id) +
+                        " disagree and no third worker is there to settle it; "
+                        "waiting up to result_timeout for one");
     } else {
-      waive(e, std::string("no other worker can ") + (e.conflict ? "settle its disagreement" : e.audited ? "audit it" : "confirm it"));
+      waive(e, std::string("no other worker can ") + (e.conflict  ? "settle its disagreement"
+                                                      : e.audited ? "audit it"
+                                                                  : "confirm it"));
     }
   }
 }
@@ -292,11 +298,12 @@ void DistributedRun::ban(const std::string& worker, const std::string& why, doub
   }
   const auto applied = applied_unverified_.find(worker);
   const std::uint64_t earlier = applied == applied_unverified_.end() ? 0 : applied->second;
-  log(LogLevel::kWarn, "banned worker " + worker + ": " + why + ". Its " + std::to_string(discarded) +
-                           " answers in open rounds are discarded (" + std::to_string(resent) + " jobs sent again); " +
-                           (earlier == 0 ? std::string("none of its answers was applied unchecked before")
-                                         : std::to_string(earlier) + " of its unaudited answers were applied in earlier "
-                                                                     "rounds before it was caught"));
+  log(LogLevel::kWarn,
+      "banned worker " + worker + ": " + why + ". Its " + std::to_string(discarded) +
+          " answers in open rounds are discarded (" + std::to_string(resent) + " jobs sent again); " +
+          (earlier == 0 ? std::string("none of its answers was applied unchecked before")
+                        : std::to_string(earlier) + " of its unaudited answers were applied in earlier "
+                                                    "rounds before it was caught"));
 }
 
 std::string DistributedRun::describe_unsettled(std::size_t limit) const {
@@ -363,7 +370,8 @@ void DistributedRun::finish_group(Group& g, double) {
                                std::to_string(o.job_id) + ": " + o.reason);
   } else {
     Correction& c = *g.correction;
-    for (std::size_t k = 0; k < g.job_ids.size(); ++k) c.results[entries_.at(g.job_ids[k])->index] = std::move(results[k]);
+    for (std::size_t k = 0; k < g.job_ids.size(); ++k)
+      c.results[entries_.at(g.job_ids[k])->index] = std::move(results[k]);
     c.finished = true;
     if (final_run_correction_.get() == &c) {
       final_ = corrected(c);

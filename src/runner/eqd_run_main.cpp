@@ -58,21 +58,36 @@ Arguments parse(int argc, char** argv) {
     }
     if (i + 1 >= argc) throw std::invalid_argument("option " + flag + " needs a value");
     const std::string value = argv[++i];
-    if (flag == "--task") a.request.task = value;
-    else if (flag == "--algorithm") a.request.algorithm = value;
-    else if (flag == "--config") a.request.config_file = value;
-    else if (flag == "--set") a.request.overrides.push_back(value);
-    else if (flag == "--seed") a.flag_overrides.push_back("run.seed=" + value);
-    else if (flag == "--generations") a.flag_overrides.push_back("run.generations=" + value);
-    else if (flag == "--sampling-size") a.flag_overrides.push_back("algorithm.sampling_size=" + value);
-    else if (flag == "--reevaluations") a.flag_overrides.push_back("run.reevaluations=" + value);
-    else if (flag == "--threads") a.flag_overrides.push_back("run.threads=" + value);
-    else if (flag == "--output") a.flag_overrides.push_back("run.output=" + value);
-    else if (flag == "--checkpoint-every") a.flag_overrides.push_back("run.checkpoint_every=" + value);
-    else if (flag == "--resume") a.flag_overrides.push_back("run.resume_from=" + value);
-    else if (flag == "--evaluate") a.evaluate = value;
-    else if (flag == "--samples") a.samples = value;
-    else throw std::invalid_argument("unknown option " + flag + "\n" + kUsage);
+    if (flag == "--task")
+      a.request.task = value;
+    else if (flag == "--algorithm")
+      a.request.algorithm = value;
+    else if (flag == "--config")
+      a.request.config_file = value;
+    else if (flag == "--set")
+      a.request.overrides.push_back(value);
+    else if (flag == "--seed")
+      a.flag_overrides.push_back("run.seed=" + value);
+    else if (flag == "--generations")
+      a.flag_overrides.push_back("run.generations=" + value);
+    else if (flag == "--sampling-size")
+      a.flag_overrides.push_back("algorithm.sampling_size=" + value);
+    else if (flag == "--reevaluations")
+      a.flag_overrides.push_back("run.reevaluations=" + value);
+    else if (flag == "--threads")
+      a.flag_overrides.push_back("run.threads=" + value);
+    else if (flag == "--output")
+      a.flag_overrides.push_back("run.output=" + value);
+    else if (flag == "--checkpoint-every")
+      a.flag_overrides.push_back("run.checkpoint_every=" + value);
+    else if (flag == "--resume")
+      a.flag_overrides.push_back("run.resume_from=" + value);
+    else if (flag == "--evaluate")
+      a.evaluate = value;
+    else if (flag == "--samples")
+      a.samples = value;
+    else
+      throw std::invalid_argument("unknown option " + flag + "\n" + kUsage);
   }
   for (const auto& o : a.flag_overrides) a.request.overrides.push_back(o);
   if (a.request.task.empty()) throw std::invalid_argument(std::string("--task is required\n") + kUsage);
@@ -122,8 +137,7 @@ int evaluate_one(const Arguments& a) {
     throw std::invalid_argument("--samples: '" + a.samples + "' is not a whole number in [1, 1000000]");
   auto worker = e.task->make_worker();
   const std::uint64_t noise_seed = eqd::purpose_seed(e.run.seed, eqd::SeedPurpose::kNoisyProbe);
-  const eqd::EvaluationResult noisy =
-      worker->evaluate(1, genotype, static_cast<std::uint32_t>(samples), noise_seed);
+  const eqd::EvaluationResult noisy = worker->evaluate(1, genotype, static_cast<std::uint32_t>(samples), noise_seed);
   if (!noisy.ok) throw std::runtime_error("evaluation failed: " + noisy.error);
   const eqd::Vector noisy_d =
       Eigen::Map<const eqd::Vector>(noisy.descriptors.data(), static_cast<Eigen::Index>(noisy.descriptors.size()));
@@ -142,7 +156,8 @@ int evaluate_one(const Arguments& a) {
   std::cout << ", \"noisy\": {\"fitness\": " << noisy.fitness[0]
             << ", \"descriptor\": " << json_vector(noisy_d.head(dims)) << "}";
   if (samples > 1) {
-    std::cout << ", \"samples\": {\"fitness\": " << json_vector(Eigen::Map<const eqd::Vector>(noisy.fitness.data(), static_cast<Eigen::Index>(samples)))
+    std::cout << ", \"samples\": {\"fitness\": "
+              << json_vector(Eigen::Map<const eqd::Vector>(noisy.fitness.data(), static_cast<Eigen::Index>(samples)))
               << ", \"descriptors\": [";
     for (Eigen::Index s = 0; s < static_cast<Eigen::Index>(samples); ++s)
       std::cout << (s ? ", " : "") << json_vector(noisy_d.segment(s * dims, dims));
@@ -200,12 +215,12 @@ int run(const Arguments& a) {
     if (const eqd::PolicyGradientLearner* l = algorithm.learner())
       std::snprintf(learner, sizeof(learner), "  critic loss %.3g (%zu transitions)",
                     algorithm.last_training().last_critic_loss, l->buffer_size());
-    std::fprintf(stderr, "%sgen %llu/%llu  evals %llu  QD %.2f  cov %.1f%%  max %.4f  samples %.1f  %.0f evals/s  ETA %.0fs%s%s",
-                 tty ? "\r" : "", static_cast<unsigned long long>(p.metrics.generation + 1),
-                 static_cast<unsigned long long>(p.generations_total),
-                 static_cast<unsigned long long>(p.metrics.evaluations), p.metrics.illusory_qd_score,
-                 100.0 * p.metrics.coverage, p.metrics.max_fitness, p.metrics.average_samples, rate, left, learner,
-                 tty ? (last ? "\n" : "  ") : "\n");
+    std::fprintf(
+        stderr, "%sgen %llu/%llu  evals %llu  QD %.2f  cov %.1f%%  max %.4f  samples %.1f  %.0f evals/s  ETA %.0fs%s%s",
+        tty ? "\r" : "", static_cast<unsigned long long>(p.metrics.generation + 1),
+        static_cast<unsigned long long>(p.generations_total), static_cast<unsigned long long>(p.metrics.evaluations),
+        p.metrics.illusory_qd_score, 100.0 * p.metrics.coverage, p.metrics.max_fitness, p.metrics.average_samples, rate,
+        left, learner, tty ? (last ? "\n" : "  ") : "\n");
   };
   eqd::RunOutput resumed = eqd::resume_if_requested(e, algorithm);
   if (!e.run.resume_from.empty())
@@ -213,11 +228,12 @@ int run(const Arguments& a) {
                  static_cast<unsigned long long>(algorithm.generation()));
   const eqd::RunOutput out = eqd::run_in_process(e, algorithm, evaluator, progress, std::move(resumed));
   eqd::write_outputs(e.run.output, e, algorithm, out);
-  std::printf("corrected QD-score %.4f (coverage %.1f%%, max fitness %.4f; illusory QD-score %.4f, average samples %.1f)"
-              " in %.1f s; wrote %s/summary.json\n",
-              out.corrected.qd_score, 100.0 * out.corrected.coverage, out.corrected.max_fitness,
-              out.history.back().illusory_qd_score, out.history.back().average_samples,
-              out.optimisation_s + out.correction_s, e.run.output.c_str());
+  std::printf(
+      "corrected QD-score %.4f (coverage %.1f%%, max fitness %.4f; illusory QD-score %.4f, average samples %.1f)"
+      " in %.1f s; wrote %s/summary.json\n",
+      out.corrected.qd_score, 100.0 * out.corrected.coverage, out.corrected.max_fitness,
+      out.history.back().illusory_qd_score, out.history.back().average_samples, out.optimisation_s + out.correction_s,
+      e.run.output.c_str());
   return 0;
 }
 

@@ -24,7 +24,8 @@ std::string named_file(const std::string& kind, const std::string& name) {
   if (name.empty()) throw std::invalid_argument("no " + kind + " given");
   // A task file of another package (a task plugin's), given by its path.
   const std::string suffix = ".yaml";
-  if (kind == "task" && name.size() > suffix.size() && name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+  if (kind == "task" && name.size() > suffix.size() &&
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
     if (!std::filesystem::exists(name)) throw std::invalid_argument("task file '" + name + "' does not exist");
     return name;
   }

@@ -126,8 +126,8 @@ MessageKey MessageKey::from_file(const std::string& path, const std::string& wha
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument("parameter '" + what + "': cannot read the key file '" + path + "'");
   std::string secret((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  while (!secret.empty() && (secret.back() == '\n' || secret.back() == '\r' || secret.back() == ' ' ||
-                             secret.back() == '\t'))
+  while (!secret.empty() &&
+         (secret.back() == '\n' || secret.back() == '\r' || secret.back() == ' ' || secret.back() == '\t'))
     secret.pop_back();
   if (secret.size() < 16)
     throw std::invalid_argument("parameter '" + what + "': the key in '" + path + "' has " +

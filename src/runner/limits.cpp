@@ -78,7 +78,8 @@ void check_raw_limits(const YAML::Node& root, const ResourceLimits& limits) {
   if (run && run.IsMap() && as_number(run["threads"], v) && v > static_cast<long double>(limits.max_threads))
     throw std::invalid_argument("config key 'run.threads' = " + number(v) + " exceeds " +
                                 std::to_string(limits.max_threads) + " evaluation threads (16 per core on this " +
-                                std::to_string(cores()) + "-core machine, at least 64): each thread holds its own "
+                                std::to_string(cores()) +
+                                "-core machine, at least 64): each thread holds its own "
                                 "simulator; use 0 for one per core");
   const YAML::Node task = tree["task"];
   if (!task || !task.IsMap()) return;
@@ -167,15 +168,17 @@ void check_experiment_limits(const Experiment& e, const ResourceLimits& limits) 
   };
   std::string key, why;
   if (archive >= generation && archive >= correction) {
-    key = largest({{cells / 4096.0L, "task.cells_per_dimension"}, {depth / 64.0L, "algorithm.depth"},
-                   {genes / 100000.0L, gene_key.c_str()}, {buffer / 1000.0L, "algorithm.sample_buffer_size"}});
+    key = largest({{cells / 4096.0L, "task.cells_per_dimension"},
+                   {depth / 64.0L, "algorithm.depth"},
+                   {genes / 100000.0L, gene_key.c_str()},
+                   {buffer / 1000.0L, "algorithm.sample_buffer_size"}});
     why = "the archive of " + number(cells) + " cells x algorithm.depth " + number(depth) + " individuals of " +
           number(genes) + " genes with up to algorithm.sample_buffer_size " + number(buffer) + " samples of " +
           number(1 + dim) + " values needs up to " + human_bytes(archive);
   } else if (generation >= correction) {
     key = largest({{samples_per_gen / 100000.0L, "algorithm.sampling_size"}, {genes / 100000.0L, gene_key.c_str()}});
-    why = "one generation of algorithm.sampling_size " + number(samples_per_gen) + " evaluations of " +
-          number(genes) + "-gene genotypes needs up to " + human_bytes(generation);
+    why = "one generation of algorithm.sampling_size " + number(samples_per_gen) + " evaluations of " + number(genes) +
+          "-gene genotypes needs up to " + human_bytes(generation);
   } else {
     key = "run.reevaluations";
     why = "the corrected archive's run.reevaluations " + number(static_cast<long double>(e.run.reevaluations)) +

@@ -75,7 +75,8 @@ void write_archive_csv(const std::string& path, const GridContainer& container) 
       csv << c << ',' << rank << ',' << who.id << ',' << who.parent_id << ',' << who.birth_generation << ','
           << exact(who.estimates.fitness) << ',' << exact(who.estimates.fitness_median) << ','
           << exact(who.estimates.fitness_mean);
-      for (Eigen::Index d = 0; d < who.estimates.descriptor.size(); ++d) csv << ',' << exact(who.estimates.descriptor[d]);
+      for (Eigen::Index d = 0; d < who.estimates.descriptor.size(); ++d)
+        csv << ',' << exact(who.estimates.descriptor[d]);
       csv << ',' << exact(who.estimates.descriptor_spread) << ',' << who.samples.total_received() << ',';
       for (Eigen::Index g = 0; g < who.genotype.size(); ++g) csv << (g ? " " : "") << exact(who.genotype[g]);
       csv << '\n';
@@ -94,7 +95,8 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
       const GenerationMetrics& m = output.history[i];
       csv << m.generation << ',' << m.evaluations << ',' << number(m.illusory_qd_score) << ',' << number(m.coverage)
           << ',' << number(m.max_fitness) << ',' << number(m.average_samples) << ','
-          << number(m.average_samples_received) << ',' << m.extracted << ',' << m.offspring << ',' << number(output.elapsed_s[i]) << '\n';
+          << number(m.average_samples_received) << ',' << m.extracted << ',' << m.offspring << ','
+          << number(output.elapsed_s[i]) << '\n';
     }
   }
   {
@@ -142,7 +144,7 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
          << "  \"corrected_with\": "
          << quoted(experiment.task->has_ground_truth() || experiment.task->evaluators_have_ground_truth()
                        ? "ground_truth"
-                                                       : std::to_string(experiment.run.reevaluations) + "_reevaluations")
+                       : std::to_string(experiment.run.reevaluations) + "_reevaluations")
          << ",\n"
          << "  \"corrected_qd_score\": " << number(output.corrected.qd_score) << ",\n"
          << "  \"corrected_coverage\": " << number(output.corrected.coverage) << ",\n"
@@ -155,10 +157,8 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
          << "  \"fitness_offset\": " << number(experiment.task->spec().fitness_offset) << ",\n"
          << "  \"rejected_results\": " << output.rejected_results << ",\n"
          << "  \"optimisation_s\": " << number(output.optimisation_s) << ",\n";
-    if (output.optimizer_busy_s >= 0.0)
-      json << "  \"optimizer_busy_s\": " << number(output.optimizer_busy_s) << ",\n";
-    json
-         << "  \"correction_s\": " << number(output.correction_s) << "\n"
+    if (output.optimizer_busy_s >= 0.0) json << "  \"optimizer_busy_s\": " << number(output.optimizer_busy_s) << ",\n";
+    json << "  \"correction_s\": " << number(output.correction_s) << "\n"
          << "}\n";
   }
 }

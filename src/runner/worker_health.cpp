@@ -104,12 +104,14 @@ void WorkerHealth::fault(const std::string& worker, const std::string& reason, d
     r.probe_interval = config_.probe_interval_s;
     r.next_probe = now + r.probe_interval;
     log(LogLevel::kWarn, "quarantined worker " + worker + " after " + std::to_string(r.consecutive_faults) +
-                             " faults in a row (last: " + reason + "): it gets no new batches until it answers a "
-                             "probe well (first probe in " + seconds(r.probe_interval) + ")");
+                             " faults in a row (last: " + reason +
+                             "): it gets no new batches until it answers a "
+                             "probe well (first probe in " +
+                             seconds(r.probe_interval) + ")");
     return;
   }
-  const double wait = std::min(config_.backoff_max_s,
-                               config_.backoff_s * std::pow(2.0, static_cast<double>(r.consecutive_faults - 1)));
+  const double wait =
+      std::min(config_.backoff_max_s, config_.backoff_s * std::pow(2.0, static_cast<double>(r.consecutive_faults - 1)));
   r.backoff_until = now + wait;
   log(LogLevel::kWarn, "worker " + worker + ": " + reason + " (fault " + std::to_string(r.consecutive_faults) + " of " +
                            std::to_string(config_.max_faults) + " before quarantine); no new batch for " +
@@ -122,8 +124,8 @@ void WorkerHealth::good(const std::string& worker, const std::string& how, doubl
   r.backoff_until = std::min(r.backoff_until, now);
   if (r.state == WorkerState::kQuarantined) {
     r.state = WorkerState::kActive;
-    log(LogLevel::kInfo, "worker " + worker + " answers well again (" + how + "): back in service after quarantine for " +
-                             r.reason);
+    log(LogLevel::kInfo,
+        "worker " + worker + " answers well again (" + how + "): back in service after quarantine for " + r.reason);
     r.reason.clear();
   }
 }

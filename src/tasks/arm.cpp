@@ -106,7 +106,8 @@ class ArmWorker final : public TaskWorker {
 
 ArmTask::ArmTask(ArmConfig config) : config_(std::move(config)) {
   if (config_.dofs < 1) throw std::invalid_argument("config key 'task.dofs' must be at least 1");
-  if (config_.cells_per_dimension < 1) throw std::invalid_argument("config key 'task.cells_per_dimension' must be >= 1");
+  if (config_.cells_per_dimension < 1)
+    throw std::invalid_argument("config key 'task.cells_per_dimension' must be >= 1");
   const auto n = static_cast<Eigen::Index>(config_.dofs);
   spec_.name = config_.name;
   spec_.genotype = {Vector::Zero(n), Vector::Ones(n)};

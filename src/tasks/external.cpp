@@ -63,7 +63,8 @@ ExternalTaskConfig ExternalTaskConfig::from_yaml(const YAML::Node& section, cons
                     "initial_genotype_upper", "descriptor_size", "descriptor_lower", "descriptor_upper",
                     "cells_per_dimension", "fitness_offset", "has_ground_truth", "evaluation_deadline", "evaluator"});
   ExternalTaskConfig c;
-  if (!r.has("name")) throw std::invalid_argument("config key '" + r.path("name") + "' is required: the task name evaluators announce");
+  if (!r.has("name"))
+    throw std::invalid_argument("config key '" + r.path("name") + "' is required: the task name evaluators announce");
   c.name = r.string("name", "");
   if (c.name.empty()) throw std::invalid_argument("config key '" + r.path("name") + "' must not be empty");
   for (const char* key : {"genotype_size", "descriptor_size", "cells_per_dimension"})
@@ -82,17 +83,19 @@ ExternalTaskConfig ExternalTaskConfig::from_yaml(const YAML::Node& section, cons
   const YAML::Node cells = section["cells_per_dimension"];
   if (cells.IsScalar()) {
     const std::uint64_t n = r.count("cells_per_dimension", 0, 1);
-    if (n > 1000000000ULL) throw std::invalid_argument("config key '" + r.path("cells_per_dimension") + "' is too large");
+    if (n > 1000000000ULL)
+      throw std::invalid_argument("config key '" + r.path("cells_per_dimension") + "' is too large");
     c.cells_per_dimension.assign(c.descriptor_size, static_cast<int>(n));
   } else {
     c.cells_per_dimension = r.integers("cells_per_dimension", {}, 1);
     if (c.cells_per_dimension.size() != c.descriptor_size)
-      throw std::invalid_argument("config key '" + r.path("cells_per_dimension") + "' has " +
-                                  std::to_string(c.cells_per_dimension.size()) + " values; it needs descriptor_size = " +
-                                  std::to_string(c.descriptor_size) + " (or one number for all)");
+      throw std::invalid_argument(
+          "config key '" + r.path("cells_per_dimension") + "' has " + std::to_string(c.cells_per_dimension.size()) +
+          " values; it needs descriptor_size = " + std::to_string(c.descriptor_size) + " (or one number for all)");
   }
   c.fitness_offset = r.real("fitness_offset", 0.0);
-  if (!std::isfinite(c.fitness_offset)) throw std::invalid_argument("config key '" + r.path("fitness_offset") + "' must be finite");
+  if (!std::isfinite(c.fitness_offset))
+    throw std::invalid_argument("config key '" + r.path("fitness_offset") + "' must be finite");
   c.has_ground_truth = r.boolean("has_ground_truth", false);
   c.evaluation_deadline = r.real_in("evaluation_deadline", 0.0, 0.0, 1e7);
   return c;
@@ -109,7 +112,8 @@ ExternalTask::ExternalTask(ExternalTaskConfig config) : config_(std::move(config
     throw std::invalid_argument("config key 'task.genotype_lower': bounds must have task.genotype_size values");
   if (config_.descriptor_lower.size() != d || config_.descriptor_upper.size() != d ||
       config_.cells_per_dimension.size() != config_.descriptor_size)
-    throw std::invalid_argument("config key 'task.descriptor_lower': bounds and cells must have task.descriptor_size values");
+    throw std::invalid_argument(
+        "config key 'task.descriptor_lower': bounds and cells must have task.descriptor_size values");
   spec_.name = config_.name;
   spec_.genotype = {config_.genotype_lower, config_.genotype_upper};
   spec_.initial_genotype = {config_.initial_lower, config_.initial_upper};
@@ -123,9 +127,14 @@ std::unique_ptr<TaskWorker> ExternalTask::make_worker() const {
 }
 
 std::string external_task_refusal(const std::string& task_name, const std::string& program) {
-  return "task '" + task_name + "' is external (task.kind: external): its evaluations come from evaluator nodes "
-         "that speak docs/protocol.md, and " + program + " has no evaluator for it. Run it through ROS: "
-         "roslaunch extract_qd experiment.launch task:=" + task_name + " workers:=0, then start your evaluators "
+  return "task '" + task_name +
+         "' is external (task.kind: external): its evaluations come from evaluator nodes "
+         "that speak docs/protocol.md, and " +
+         program +
+         " has no evaluator for it. Run it through ROS: "
+         "roslaunch extract_qd experiment.launch task:=" +
+         task_name +
+         " workers:=0, then start your evaluators "
          "(README, \"Evaluate on your own robot\")";
 }
 

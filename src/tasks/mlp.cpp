@@ -26,7 +26,10 @@ std::size_t Mlp::parameter_count(int inputs, const std::vector<int>& hidden, int
 }
 
 Mlp::Mlp(int inputs, std::vector<int> hidden, int outputs, HiddenActivation activation)
-    : inputs_(inputs), hidden_(std::move(hidden)), outputs_(outputs), activation_(activation),
+    : inputs_(inputs),
+      hidden_(std::move(hidden)),
+      outputs_(outputs),
+      activation_(activation),
       parameters_(parameter_count(inputs, hidden_, outputs)) {
   const std::vector<int> sizes = layer_sizes(inputs_, hidden_, outputs_);
   for (std::size_t l = 0; l + 1 < sizes.size(); ++l) {

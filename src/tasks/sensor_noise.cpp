@@ -79,24 +79,27 @@ SensorNoiseConfig sensor_noise_from_yaml(const YAML::Node& task_node, const std:
   const ConfigReader r = task.child("sensor_noise");  // throws naming the key unless a map
 
   // Keys every robot task has, then the ones that depend on what the robot senses and drives.
-  std::vector<std::string> known = {"angular_velocity", "angular_velocity_bias", "linear_velocity",
-                                    "linear_velocity_bias", "actuator_gain", "pose_measurement",
-                                    "tracking_position", "friction_scale", "mass_scale"};
+  std::vector<std::string> known = {"angular_velocity",     "angular_velocity_bias", "linear_velocity",
+                                    "linear_velocity_bias", "actuator_gain",         "pose_measurement",
+                                    "tracking_position",    "friction_scale",        "mass_scale"};
   struct Absent {
     std::vector<std::string> keys;
     bool present;
     std::string why;
   };
   const Absent optional[] = {
-      {{"joint_position", "joint_position_bias", "joint_velocity", "joint_velocity_bias"}, scope.joints,
-       "its controller reads no joint sensors (an open-loop gait; its servos' errors are " + r.path("actuator_position") +
-           ")"},
+      {{"joint_position", "joint_position_bias", "joint_velocity", "joint_velocity_bias"},
+       scope.joints,
+       "its controller reads no joint sensors (an open-loop gait; its servos' errors are " +
+           r.path("actuator_position") + ")"},
       {{"orientation", "orientation_bias"}, scope.orientation, "its controller reads no body orientation"},
       {{"body_position", "body_position_bias"}, scope.body_position, "its controller reads no body position"},
       {{"contact_flip"}, scope.contacts, "neither its controller nor its descriptor reads foot contacts"},
-      {{"actuator_torque"}, scope.torque_actuators,
+      {{"actuator_torque"},
+       scope.torque_actuators,
        "its joints are position servos: their command noise is " + r.path("actuator_position") + " (rad)"},
-      {{"actuator_position"}, !scope.torque_actuators,
+      {{"actuator_position"},
+       !scope.torque_actuators,
        "its joints are torque-driven: their command noise is " + r.path("actuator_torque") + " (N m)"},
       {{"tracking_heading"}, scope.heading, "neither its fitness nor its descriptor reads the heading"},
   };
@@ -105,7 +108,8 @@ SensorNoiseConfig sensor_noise_from_yaml(const YAML::Node& task_node, const std:
       if (a.present) {
         known.push_back(k);
       } else if (r.has(k)) {
-        throw std::invalid_argument("config key '" + r.path(k) + "' does not apply to task " + scope.task + ": " + a.why);
+        throw std::invalid_argument("config key '" + r.path(k) + "' does not apply to task " + scope.task + ": " +
+                                    a.why);
       }
     }
   }
@@ -135,9 +139,9 @@ SensorNoiseConfig sensor_noise_from_yaml(const YAML::Node& task_node, const std:
   c.actuator_position = sd("actuator_position", c.actuator_position);
   c.actuator_gain = r.real_in("actuator_gain", c.actuator_gain, 0.0, 0.3);  // 1 + g >= 0.1 after the 3-sd clip
   const char* modes[] = {"exact", "tracking", "odometry"};
-  const std::string mode = r.choice("pose_measurement", modes[static_cast<int>(c.pose_measurement)],
-                                    {"exact", "tracking", "odometry"});
-  c.pose_measurement = mode == "tracking" ? PoseMeasurement::kTracking
+  const std::string mode =
+      r.choice("pose_measurement", modes[static_cast<int>(c.pose_measurement)], {"exact", "tracking", "odometry"});
+  c.pose_measurement = mode == "tracking"   ? PoseMeasurement::kTracking
                        : mode == "odometry" ? PoseMeasurement::kOdometry
                                             : PoseMeasurement::kExact;
   c.tracking_position = sd("tracking_position", c.tracking_position);
@@ -155,9 +159,10 @@ SensorNoiseConfig sensor_noise_from_yaml(const YAML::Node& task_node, const std:
     }
   }
   if (!scope.velocities_observed && c.pose_measurement != PoseMeasurement::kOdometry) {
-    const std::pair<const char*, double> velocity_keys[] = {
-        {"angular_velocity", c.angular_velocity}, {"angular_velocity_bias", c.angular_velocity_bias},
-        {"linear_velocity", c.linear_velocity}, {"linear_velocity_bias", c.linear_velocity_bias}};
+    const std::pair<const char*, double> velocity_keys[] = {{"angular_velocity", c.angular_velocity},
+                                                            {"angular_velocity_bias", c.angular_velocity_bias},
+                                                            {"linear_velocity", c.linear_velocity},
+                                                            {"linear_velocity_bias", c.linear_velocity_bias}};
     for (const auto& [k, v] : velocity_keys) {
       if (v > 0.0)
         throw std::invalid_argument("config key '" + r.path(k) + "' has no effect on task " + scope.task +
@@ -230,7 +235,8 @@ void RolloutNoise::start(std::uint64_t seed) {
   friction_scale_ = config_.friction_scale_min;
   if (config_.friction_scale_max > config_.friction_scale_min) {
     NoiseRng rng(noise_stream_seed(seed, NoiseStream::kFriction));
-    friction_scale_ = std::uniform_real_distribution<double>(config_.friction_scale_min, config_.friction_scale_max)(rng);
+    friction_scale_ =
+        std::uniform_real_distribution<double>(config_.friction_scale_min, config_.friction_scale_max)(rng);
   }
   masses_.clear();
   if (config_.mass_scale_min != 1.0 || config_.mass_scale_max != 1.0) {
@@ -267,7 +273,8 @@ bool RolloutNoise::flip_contact() {
 PoseMeter::PoseMeter(const SensorNoiseConfig& c, bool planar)
     : mode_(c.pose_measurement),
       planar_(planar),
-      position_noise_(c.pose_measurement == PoseMeasurement::kTracking ? c.tracking_position : 0.0, 0.0, planar ? 1 : 2),
+      position_noise_(c.pose_measurement == PoseMeasurement::kTracking ? c.tracking_position : 0.0, 0.0,
+                      planar ? 1 : 2),
       heading_noise_(c.pose_measurement == PoseMeasurement::kTracking && !planar ? c.tracking_heading : 0.0, 0.0, 1) {}
 
 void PoseMeter::track() {

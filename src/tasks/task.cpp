@@ -83,7 +83,8 @@ std::unique_ptr<Task> make_task(const YAML::Node& task_section, const std::strin
   if (found != registry().end()) return found->second(task_section, prefix);
   std::string known;
   for (const auto& n : task_names()) known += (known.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("config key '" + r.path("name") + "': unknown task '" + name + "' (known: " + known + ")");
+  throw std::invalid_argument("config key '" + r.path("name") + "': unknown task '" + name + "' (known: " + known +
+                              ")");
 }
 
 }  // namespace eqd

@@ -1,6 +1,6 @@
-// Adapt-ME in parallel form (preset adapt_me_parallel): the adaptive extraction (buffer then challenged elites, capped),
-// the variable offspring count of ExtractQD within the budget, and checkpoints holding the
-// buffer and the challenged flags.
+// Adapt-ME in parallel form (preset adapt_me_parallel): the adaptive extraction (buffer then challenged elites,
+// capped), the variable offspring count of ExtractQD within the budget, and checkpoints holding the buffer and the
+// challenged flags.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -270,7 +270,8 @@ Experiment arm_preset(const std::string& task, const std::string& preset, std::v
 
 TEST(AdaptMeParallel, OffspringFillWhatTheExtractsLeaveAndNeverExceedTheBudget) {
   for (const std::uint64_t n : {1u, 3u}) {
-    const Experiment e = arm_preset("arm_fitness_noise", "adapt_me_parallel", {"algorithm.samples=" + std::to_string(n)});
+    const Experiment e =
+        arm_preset("arm_fitness_noise", "adapt_me_parallel", {"algorithm.samples=" + std::to_string(n)});
     ASSERT_EQ(e.algorithm.samples, n);
     const std::uint64_t s = e.algorithm.sampling_size;
     ASSERT_EQ(s, 1024u);
@@ -340,9 +341,11 @@ class AdaptMeCheckpoint : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
   Experiment experiment(std::uint64_t generations, const std::string& name) const {
-    return compose_experiment({"arm_descriptor_noise", "adapt_me_parallel", "",
-                               {"run.seed=5", "run.generations=" + std::to_string(generations),
-                                "run.output=" + (dir_ / name).string()}});
+    return compose_experiment(
+        {"arm_descriptor_noise",
+         "adapt_me_parallel",
+         "",
+         {"run.seed=5", "run.generations=" + std::to_string(generations), "run.output=" + (dir_ / name).string()}});
   }
   fs::path dir_;
 };

@@ -308,11 +308,12 @@ TEST(Tell, MalformedResultsAreRejectedCountedAndChangeNothing) {
   cases.push_back({with(child, [](EvaluationResult& r) { r.job_id = 100000; }), TellStatus::kUnknownId});
   cases.push_back({old_results.front(), TellStatus::kStale});
   cases.push_back({with(child, [](EvaluationResult& r) { r.fitness.pop_back(); }), TellStatus::kWrongSampleCount});
-  cases.push_back({with(extract, [](EvaluationResult& r) { r.fitness.push_back(0.0); }), TellStatus::kWrongSampleCount});
-  cases.push_back({with(child, [](EvaluationResult& r) { r.descriptors.push_back(0.5); }),
-                   TellStatus::kWrongDescriptorDimension});
-  cases.push_back({with(extract, [](EvaluationResult& r) { r.descriptors.clear(); }),
-                   TellStatus::kWrongDescriptorDimension});
+  cases.push_back(
+      {with(extract, [](EvaluationResult& r) { r.fitness.push_back(0.0); }), TellStatus::kWrongSampleCount});
+  cases.push_back(
+      {with(child, [](EvaluationResult& r) { r.descriptors.push_back(0.5); }), TellStatus::kWrongDescriptorDimension});
+  cases.push_back(
+      {with(extract, [](EvaluationResult& r) { r.descriptors.clear(); }), TellStatus::kWrongDescriptorDimension});
   cases.push_back({with(child, [&](EvaluationResult& r) { r.fitness[1] = nan; }), TellStatus::kNonFinite});
   cases.push_back({with(child, [&](EvaluationResult& r) { r.fitness[0] = -inf; }), TellStatus::kNonFinite});
   cases.push_back({with(extract, [&](EvaluationResult& r) { r.descriptors[0] = nan; }), TellStatus::kNonFinite});
@@ -438,8 +439,8 @@ TEST(Tell, ExtractedElitesGainExactlyOneSampleAndTheEstimatorIsConfigurable) {
         const auto it = received.find(s->id);
         const std::size_t expected = it == received.end() ? 2 : it->second + extracted.count(s->id);
         EXPECT_EQ(s->samples.total_received(), expected) << "id " << s->id;
-        const double want = estimator == FitnessEstimator::kMean ? s->estimates.fitness_mean
-                                                                 : s->estimates.fitness_median;
+        const double want =
+            estimator == FitnessEstimator::kMean ? s->estimates.fitness_mean : s->estimates.fitness_median;
         EXPECT_EQ(s->estimates.fitness, want);
       }
   }

@@ -91,7 +91,7 @@ TEST(AriaNes, SamplesOutsideTheTargetPullTowardsItAndRankBelowInsideOnes) {
                           std::make_shared<FitnessRankOrdering>());
   const AriaNesVariation nes(0.1, 0.01);
   const auto parent = parent_with(400, 0.1, [](const Vector& eps, double& f, Vector& d) {
-    f = -eps[0];             // inside the target, fitness would pull gene 0 down...
+    f = -eps[0];                    // inside the target, fitness would pull gene 0 down...
     d << 0.25 + 0.2 * eps[1], 0.5;  // ...but few samples get there: closeness pulls gene 1 up
   });
   const Vector step = nes.step(*parent, two_cells, 1);
@@ -123,8 +123,8 @@ TEST(AriaPreset, RefusesExtractionAndAShortBufferAndRunsDeterministically) {
     o.insert(o.end(), extra.begin(), extra.end());
     return compose_experiment({"arm_descriptor_noise", "aria", "", o});
   };
-  for (const std::string& bad : {std::string("algorithm.extraction.type=whole_container"),
-                                 std::string("algorithm.sample_buffer_size=100")}) {
+  for (const std::string& bad :
+       {std::string("algorithm.extraction.type=whole_container"), std::string("algorithm.sample_buffer_size=100")}) {
     const Experiment e = compose({bad});
     try {
       ExtractQD a(e.algorithm, e.task->spec(), e.run.seed);

@@ -17,10 +17,12 @@ namespace fs = std::filesystem;
 
 // A small run (16 cells, S = 16) so that every byte of its checkpoint can be flipped in seconds.
 Experiment tiny(const std::string& output, std::uint64_t seed = 5) {
-  return compose_experiment({"arm_fitness_noise", "eme", "",
-                             {"run.seed=" + std::to_string(seed), "run.generations=3", "run.output=" + output,
-                              "task.cells_per_dimension=4", "algorithm.sampling_size=16", "algorithm.depth=2",
-                              "algorithm.sample_buffer_size=4"}});
+  return compose_experiment(
+      {"arm_fitness_noise",
+       "eme",
+       "",
+       {"run.seed=" + std::to_string(seed), "run.generations=3", "run.output=" + output, "task.cells_per_dimension=4",
+        "algorithm.sampling_size=16", "algorithm.depth=2", "algorithm.sample_buffer_size=4"}});
 }
 
 std::string slurp(const std::string& path) {

@@ -14,8 +14,11 @@ namespace {
 namespace fs = std::filesystem;
 
 Experiment arm_eme(std::uint64_t generations, const std::string& output) {
-  return compose_experiment({"arm_descriptor_noise", "eme", "",
-                             {"run.seed=11", "run.generations=" + std::to_string(generations), "run.output=" + output}});
+  return compose_experiment(
+      {"arm_descriptor_noise",
+       "eme",
+       "",
+       {"run.seed=11", "run.generations=" + std::to_string(generations), "run.output=" + output}});
 }
 
 std::string read(const std::string& path) {
@@ -26,8 +29,9 @@ std::string read(const std::string& path) {
 class CheckpointTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("eqd_ckpt_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-                                        "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        fs::temp_directory_path() / ("eqd_ckpt_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+                                     "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -36,10 +36,10 @@ std::string error_of(F&& f) {
   return {};
 }
 
-#define EXPECT_ERROR_NAMES(statement, text)                 \
-  do {                                                      \
-    const std::string message_ = error_of([&] { statement; }); \
-    EXPECT_NE(message_.find(text), std::string::npos)       \
+#define EXPECT_ERROR_NAMES(statement, text)                                  \
+  do {                                                                       \
+    const std::string message_ = error_of([&] { statement; });               \
+    EXPECT_NE(message_.find(text), std::string::npos)                        \
         << "message '" << message_ << "' should contain '" << (text) << "'"; \
   } while (0)
 
@@ -280,8 +280,9 @@ TEST(ComposeExperiment, OverridesApplyLastAndAreValidated) {
   EXPECT_ERROR_NAMES(compose_experiment({"arm_fitness_noise", "me", "", {"task.name=cartpole"}}), "task.name");
   EXPECT_ERROR_NAMES(compose_experiment({"arm_fitness_noise", "me", "", {"extra.key=1"}}), "extra");
   // An impossible budget is refused at composition: 32 x 32 cells x depth 2 = 2048 > 1024.
-  const std::string budget =
-      error_of([] { compose_experiment({"arm_fitness_noise", "as", "", {"task.cells_per_dimension=32"}}); });
+  const std::string budget = error_of([] {
+    compose_experiment({"arm_fitness_noise", "as", "", {"task.cells_per_dimension=32"}});
+  });
   EXPECT_NE(budget.find("2048"), std::string::npos) << budget;
   EXPECT_NE(budget.find("1024"), std::string::npos) << budget;
 }

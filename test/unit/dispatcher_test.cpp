@@ -127,9 +127,9 @@ TEST(Dispatcher, GivesUpOnAJobAfterMaxAttempts) {
   Dispatcher d(config(100.0, 1.0, 1, 2));
   d.heartbeat("/a", 0.0);
   d.submit({7});
-  EXPECT_EQ(d.poll(0.0).size(), 1u);   // attempt 1
-  EXPECT_EQ(d.poll(1.0).size(), 1u);   // attempt 2
-  EXPECT_TRUE(d.poll(2.0).empty());    // no third send
+  EXPECT_EQ(d.poll(0.0).size(), 1u);  // attempt 1
+  EXPECT_EQ(d.poll(1.0).size(), 1u);  // attempt 2
+  EXPECT_TRUE(d.poll(2.0).empty());   // no third send
   EXPECT_EQ(d.take_exhausted(), std::vector<std::uint64_t>{7});
   EXPECT_TRUE(d.take_exhausted().empty());
   EXPECT_FALSE(d.outstanding(7));

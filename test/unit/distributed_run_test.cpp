@@ -15,7 +15,9 @@ using test::Behaviour;
 using test::Farm;
 
 Experiment arm(std::uint64_t generations = 12, const std::string& algorithm = "eme") {
-  return compose_experiment({"arm_fitness_noise", algorithm, "",
+  return compose_experiment({"arm_fitness_noise",
+                             algorithm,
+                             "",
                              {"run.seed=3", "run.generations=" + std::to_string(generations),
                               "algorithm.sampling_size=128", "run.output=/tmp/eqd_farm_unused"}});
 }
@@ -83,8 +85,8 @@ TEST(DistributedRun, ASilentWorkerCostsAFewDeadlinesInAllNotOnePerGeneration) {
   EXPECT_EQ(farm.run->stats(farm.now).live_workers, 2u);
   // 3 faults at the 1 s floor, then probes only (copies: they delay nothing). Without health
   // tracking every generation would wait for the silent worker's batches.
-  EXPECT_LT(disturbed - undisturbed, 4.0 * 1.0) << "undisturbed " << undisturbed << " s, with the silent worker "
-                                                << disturbed << " s";
+  EXPECT_LT(disturbed - undisturbed, 4.0 * 1.0)
+      << "undisturbed " << undisturbed << " s, with the silent worker " << disturbed << " s";
   EXPECT_GT(s.probes, 0u);
 }
 
@@ -324,8 +326,8 @@ TEST(DistributedRun, AReplayOfTheTrafficTakesTheLiveDecisions) {
 }
 
 TEST(DistributedRun, ASilentWorkerAndALiarInOneFarm) {
-  const Experiment e = compose_experiment({"arm_fitness_noise", "eme", "",
-                                           {"run.seed=26", "run.generations=40", "run.output=/tmp/eqd_farm_unused"}});
+  const Experiment e = compose_experiment(
+      {"arm_fitness_noise", "eme", "", {"run.seed=26", "run.generations=40", "run.output=/tmp/eqd_farm_unused"}});
   FarmConfig c = farm_config(0.05);
   c.health.deadline_floor_s = 2.0;
   Farm farm(e, c);
@@ -351,8 +353,8 @@ TEST(DistributedRun, RandomFarmsAlwaysFinishWithTheHonestArchiveAndReplayToIt) {
   const std::string references[] = {reference_archive(experiments[0]), reference_archive(experiments[1]),
                                     reference_archive(experiments[2])};
   Rng rng(2024);
-  const Behaviour bad[] = {Behaviour::kSilent, Behaviour::kMalformed, Behaviour::kFailing, Behaviour::kLiar,
-                           Behaviour::kBadStatus, Behaviour::kHonest};
+  const Behaviour bad[] = {Behaviour::kSilent, Behaviour::kMalformed, Behaviour::kFailing,
+                           Behaviour::kLiar,   Behaviour::kBadStatus, Behaviour::kHonest};
   for (int scenario = 0; scenario < scenarios; ++scenario) {
     const Experiment& e = experiments[scenario % 3];
     const std::string& reference = references[scenario % 3];
@@ -384,7 +386,8 @@ TEST(DistributedRun, RandomFarmsAlwaysFinishWithTheHonestArchiveAndReplayToIt) {
     if (std::getenv("EQD_FARM_ONLY") && std::atoi(std::getenv("EQD_FARM_ONLY")) != scenario) continue;
     farm.run_to_end(300);
     ASSERT_TRUE(farm.run->done()) << "scenario " << scenario << " (" << names << ") stalled at generation "
-                                  << farm.run->algorithm().generation() << ":\n" << farm.run->describe_unsettled();
+                                  << farm.run->algorithm().generation() << ":\n"
+                                  << farm.run->describe_unsettled();
     const bool same = test::archive_text(farm.run->algorithm().container()) == reference;
     EXPECT_TRUE(same) << "scenario " << scenario << " (" << e.algorithm.name << ", audits " << audits << ", " << names
                       << "): another archive";

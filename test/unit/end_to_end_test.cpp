@@ -25,9 +25,11 @@ struct Outcome {
 };
 
 Outcome run_one(const std::string& algorithm, std::uint64_t seed, std::uint64_t generations) {
-  const Experiment e = compose_experiment(
-      {"arm_fitness_noise", algorithm, "",
-       {"run.seed=" + std::to_string(seed), "run.generations=" + std::to_string(generations)}});
+  const Experiment e =
+      compose_experiment({"arm_fitness_noise",
+                          algorithm,
+                          "",
+                          {"run.seed=" + std::to_string(seed), "run.generations=" + std::to_string(generations)}});
   ExtractQD qd(e.algorithm, e.task->spec(), e.run.seed);
   Evaluator evaluator(e.task, 1);
   const RunOutput out = run_in_process(e, qd, evaluator);
@@ -57,8 +59,10 @@ TEST(EndToEnd, EmeBeatsMeInCorrectedQdScoreOnArmFitnessNoise) {
   // every run is deterministic on its own.
   auto work = [&](std::size_t parity) {
     for (std::size_t k = parity; k < 2 * n; k += 2) {
-      if (k < n) me[k] = run_one("me", seeds[k], generations);
-      else eme[k - n] = run_one("eme", seeds[k - n], generations);
+      if (k < n)
+        me[k] = run_one("me", seeds[k], generations);
+      else
+        eme[k - n] = run_one("eme", seeds[k - n], generations);
     }
   };
   std::thread helper(work, 1);
@@ -72,9 +76,9 @@ TEST(EndToEnd, EmeBeatsMeInCorrectedQdScoreOnArmFitnessNoise) {
     me_qd.push_back(me[i].corrected);
     eme_qd.push_back(eme[i].corrected);
     eme_wins += eme[i].corrected > me[i].corrected;
-    std::cout << "seed " << seeds[i] << ": corrected QD-score ME " << me[i].corrected << " (illusory "
-              << me[i].illusory << "), EME " << eme[i].corrected << " (illusory " << eme[i].illusory
-              << ", average samples " << eme[i].average_samples << ")\n";
+    std::cout << "seed " << seeds[i] << ": corrected QD-score ME " << me[i].corrected << " (illusory " << me[i].illusory
+              << "), EME " << eme[i].corrected << " (illusory " << eme[i].illusory << ", average samples "
+              << eme[i].average_samples << ")\n";
     // Sanity: both runs cover most of the 256 cells, and EME's elites carry several samples.
     EXPECT_GT(me[i].coverage, 0.7);
     EXPECT_GT(eme[i].coverage, 0.7);

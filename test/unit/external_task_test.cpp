@@ -65,9 +65,7 @@ void serve_arm(test::FakeWorker& w, std::shared_ptr<ArmTask> arm) {
   };
 }
 
-std::shared_ptr<ArmTask> arm_task() {
-  return std::make_shared<ArmTask>(ArmConfig::defaults_for("arm_fitness_noise"));
-}
+std::shared_ptr<ArmTask> arm_task() { return std::make_shared<ArmTask>(ArmConfig::defaults_for("arm_fitness_noise")); }
 
 YAML::Node section(const std::string& text) { return YAML::Load(text); }
 
@@ -101,15 +99,20 @@ TEST(ExternalTask, IsDeclaredEntirelyInYaml) {
 TEST(ExternalTask, BadDeclarationsAreRefusedNamingTheFullKey) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"{name: rig, kind: external, descriptor_size: 2, cells_per_dimension: 4, genotype_lower: 0, genotype_upper: 1,"
-       " descriptor_lower: 0, descriptor_upper: 1}", "task.genotype_size"},
+       " descriptor_lower: 0, descriptor_upper: 1}",
+       "task.genotype_size"},
       {"{name: rig, kind: external, genotype_size: 3, genotype_lower: [0, 0], genotype_upper: 1, descriptor_size: 1,"
-       " descriptor_lower: 0, descriptor_upper: 1, cells_per_dimension: 4}", "task.genotype_lower"},
+       " descriptor_lower: 0, descriptor_upper: 1, cells_per_dimension: 4}",
+       "task.genotype_lower"},
       {"{name: rig, kind: external, genotype_size: 1, genotype_lower: 0, genotype_upper: 1, descriptor_size: 2,"
-       " descriptor_lower: 0, descriptor_upper: [1, 0], cells_per_dimension: 4}", "task.descriptor_upper"},
+       " descriptor_lower: 0, descriptor_upper: [1, 0], cells_per_dimension: 4}",
+       "task.descriptor_upper"},
       {"{name: rig, kind: external, genotype_size: 1, genotype_lower: 0, genotype_upper: 1, descriptor_size: 2,"
-       " descriptor_lower: 0, descriptor_upper: 1, cells_per_dimension: [4, 4, 4]}", "task.cells_per_dimension"},
+       " descriptor_lower: 0, descriptor_upper: 1, cells_per_dimension: [4, 4, 4]}",
+       "task.cells_per_dimension"},
       {"{name: rig, kind: external, genotype_size: 1, genotype_lower: 0, genotype_upper: 1, descriptor_size: 1,"
-       " descriptor_lower: 0, descriptor_upper: 1, cells_per_dimension: 4, dofs: 8}", "task.dofs"},
+       " descriptor_lower: 0, descriptor_upper: 1, cells_per_dimension: 4, dofs: 8}",
+       "task.dofs"},
       {"{name: rig, kind: external, genotype_size: 1, genotype_lower: 0, genotype_upper: 1, descriptor_size: 1,"
        " descriptor_lower: 0, descriptor_upper: 1, cells_per_dimension: 4, evaluation_deadline: -1}",
        "task.evaluation_deadline"},
@@ -275,7 +278,8 @@ TEST(DistributedRunPause, APausedRunSendsNothingTakesAnswersAndEndsWithTheUnpaus
   const std::uint64_t generation = farm.run->algorithm().generation();
   for (int i = 0; i < 2000; ++i) farm.tick(0.005);  // 10 s paused, longer than any deadline
   std::size_t requests = 0;
-  for (std::size_t i = sent; i < farm.recorded.size(); ++i) requests += farm.recorded[i].kind == Farm::Recorded::kRequest;
+  for (std::size_t i = sent; i < farm.recorded.size(); ++i)
+    requests += farm.recorded[i].kind == Farm::Recorded::kRequest;
   EXPECT_EQ(requests, 0u) << "requests were sent while paused";
   EXPECT_LE(farm.run->algorithm().generation(), generation + 1) << "at most the round out closes";
   farm.run->set_dispatching_paused(false, farm.now);

@@ -38,7 +38,7 @@ struct FakeWorker {
   // Disconnected (no heartbeat, requests and answers lost) in [offline_from, offline_until).
   double offline_from = -1.0;
   double offline_until = -1.0;
-  double drop_rate = 0.0;  // share of its answers lost on the way
+  double drop_rate = 0.0;    // share of its answers lost on the way
   double hang_until = -1.0;  // heartbeats but answers nothing before this time (a hung simulator)
   bool offline(double now) const { return now >= offline_from && now < offline_until; }
   // Set: answers every job with this instead of `evaluator` (external tasks, noise-free jobs).
@@ -52,7 +52,8 @@ struct FakeWorker {
 };
 
 inline std::string archive_text(const GridContainer& container) {
-  const std::string path = (std::filesystem::temp_directory_path() / ("eqd_farm_archive_" + std::to_string(::getpid()) + ".csv")).string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / ("eqd_farm_archive_" + std::to_string(::getpid()) + ".csv")).string();
   write_archive_csv(path, container);
   std::ifstream in(path);
   std::string text((std::istreambuf_iterator<char>(in)), {});

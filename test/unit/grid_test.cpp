@@ -114,12 +114,12 @@ TEST(GridGeometry, CellCenterIsTheMiddleOfTheBinAndMapsBack) {
 }
 
 TEST(GridGeometry, BadGeometryThrows) {
-  EXPECT_THROW(GridGeometry(unit_box(2), {4}), std::invalid_argument);        // too few entries
-  EXPECT_THROW(GridGeometry(unit_box(1), {4, 4}), std::invalid_argument);     // too many
-  EXPECT_THROW(GridGeometry(unit_box(2), {4, 0}), std::invalid_argument);     // zero bins
-  EXPECT_THROW(GridGeometry(unit_box(1), {-3}), std::invalid_argument);       // negative bins
-  EXPECT_THROW(GridGeometry({vec({1.0}), vec({1.0})}, {4}), std::invalid_argument);   // empty interval
-  EXPECT_THROW(GridGeometry({vec({2.0}), vec({1.0})}, {4}), std::invalid_argument);   // reversed
+  EXPECT_THROW(GridGeometry(unit_box(2), {4}), std::invalid_argument);                       // too few entries
+  EXPECT_THROW(GridGeometry(unit_box(1), {4, 4}), std::invalid_argument);                    // too many
+  EXPECT_THROW(GridGeometry(unit_box(2), {4, 0}), std::invalid_argument);                    // zero bins
+  EXPECT_THROW(GridGeometry(unit_box(1), {-3}), std::invalid_argument);                      // negative bins
+  EXPECT_THROW(GridGeometry({vec({1.0}), vec({1.0})}, {4}), std::invalid_argument);          // empty interval
+  EXPECT_THROW(GridGeometry({vec({2.0}), vec({1.0})}, {4}), std::invalid_argument);          // reversed
   EXPECT_THROW(GridGeometry({vec({0.0, 0.0}), vec({1.0})}, {4, 4}), std::invalid_argument);  // size mismatch
   EXPECT_THROW(GridGeometry({Vector(), Vector()}, {}), std::invalid_argument);               // dimension 0
   EXPECT_THROW(GridGeometry({vec({std::nan("")}), vec({1.0})}, {4}), std::invalid_argument);

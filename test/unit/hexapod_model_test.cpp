@@ -16,22 +16,24 @@ namespace {
 using urdf_model::parse_urdf_file;
 using urdf_model::parse_urdf_string;
 
-#define EXPECT_THROW_NAMING(statement, type, text)                                            \
-  do {                                                                                        \
-    try {                                                                                     \
-      statement;                                                                              \
-      ADD_FAILURE() << "no exception; expected one naming '" << (text) << "'";                \
-    } catch (const type& e) {                                                                 \
+#define EXPECT_THROW_NAMING(statement, type, text)                                               \
+  do {                                                                                           \
+    try {                                                                                        \
+      statement;                                                                                 \
+      ADD_FAILURE() << "no exception; expected one naming '" << (text) << "'";                   \
+    } catch (const type& e) {                                                                    \
       EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << "message: " << e.what(); \
-    }                                                                                         \
+    }                                                                                            \
   } while (0)
 
 const char* kInertial =
-    "<inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>";
+    "<inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" "
+    "izz=\"0.01\"/></inertial>";
 
 // A two-link robot; `joint` is the joint element, `child_inertial` the child link's inertial.
-std::string two_links(const std::string& joint, const std::string& child_inertial = kInertial,
-                      const std::string& child_collision = "<collision><geometry><sphere radius=\"0.1\"/></geometry></collision>") {
+std::string two_links(
+    const std::string& joint, const std::string& child_inertial = kInertial,
+    const std::string& child_collision = "<collision><geometry><sphere radius=\"0.1\"/></geometry></collision>") {
   return std::string("<robot name=\"r\"><link name=\"a\">") + kInertial + "</link><link name=\"b\">" + child_inertial +
          child_collision + "</link>" + joint + "</robot>";
 }
@@ -57,7 +59,8 @@ TEST(HexapodUrdf, MissingFileNamesThePath) {
 }
 
 TEST(HexapodUrdf, MalformedDocumentsCarryUrdfdomsMessage) {
-  EXPECT_THROW_NAMING(parse_urdf_string("<robot name=\"r\"><link name=\"a\">", "bad.urdf"), std::invalid_argument, "bad.urdf");
+  EXPECT_THROW_NAMING(parse_urdf_string("<robot name=\"r\"><link name=\"a\">", "bad.urdf"), std::invalid_argument,
+                      "bad.urdf");
   // A joint without a child link: urdfdom's own complaint names the joint.
   const std::string no_child =
       "<joint name=\"broken_joint\" type=\"revolute\"><parent link=\"a\"/><axis xyz=\"0 1 0\"/>"
@@ -65,26 +68,32 @@ TEST(HexapodUrdf, MalformedDocumentsCarryUrdfdomsMessage) {
   EXPECT_THROW_NAMING(parse_urdf_string(two_links(no_child)), std::invalid_argument, "broken_joint");
   // A revolute joint without <limit>.
   const std::string no_limit =
-      "<joint name=\"limitless\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 1 0\"/></joint>";
+      "<joint name=\"limitless\" type=\"revolute\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"0 1 "
+      "0\"/></joint>";
   EXPECT_THROW_NAMING(parse_urdf_string(two_links(no_limit)), std::invalid_argument, "limitless");
   // Not a robot at all.
   EXPECT_THROW_NAMING(parse_urdf_string("hello"), std::invalid_argument, "not a valid robot description");
 }
 
 TEST(HexapodUrdf, ValidationNamesTheLinkOrJoint) {
-  EXPECT_THROW_NAMING(parse_urdf_string(two_links(kGoodJoint, "")), std::invalid_argument, "link 'b' has no <inertial>");
+  EXPECT_THROW_NAMING(parse_urdf_string(two_links(kGoodJoint, "")), std::invalid_argument,
+                      "link 'b' has no <inertial>");
+  EXPECT_THROW_NAMING(parse_urdf_string(two_links(kGoodJoint,
+                                                  "<inertial><mass value=\"0\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" "
+                                                  "ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>")),
+                      std::invalid_argument, "link 'b': <mass value> must be positive");
+  EXPECT_THROW_NAMING(parse_urdf_string(two_links(kGoodJoint,
+                                                  "<inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" "
+                                                  "izz=\"-1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>")),
+                      std::invalid_argument, "positive definite");
   EXPECT_THROW_NAMING(
-      parse_urdf_string(two_links(kGoodJoint, "<inertial><mass value=\"0\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>")),
-      std::invalid_argument, "link 'b': <mass value> must be positive");
-  EXPECT_THROW_NAMING(
-      parse_urdf_string(two_links(kGoodJoint, "<inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"-1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial>")),
-      std::invalid_argument, "positive definite");
-  EXPECT_THROW_NAMING(parse_urdf_string(two_links(kGoodJoint, kInertial,
-                                                  "<collision><geometry><mesh filename=\"x.stl\"/></geometry></collision>")),
-                      std::invalid_argument, "link 'b': mesh collisions are not supported");
+      parse_urdf_string(
+          two_links(kGoodJoint, kInertial, "<collision><geometry><mesh filename=\"x.stl\"/></geometry></collision>")),
+      std::invalid_argument, "link 'b': mesh collisions are not supported");
   std::string prismatic = kGoodJoint;
   prismatic.replace(prismatic.find("revolute"), 8, "prismatic");
-  EXPECT_THROW_NAMING(parse_urdf_string(two_links(prismatic)), std::invalid_argument, "joint 'j': only revolute and fixed");
+  EXPECT_THROW_NAMING(parse_urdf_string(two_links(prismatic)), std::invalid_argument,
+                      "joint 'j': only revolute and fixed");
   std::string weak = kGoodJoint;
   weak.replace(weak.find("effort=\"2\""), 10, "effort=\"0\"");
   EXPECT_THROW_NAMING(parse_urdf_string(two_links(weak)), std::invalid_argument, "joint 'j': <limit effort>");
@@ -110,7 +119,8 @@ TEST(HexapodUrdf, ThePackageRobotHasSixThreeJointLegs) {
   EXPECT_EQ(r.joints.size(), 18u);
   EXPECT_NEAR(r.total_mass(), 2.34, 1e-9);
   for (int leg = 0; leg < 6; ++leg)
-    for (int k = 1; k <= 3; ++k) EXPECT_GE(r.joint_index("leg" + std::to_string(leg) + "_joint" + std::to_string(k)), 0);
+    for (int k = 1; k <= 3; ++k)
+      EXPECT_GE(r.joint_index("leg" + std::to_string(leg) + "_joint" + std::to_string(k)), 0);
   // At rest the femur is horizontal and the tibia vertical: feet 0.115 m below the body centre.
   const auto rest = urdf_model::link_poses(r, urdf_model::Pose(), std::vector<double>(18, 0.0));
   EXPECT_NEAR(urdf_model::lowest_point(r, rest), -0.115, 1e-9);
@@ -150,7 +160,8 @@ TEST(HexapodUrdf, BothSimulatorsBuildTheSameKinematics) {
     const double tol = std::string(simulator) == "bullet" ? 1e-5 : 1e-9;  // Bullet computes in float
     for (std::size_t l = 0; l < got.size(); ++l) {
       EXPECT_LT((got[l].position - expected[l].position).norm(), tol) << "link " << task.setup().robot.links[l].name;
-      EXPECT_LT(got[l].rotation.angularDistance(expected[l].rotation), 10 * tol) << "link " << task.setup().robot.links[l].name;
+      EXPECT_LT(got[l].rotation.angularDistance(expected[l].rotation), 10 * tol)
+          << "link " << task.setup().robot.links[l].name;
     }
   }
 }

@@ -17,14 +17,14 @@
 namespace eqd {
 namespace {
 
-#define EXPECT_THROW_NAMING(statement, text)                                                  \
-  do {                                                                                        \
-    try {                                                                                     \
-      statement;                                                                              \
-      ADD_FAILURE() << "no exception; expected one naming '" << (text) << "'";                \
-    } catch (const std::invalid_argument& e) {                                                \
+#define EXPECT_THROW_NAMING(statement, text)                                                     \
+  do {                                                                                           \
+    try {                                                                                        \
+      statement;                                                                                 \
+      ADD_FAILURE() << "no exception; expected one naming '" << (text) << "'";                   \
+    } catch (const std::invalid_argument& e) {                                                   \
       EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << "message: " << e.what(); \
-    }                                                                                         \
+    }                                                                                            \
   } while (0)
 
 HexapodConfig config(const std::string& yaml) {
@@ -104,10 +104,10 @@ double authors_angle_error(double x, double y, double z_rot) {
 }
 
 TEST(HexapodFitness, DirectionErrorOnHandMadePoses) {
-  EXPECT_DOUBLE_EQ(direction_error(1.0, 0.0, 0.0), 0.0);          // straight ahead, facing ahead
-  EXPECT_NEAR(direction_error(-1.0, 0.0, 0.0), 0.0, 1e-12);       // straight back, facing ahead
-  EXPECT_NEAR(direction_error(1.0, 0.0, 0.5), 0.5, 1e-12);        // straight ahead, turned
-  EXPECT_NEAR(direction_error(1.0, 0.0, -M_PI), M_PI, 1e-12);     // facing backwards
+  EXPECT_DOUBLE_EQ(direction_error(1.0, 0.0, 0.0), 0.0);       // straight ahead, facing ahead
+  EXPECT_NEAR(direction_error(-1.0, 0.0, 0.0), 0.0, 1e-12);    // straight back, facing ahead
+  EXPECT_NEAR(direction_error(1.0, 0.0, 0.5), 0.5, 1e-12);     // straight ahead, turned
+  EXPECT_NEAR(direction_error(1.0, 0.0, -M_PI), M_PI, 1e-12);  // facing backwards
   // Quarter circle of radius 1 to the left: ends at (1, 1) heading +y (pi/2).
   EXPECT_NEAR(direction_error(1.0, 1.0, M_PI / 2), 0.0, 1e-12);
   EXPECT_NEAR(direction_error(1.0, 1.0, 0.0), M_PI / 2, 1e-12);
@@ -159,7 +159,7 @@ TEST(HexapodFitness, YawIsBraxsEulerZ) {
 TEST(HexapodConfigKeys, DefaultsAndErrorsNameTheKey) {
   const HexapodConfig d = config("");
   EXPECT_EQ(d.simulator, "bullet");
-  EXPECT_EQ(d.substeps(), 20u);          // 0.02 s controller step of 1 ms physics steps
+  EXPECT_EQ(d.substeps(), 20u);  // 0.02 s controller step of 1 ms physics steps
   EXPECT_EQ(d.controller_steps(), 1000u);
   EXPECT_DOUBLE_EQ(d.friction, 0.6);
   EXPECT_TRUE(d.clip_targets);
@@ -208,13 +208,14 @@ TEST(HexapodConfigKeys, TaskFileEqualsTheBuiltInDefaults) {
 TEST(HexapodConfigKeys, SpecFollowsTheKeys) {
   const HexapodTask task(config(""));
   const TaskSpec& s = task.spec();
-  EXPECT_DOUBLE_EQ(s.fitness_offset, 3.6 * 1000);  // authors: reward_offset x episode_length
+  EXPECT_DOUBLE_EQ(s.fitness_offset, 3.6 * 1000);            // authors: reward_offset x episode_length
   EXPECT_EQ(s.descriptor.lower, Vector::Constant(2, -2.0));  // metres
   EXPECT_EQ(s.descriptor.upper, Vector::Constant(2, 2.0));
   EXPECT_EQ(s.genotype.upper, Vector::Constant(24, 3.0));
   EXPECT_EQ(s.initial_genotype.lower, Vector::Constant(24, -1.0));
   EXPECT_EQ(s.initial_genotype.upper, Vector::Constant(24, 1.0));
-  const HexapodTask narrow(config("genotype_bound: 0.5, position_bound: 1.5, episode_duration: 2, fitness_offset_per_step: 4"));
+  const HexapodTask narrow(
+      config("genotype_bound: 0.5, position_bound: 1.5, episode_duration: 2, fitness_offset_per_step: 4"));
   EXPECT_EQ(narrow.spec().initial_genotype.upper, Vector::Constant(24, 0.5));
   EXPECT_EQ(narrow.spec().descriptor.upper, Vector::Constant(2, 1.5));
   EXPECT_DOUBLE_EQ(narrow.spec().fitness_offset, 400.0);
@@ -255,8 +256,8 @@ TEST_P(HexapodBackends, FitnessIsTheSumOfThePerStepErrorsOfAFixedGait) {
     g[12 + leg] = 0.5;
     g[18 + leg] = group + 0.5 > 1.0 ? group - 1.5 : group + 0.5;
   }
-  const HexapodTask task(config(std::string("simulator: ") + GetParam() +
-                                ", episode_duration: 2, fitness_noise: 0, descriptor_noise: 0"));
+  const HexapodTask task(
+      config(std::string("simulator: ") + GetParam() + ", episode_duration: 2, fitness_noise: 0, descriptor_noise: 0"));
   const HexapodOutcome o = task.make_simulator()->rollout(g.data(), true);
   ASSERT_TRUE(o.ok) << o.error;
   ASSERT_FALSE(o.terminated);
@@ -302,7 +303,8 @@ TEST_P(HexapodBackends, LeavingTheHeightBandEndsTheEpisodeOnThatStep) {
   for (std::size_t k = 0; k + 1 < o.states.size(); ++k) EXPECT_LE(o.states[k].z, 0.125) << k;
   EXPECT_NEAR(o.fitness, authors_fitness(o), 1e-9);
   // Without termination the same gait runs the whole episode.
-  const HexapodTask endless(config(sim + ", episode_duration: 2, healthy_z_max: 0.125, terminate_when_unhealthy: false"));
+  const HexapodTask endless(
+      config(sim + ", episode_duration: 2, healthy_z_max: 0.125, terminate_when_unhealthy: false"));
   const HexapodOutcome all = endless.make_simulator()->rollout(g.data(), true);
   ASSERT_TRUE(all.ok) << all.error;
   EXPECT_FALSE(all.terminated);
@@ -361,7 +363,8 @@ TEST_P(HexapodBackends, NoiseFreeDescriptorIsTheClippedPositionInMetres) {
     EXPECT_GE(r.fitness[0], -M_PI * static_cast<double>(o.steps));
   }
   // A bound smaller than the walk: the noise-free descriptor sits on it.
-  const HexapodTask tight(config(sim + ", fitness_noise: 0, descriptor_noise: 0, episode_duration: 1.0, position_bound: 0.001"));
+  const HexapodTask tight(
+      config(sim + ", fitness_noise: 0, descriptor_noise: 0, episode_duration: 1.0, position_bound: 0.001"));
   const EvaluationResult r = tight.make_worker()->evaluate(1, random_genes(3), 1, 5);
   const HexapodOutcome o = tight.make_simulator()->rollout(random_genes(3).data());
   ASSERT_TRUE(r.ok) << r.error;
@@ -394,7 +397,8 @@ TEST(HexapodNoise, GaussianWithTheConfiguredSigmas) {
   for (int dim = 0; dim < 3; ++dim) {
     double sum = 0, sq = 0;
     for (std::size_t s = 0; s < 4000; ++s) {
-      const double v = (dim == 0 ? r.fitness[s] : r.descriptors[2 * s + static_cast<std::size_t>(dim - 1)]) - truth[dim];
+      const double v =
+          (dim == 0 ? r.fitness[s] : r.descriptors[2 * s + static_cast<std::size_t>(dim - 1)]) - truth[dim];
       sum += v;
       sq += v * v;
     }
@@ -457,10 +461,12 @@ TEST(HexapodExperiment, ArchiveSamplingIsRefusedAtS1024) {
 TEST(HexapodExperiment, RunsInProcessOnBothSimulatorsWithReevaluatedArchives) {
   for (const char* simulator : {"bullet", "mujoco"}) {
     SCOPED_TRACE(simulator);
-    const Experiment e = compose_experiment(
-        {"hexapod", "eme", "",
-         {std::string("task.simulator=") + simulator, "task.episode_duration=0.2", "algorithm.sampling_size=16",
-          "run.generations=2", "run.reevaluations=4", "run.seed=3"}});
+    const Experiment e =
+        compose_experiment({"hexapod",
+                            "eme",
+                            "",
+                            {std::string("task.simulator=") + simulator, "task.episode_duration=0.2",
+                             "algorithm.sampling_size=16", "run.generations=2", "run.reevaluations=4", "run.seed=3"}});
     ExtractQD algorithm(e.algorithm, e.task->spec(), e.run.seed);
     Evaluator evaluator(e.task, 2);
     const RunOutput out = run_in_process(e, algorithm, evaluator);

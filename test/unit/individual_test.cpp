@@ -72,9 +72,7 @@ TEST(MedianOf, OddEvenAndEmpty) {
   EXPECT_TRUE(std::isnan(median_of({})));
 }
 
-Individual make(std::size_t capacity = 500) {
-  return Individual(7, Vector::Constant(3, 0.5), 2, capacity, 3, 11);
-}
+Individual make(std::size_t capacity = 500) { return Individual(7, Vector::Constant(3, 0.5), 2, capacity, 3, 11); }
 
 TEST(Individual, ConstructorKeepsIdentityAndStartsWithoutEstimates) {
   Individual ind = make();

@@ -43,9 +43,7 @@ TEST(Limits, HugeGenotypesAreRefusedWithTheirKey) {
   expect_refused({"task.hidden_layers=[100000, 100000]"}, "task.hidden_layers", "walker", "me");
 }
 
-TEST(Limits, AbsurdThreadCountsAreRefusedWithTheirKey) {
-  expect_refused({"run.threads=100000"}, "run.threads");
-}
+TEST(Limits, AbsurdThreadCountsAreRefusedWithTheirKey) { expect_refused({"run.threads=100000"}, "run.threads"); }
 
 TEST(Limits, AHugeCorrectionIsRefusedWithItsKey) {
   // No ground truth: R re-evaluations per elite are held in memory.

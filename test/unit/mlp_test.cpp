@@ -17,10 +17,10 @@ TEST(Mlp, ParameterCountIsSumOfInputsPlusOneTimesOutputs) {
 }
 
 TEST(Mlp, PaperGenotypeSizes) {
-  EXPECT_EQ(Mlp::parameter_count(17, {8}, 6), 198u);      // walker, one hidden layer of 8 (authors' main.py)
-  EXPECT_EQ(Mlp::parameter_count(17, {8, 8}, 6), 270u);   // the paper's walker count (our default)
-  EXPECT_EQ(Mlp::parameter_count(29, {8}, 8), 312u);      // ant, 29 observations (paper main table)
-  EXPECT_EQ(Mlp::parameter_count(27, {8}, 8), 296u);      // ant, 27 observations (paper appendix)
+  EXPECT_EQ(Mlp::parameter_count(17, {8}, 6), 198u);     // walker, one hidden layer of 8 (authors' main.py)
+  EXPECT_EQ(Mlp::parameter_count(17, {8, 8}, 6), 270u);  // the paper's walker count (our default)
+  EXPECT_EQ(Mlp::parameter_count(29, {8}, 8), 312u);     // ant, 29 observations (paper main table)
+  EXPECT_EQ(Mlp::parameter_count(27, {8}, 8), 296u);     // ant, 27 observations (paper appendix)
   EXPECT_EQ(Mlp::parameter_count(17, {64, 64}, 6), 5702u);
   EXPECT_EQ(Mlp::parameter_count(18, {64, 64}, 6), 5766u);
   EXPECT_EQ(Mlp::parameter_count(29, {64, 64}, 8), 6600u);
@@ -55,7 +55,7 @@ TEST(Mlp, TwoReluLayersThenTanhByHand) {
   Mlp mlp(1, {2, 2}, 1);
   ASSERT_EQ(mlp.parameter_count(), 2u * 2u + 3u * 2u + 3u * 1u);
   Vector g(13);
-  g << 1.0, -1.0, 0.0, 0.0,        // W1 = [1; -1], b1 = 0
+  g << 1.0, -1.0, 0.0, 0.0,             // W1 = [1; -1], b1 = 0
       2.0, 3.0, -1.0, 1.0, 0.5, -0.25,  // W2 = [[2, 3], [-1, 1]], b2 = [0.5, -0.25]
       0.5, -2.0, 0.1;                   // W3 = [0.5, -2], b3 = 0.1
   mlp.set_parameters(g);

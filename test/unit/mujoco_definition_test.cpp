@@ -74,7 +74,8 @@ TEST(MujocoDefinition, InitialNoiseMovesTheJointsOnlyAndStaysWithinItsBound) {
       ASSERT_TRUE(w->evaluate(1, zeros(*task), 1, seed).ok);
       const RolloutInfo& info = loco(*w).last_rollouts()[0];
       ASSERT_EQ(info.initial_qpos.size(), rest.initial_qpos.size());
-      for (std::size_t i = 0; i < l.root_qpos; ++i) EXPECT_EQ(info.initial_qpos[i], rest.initial_qpos[i]) << "root qpos " << i;
+      for (std::size_t i = 0; i < l.root_qpos; ++i)
+        EXPECT_EQ(info.initial_qpos[i], rest.initial_qpos[i]) << "root qpos " << i;
       for (std::size_t i = 0; i < l.root_qvel; ++i) EXPECT_EQ(info.initial_qvel[i], 0.0) << "root qvel " << i;
       for (std::size_t i = l.root_qpos; i < info.initial_qpos.size(); ++i) {
         const double delta = info.initial_qpos[i] - rest.initial_qpos[i];
@@ -209,7 +210,7 @@ TEST(MujocoDefinition, ContactCostIsOffByDefaultAndGymsWhenWeighted) {
   const EvaluationResult c = weighted->make_worker()->evaluate(1, zeros(*weighted), 1, 1);
   ASSERT_TRUE(p.ok && c.ok) << p.error << c.error;
   EXPECT_EQ(p.fitness[0], 50.0);
-  EXPECT_LT(c.fitness[0], 50.0 - 1e-6);  // the feet touch the floor
+  EXPECT_LT(c.fitness[0], 50.0 - 1e-6);                // the feet touch the floor
   EXPECT_GT(c.fitness[0], 50.0 - 50 * 6 * 14 * 5e-4);  // every force clipped to 1 on at most 14 bodies
 }
 

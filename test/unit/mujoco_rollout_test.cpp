@@ -157,8 +157,9 @@ TEST(MujocoRollout, InitialStateNoiseChangesResultsOnlyWhenItsRangeIsPositive) {
 
 TEST(MujocoRollout, SensorNoiseIsGaussianWithTheConfiguredSpread) {
   // No initial-state noise: every rollout is the same, so what varies is the sensor noise alone.
-  const auto task = build("walker", {{"episode_length", "5"}, {"initial_state_noise", "0"},
-                                     {"fitness_noise", "2.0"}, {"descriptor_noise", "0.05"}});
+  const auto task = build(
+      "walker",
+      {{"episode_length", "5"}, {"initial_state_noise", "0"}, {"fitness_noise", "2.0"}, {"descriptor_noise", "0.05"}});
   const auto clean = build("walker", {{"episode_length", "5"}, {"initial_state_noise", "0"}});
   auto w = task->make_worker();
   const Vector g = zeros(*task);
@@ -257,7 +258,9 @@ TEST(MujocoRollout, BadGenotypesAreRejectedWithAReasonNeverThrown) {
 }
 
 TEST(MujocoRollout, ShortEmeRunOnWalkerWritesACorrectedArchive) {
-  Experiment e = compose_experiment({"walker", "eme", "",
+  Experiment e = compose_experiment({"walker",
+                                     "eme",
+                                     "",
                                      {"run.generations=3", "run.reevaluations=4", "algorithm.sampling_size=32",
                                       "task.episode_length=40", "run.seed=2"}});
   ExtractQD algorithm(e.algorithm, e.task->spec(), e.run.seed);

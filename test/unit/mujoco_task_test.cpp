@@ -58,10 +58,8 @@ TEST(MujocoTasks, SpecsFollowTheDocumentedFormulas) {
   // genes = sum over layers (in + 1) x out, observations 17 / 29 / 18, actions 6 / 8 / 6; the
   // paper's counts (270, 312, 5702, 5766, 6600) and the authors' offsets x 1000 steps.
   const Expected expected[] = {
-      {"walker", 270, 2, 256, 17, 6, 1.413 * 1000},
-      {"ant", 312, 2, 1024, 29, 8, 3.0 * 1000},
-      {"qdrl_walker", 5702, 2, 1024, 17, 6, 1.413 * 1000},
-      {"qdrl_cheetah", 5766, 2, 1024, 18, 6, 9.231 * 1000},
+      {"walker", 270, 2, 256, 17, 6, 1.413 * 1000},        {"ant", 312, 2, 1024, 29, 8, 3.0 * 1000},
+      {"qdrl_walker", 5702, 2, 1024, 17, 6, 1.413 * 1000}, {"qdrl_cheetah", 5766, 2, 1024, 18, 6, 9.231 * 1000},
       {"qdrl_ant", 6600, 4, 1296, 29, 8, 3.24 * 1000},
   };
   for (const Expected& e : expected) {
@@ -168,9 +166,15 @@ TEST(MujocoTasks, BadKeysNameThemselves) {
   EXPECT_NE(invalid_argument_message([&] { build(n); }).find("task.healthy_angle_max"), std::string::npos);
 
   const std::pair<const char*, const char*> bad_values[] = {
-      {"episode_length", "0"},          {"frame_skip", "-1"},          {"hidden_layers", "[8, 0]"},
-      {"hidden_layers", "eight"},       {"initial_state_noise", "-0.1"}, {"cells_per_dimension", "[4, 4, 4]"},
-      {"terminate_when_unhealthy", "maybe"}, {"healthy_z_min", "3.0"}, {"genotype_bound", "0"},
+      {"episode_length", "0"},
+      {"frame_skip", "-1"},
+      {"hidden_layers", "[8, 0]"},
+      {"hidden_layers", "eight"},
+      {"initial_state_noise", "-0.1"},
+      {"cells_per_dimension", "[4, 4, 4]"},
+      {"terminate_when_unhealthy", "maybe"},
+      {"healthy_z_min", "3.0"},
+      {"genotype_bound", "0"},
       {"model", "no_such_model.xml"},
   };
   for (const auto& [key, value] : bad_values) {

@@ -261,8 +261,7 @@ TEST(RandomExponentialExtraction, ExtractsExactlyCountDistinctAndRemovesThem) {
   // Returned in (cell, rank) order; remaining cells are still ranked best first.
   for (std::size_t i = 1; i < out.size(); ++i) EXPECT_LT(out[i - 1]->id, out[i]->id);
   for (const auto& cell : g.cells())
-    for (std::size_t r = 1; r < cell.size(); ++r)
-      EXPECT_GE(cell[r - 1]->estimates.fitness, cell[r]->estimates.fitness);
+    for (std::size_t r = 1; r < cell.size(); ++r) EXPECT_GE(cell[r - 1]->estimates.fitness, cell[r]->estimates.fitness);
 }
 
 TEST(RandomExponentialExtraction, CountAboveSizeTakesEverything) {
@@ -294,8 +293,10 @@ TEST(RandomExponentialExtraction, RankZeroIsEMoreLikelyThanRankOne) {
     const auto out = ex.extract(g, rng);
     ASSERT_EQ(out.size(), 1u);
     ASSERT_EQ(g.size(), 1u);
-    if (out[0]->id == 1) ++rank0;
-    else if (out[0]->id == 2) ++rank1;
+    if (out[0]->id == 1)
+      ++rank0;
+    else if (out[0]->id == 2)
+      ++rank1;
   }
   EXPECT_EQ(rank0 + rank1, trials);
   // P(rank 0) = 1 / (1 + e^-1) = 0.7311; the ratio of counts estimates e.

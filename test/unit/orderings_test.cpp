@@ -159,8 +159,8 @@ TEST(WeightedOrdering, ScoreIsTheWeightedSumAndWeightsFlipTheOrder) {
   const auto y = who(2, 0.8, 0.1);
   const WeightedOrdering even(1.0, 1.0);
   EXPECT_EQ(even.name(), "weighted");
-  EXPECT_DOUBLE_EQ(even.score(*x), 0.5);   // 1.0 - 0.5
-  EXPECT_DOUBLE_EQ(even.score(*y), 0.7);   // 0.8 - 0.1
+  EXPECT_DOUBLE_EQ(even.score(*x), 0.5);  // 1.0 - 0.5
+  EXPECT_DOUBLE_EQ(even.score(*y), 0.7);  // 0.8 - 0.1
   const WeightedOrdering fitness_heavy(2.0, 0.25);
   EXPECT_DOUBLE_EQ(fitness_heavy.score(*x), 1.875);  // 2 - 0.125
   EXPECT_DOUBLE_EQ(fitness_heavy.score(*y), 1.575);  // 1.6 - 0.025
@@ -185,7 +185,7 @@ TEST(WeightedOrdering, ScoreIsTheWeightedSumAndWeightsFlipTheOrder) {
 TEST(WeightedOrdering, EqualScoreKeepsTheIncumbentAndWeightsMustBeFinite) {
   const WeightedOrdering o(1.0, 1.0);
   Members m;
-  m.push_back(who(1, 1.0, 0.5));   // score 0.5
+  m.push_back(who(1, 1.0, 0.5));    // score 0.5
   m.push_back(who(2, 0.75, 0.25));  // score 0.5 as well
   Rng rng(0);
   o.arrange(m, 1, 1, rng);
@@ -214,8 +214,8 @@ TEST(LowSpreadOrdering, ReplacesOnlyWhenStrictlyBetterInBoth) {
     double spread;
     std::uint64_t expected_top;
   };
-  for (const Case& c : {Case{1.5, 0.1, 2}, Case{1.5, 0.2, 1}, Case{1.0, 0.1, 1}, Case{9.0, 0.21, 1},
-                        Case{0.99, 0.0, 1}}) {
+  for (const Case& c :
+       {Case{1.5, 0.1, 2}, Case{1.5, 0.2, 1}, Case{1.0, 0.1, 1}, Case{9.0, 0.21, 1}, Case{0.99, 0.0, 1}}) {
     Members cell;
     cell.push_back(who(1, 1.0, 0.2));
     cell.push_back(who(2, c.fitness, c.spread));
@@ -299,8 +299,8 @@ TEST(DeltaOrdering, EachRuleAcceptsItsCaseAndANearMissIsRejected) {
 
 TEST(DeltaOrdering, ThresholdsMoveTheDecisionAndZeroThresholdsAcceptAnyStrictGain) {
   const auto m = who(1, 1.0, 0.25);
-  const auto fitter_spread = who(2, 1.25, 0.75);  // +0.25 fitness, -0.5 reproducibility
-  EXPECT_TRUE(DeltaOrdering(0.25, 0.0).replaces(*fitter_spread, *m));    // rule 1 at its threshold
+  const auto fitter_spread = who(2, 1.25, 0.75);                          // +0.25 fitness, -0.5 reproducibility
+  EXPECT_TRUE(DeltaOrdering(0.25, 0.0).replaces(*fitter_spread, *m));     // rule 1 at its threshold
   EXPECT_FALSE(DeltaOrdering(0.375, 0.25).replaces(*fitter_spread, *m));  // below delta_f, loses > delta_r
   EXPECT_TRUE(DeltaOrdering(0.375, 0.5).replaces(*fitter_spread, *m));    // rule 2 with a larger delta_r
 
@@ -511,9 +511,9 @@ TEST(CrowdingDistances, ExtremesAreInfiniteInteriorExact) {
   const auto p5 = who(5, 2.0, 0.375);
   std::vector<const Individual*> five{m[0].get(), m[1].get(), p5.get(), m[2].get(), m[3].get()};
   const std::vector<double> f = crowding_distances(five);
-  EXPECT_DOUBLE_EQ(f[1], (2.0 - 0.0) / 4 + (0.0 - -0.375) / 1);    // 0.875
-  EXPECT_DOUBLE_EQ(f[2], (3.0 - 1.0) / 4 + (-0.25 - -0.5) / 1);    // 0.75
-  EXPECT_DOUBLE_EQ(f[3], (4.0 - 2.0) / 4 + (-0.375 - -1.0) / 1);   // 1.125
+  EXPECT_DOUBLE_EQ(f[1], (2.0 - 0.0) / 4 + (0.0 - -0.375) / 1);   // 0.875
+  EXPECT_DOUBLE_EQ(f[2], (3.0 - 1.0) / 4 + (-0.25 - -0.5) / 1);   // 0.75
+  EXPECT_DOUBLE_EQ(f[3], (4.0 - 2.0) / 4 + (-0.375 - -1.0) / 1);  // 1.125
   // Two members or fewer: all extremes.
   EXPECT_EQ(crowding_distances({m[0].get(), m[1].get()}), (std::vector<double>{kInf, kInf}));
   EXPECT_EQ(crowding_distances({m[0].get()}), (std::vector<double>{kInf}));

@@ -59,7 +59,8 @@ std::string archive_bytes(const ExtractQD& algorithm) {
   text << in.rdbuf();
   if (algorithm.learner()) {
     const Vector greedy = algorithm.learner()->greedy_actor();
-    text.write(reinterpret_cast<const char*>(greedy.data()), static_cast<std::streamsize>(greedy.size() * sizeof(double)));
+    text.write(reinterpret_cast<const char*>(greedy.data()),
+               static_cast<std::streamsize>(greedy.size() * sizeof(double)));
   }
   return text.str();
 }
@@ -226,18 +227,21 @@ TEST(PgaAlgorithm, ConfigurationErrorsNameTheKey) {
     }
     return std::string("accepted");
   };
-  EXPECT_NE(message("{type: pga, policy_gradient: {batch_sise: 3}}").find("algorithm.variation.policy_gradient.batch_sise"),
-            std::string::npos);
+  EXPECT_NE(
+      message("{type: pga, policy_gradient: {batch_sise: 3}}").find("algorithm.variation.policy_gradient.batch_sise"),
+      std::string::npos);
   EXPECT_NE(message("{type: pga, policy_gradient: {inject_greedy_actor: maybe}}").find("true or false"),
             std::string::npos);
-  EXPECT_NE(message("{type: pga, policy_gradient: {critic_hidden_layers: [256, x]}}").find("critic_hidden_layers' entry 1"),
-            std::string::npos);
-  EXPECT_NE(message("{type: pga, policy_gradient: {batch_size: 512, replay_buffer_size: 100}}").find("replay_buffer_size"),
-            std::string::npos);
+  EXPECT_NE(
+      message("{type: pga, policy_gradient: {critic_hidden_layers: [256, x]}}").find("critic_hidden_layers' entry 1"),
+      std::string::npos);
+  EXPECT_NE(
+      message("{type: pga, policy_gradient: {batch_size: 512, replay_buffer_size: 100}}").find("replay_buffer_size"),
+      std::string::npos);
   EXPECT_NE(message("{type: pga, policy_gradient: {discount: 1.5}}").find("discount"), std::string::npos);
   EXPECT_NE(message("{type: iso_line_dd, policy_gradient: {}}").find("unknown config key"), std::string::npos);
-  const AlgorithmConfig c = algorithm_config_from_yaml(
-      YAML::Load("{variation: {type: pga, policy_gradient: {critic_hidden_layers: [32, 16], inject_greedy_actor: false}}}"));
+  const AlgorithmConfig c = algorithm_config_from_yaml(YAML::Load(
+      "{variation: {type: pga, policy_gradient: {critic_hidden_layers: [32, 16], inject_greedy_actor: false}}}"));
   EXPECT_EQ(c.variation.policy_gradient.critic_hidden_layers, (std::vector<int>{32, 16}));
   EXPECT_FALSE(c.variation.policy_gradient.inject_greedy_actor);
 }

@@ -239,7 +239,7 @@ TEST(PolicyGradient, ThreadCountsAgreeToRounding) {
 TEST(PolicyGradient, CheckpointRoundTripContinuesBitForBit) {
   const ToyTask task;
   PolicyGradientConfig config = small_config();
-  config.replay_buffer_size = 2500;  // the 3000 transitions wrap around the ring
+  config.replay_buffer_size = 2500;   // the 3000 transitions wrap around the ring
   config.critic_training_steps = 51;  // odd: the restored learner resumes mid policy_delay
   auto original = make(config, 41);
   fill(*original, task, 30, 5);
@@ -322,8 +322,9 @@ TEST(PolicyGradient, ActorNetworkMatchesTheTaskMlp) {
   // two hidden layers too, so a ReLU feeds a ReLU.
   for (const PolicySpec& policy : {small_policy(), PolicySpec{kObservations, kActions, {8}, HiddenActivation::kTanh},
                                    PolicySpec{kObservations, kActions, {6, 4}, HiddenActivation::kRelu}}) {
-    SCOPED_TRACE(policy.hidden_layers.size() == 2 ? "relu, two layers"
-                 : policy.hidden_activation == HiddenActivation::kRelu ? "relu" : "tanh");
+    SCOPED_TRACE(policy.hidden_layers.size() == 2                      ? "relu, two layers"
+                 : policy.hidden_activation == HiddenActivation::kRelu ? "relu"
+                                                                       : "tanh");
     Mlp mlp(policy.observation_size, policy.hidden_layers, policy.action_size, policy.hidden_activation);
     const Vector g = policy.hidden_layers.size() == 2
                          ? Vector(Vector::LinSpaced(static_cast<Eigen::Index>(mlp.parameter_count()), -0.9, 0.8))
@@ -433,8 +434,8 @@ TEST(PolicyGradient, RingBufferKeepsTheNewestTransitions) {
   const Trajectory first = task.rollout(rng, 50, false);
   const Trajectory second = task.rollout(rng, 50, true);
   const Trajectory third = task.rollout(rng, 50, false);
-  auto wrapped = make(config, 51);   // first, second, third: the third overwrites the first
-  auto direct = make(config, 51);    // third, second: the same rows in the same places
+  auto wrapped = make(config, 51);    // first, second, third: the third overwrites the first
+  auto direct = make(config, 51);     // third, second: the same rows in the same places
   auto unwrapped = make(config, 51);  // first, second
   for (const Trajectory* t : {&first, &second, &third}) wrapped->add(*t);
   for (const Trajectory* t : {&third, &second}) direct->add(*t);

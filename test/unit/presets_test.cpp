@@ -67,7 +67,6 @@ const std::map<std::string, Expected>& table() {
   return t;
 }
 
-
 std::vector<std::string> preset_files() {
   std::vector<std::string> out;
   for (const auto& entry : fs::directory_iterator(config_directory() + "/algorithms"))
@@ -151,10 +150,10 @@ TEST(Presets, ParametersOfTheParametrisedModulesAreRead) {
     const auto* d = dynamic_cast<const DeltaOrdering*>(o.get());
     ASSERT_NE(d, nullptr) << name;
     const auto elite = with(-0.5, 0.25);
-    EXPECT_TRUE(d->replaces(*with(-0.5 + 0.0105, 1.0), *elite)) << name;     // rule 1
-    EXPECT_FALSE(d->replaces(*with(-0.5 + 0.005, 0.252), *elite)) << name;   // loses 0.002 > delta_r
-    EXPECT_TRUE(d->replaces(*with(-0.5 + 0.005, 0.2505), *elite)) << name;   // rule 2
-    EXPECT_TRUE(d->replaces(*with(-0.5 - 0.009, 0.2485), *elite)) << name;   // rule 3
+    EXPECT_TRUE(d->replaces(*with(-0.5 + 0.0105, 1.0), *elite)) << name;    // rule 1
+    EXPECT_FALSE(d->replaces(*with(-0.5 + 0.005, 0.252), *elite)) << name;  // loses 0.002 > delta_r
+    EXPECT_TRUE(d->replaces(*with(-0.5 + 0.005, 0.2505), *elite)) << name;  // rule 2
+    EXPECT_TRUE(d->replaces(*with(-0.5 - 0.009, 0.2485), *elite)) << name;  // rule 3
   }
   // EME: 25% of S = 256 extracts; AS: the whole container (256 x 2).
   const Experiment eme = preset_on("arm_fitness_noise", "eme", 10);
@@ -164,9 +163,9 @@ TEST(Presets, ParametersOfTheParametrisedModulesAreRead) {
   EXPECT_EQ(random->count(), 256u);
   // Offspring per generation on the arm (256 cells) for the fixed-budget presets.
   const std::map<std::string, std::uint64_t> offspring = {
-      {"me", 1024},         {"me_sampling", 32}, {"as", 256},        {"eme", 384},         {"deep_grid", 1024},
-      {"me_reprod", 32},    {"me_weighted", 32}, {"as_weighted", 256}, {"me_low_spread", 32}, {"me_delta", 32},
-      {"as_delta", 256},    {"mome_x", 32}};
+      {"me", 1024},          {"me_sampling", 32}, {"as", 256},         {"eme", 384},
+      {"deep_grid", 1024},   {"me_reprod", 32},   {"me_weighted", 32}, {"as_weighted", 256},
+      {"me_low_spread", 32}, {"me_delta", 32},    {"as_delta", 256},   {"mome_x", 32}};
   for (const auto& [name, count] : offspring) {
     const Experiment e = preset_on("arm_fitness_noise", name, 10);
     EXPECT_EQ(ExtractQD(e.algorithm, e.task->spec(), 1).budget().offspring, count) << name;

@@ -53,14 +53,12 @@ Trial run(const Experiment& e, std::size_t threads) {
     for (std::size_t r = 0; r < x.size(); ++r) {
       const Individual& p = *x[r];
       const Individual& q = *y[r];
-      const bool same = p.id == q.id && p.genotype == q.genotype && p.parent_id == q.parent_id &&
-                        p.birth_generation == q.birth_generation &&
-                        p.samples.total_received() == q.samples.total_received() &&
-                        p.samples.fitness_values() == q.samples.fitness_values() &&
-                        p.estimates.fitness == q.estimates.fitness &&
-                        p.estimates.fitness_mean == q.estimates.fitness_mean &&
-                        p.estimates.descriptor == q.estimates.descriptor &&
-                        p.estimates.descriptor_spread == q.estimates.descriptor_spread;
+      const bool same =
+          p.id == q.id && p.genotype == q.genotype && p.parent_id == q.parent_id &&
+          p.birth_generation == q.birth_generation && p.samples.total_received() == q.samples.total_received() &&
+          p.samples.fitness_values() == q.samples.fitness_values() && p.estimates.fitness == q.estimates.fitness &&
+          p.estimates.fitness_mean == q.estimates.fitness_mean && p.estimates.descriptor == q.estimates.descriptor &&
+          p.estimates.descriptor_spread == q.estimates.descriptor_spread;
       if (!same) return ::testing::AssertionFailure() << "cell " << c << " rank " << r << " differs";
     }
   }
@@ -80,9 +78,10 @@ TEST(ThreadPool, VisitsEveryIndexOnceAndRethrows) {
     });
     for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(hits[i].load(), 1) << i;
   }
-  EXPECT_THROW(pool.parallel_for(100, [](std::size_t i, std::size_t) {
-    if (i == 42) throw std::runtime_error("boom");
-  }),
+  EXPECT_THROW(pool.parallel_for(100,
+                                 [](std::size_t i, std::size_t) {
+                                   if (i == 42) throw std::runtime_error("boom");
+                                 }),
                std::runtime_error);
   // Still usable afterwards.
   std::atomic<int> sum{0};
@@ -205,8 +204,7 @@ std::unique_ptr<Individual> elite(std::uint64_t id, double fitness, double d0, d
 }
 
 TEST(Metrics, IllusoryMetricsOfAHandMadeGrid) {
-  GridContainer g(GridGeometry({Vector::Zero(2), Vector::Ones(2)}, {2, 2}), 2,
-                  std::make_shared<FitnessRankOrdering>());
+  GridContainer g(GridGeometry({Vector::Zero(2), Vector::Ones(2)}, {2, 2}), 2, std::make_shared<FitnessRankOrdering>());
   Rng rng(0);
   std::vector<std::unique_ptr<Individual>> v;
   v.push_back(elite(1, -0.2, 0.1, 0.1, 3));  // cell 0 top
@@ -255,10 +253,10 @@ TEST(CorrectedArchive, KeepsTheBestEntryPerCellAtDepthOne) {
     x.descriptor = descriptor;
     entries.push_back(x);
   };
-  entry(a, -0.30, vec({0.2, 0.2}));        // cell 0
-  entry(b, -0.10, vec({0.3, 0.4}));        // cell 0, better: kept
-  entry(c, -0.40, vec({0.7, 0.2}));        // cell 2
-  entry(d, -0.40, vec({0.8, 0.1}));        // cell 2, tie: the first is kept
+  entry(a, -0.30, vec({0.2, 0.2}));         // cell 0
+  entry(b, -0.10, vec({0.3, 0.4}));         // cell 0, better: kept
+  entry(c, -0.40, vec({0.7, 0.2}));         // cell 2
+  entry(d, -0.40, vec({0.8, 0.1}));         // cell 2, tie: the first is kept
   entry(e, std::nan(""), vec({0.9, 0.9}));  // non-finite: ignored
   const CorrectedArchive out = build_corrected_archive(entries, geometry, 1.2);
   ASSERT_EQ(out.elites.size(), 2u);

@@ -122,11 +122,11 @@ TEST(FitnessProportionalSelection, CellsAreUniformAndEqualFitnessIsUniform) {
   const auto counts = tally(s, g, draws, 5);
   EXPECT_EQ(counts.count(13), 0u);
   const double third = 1.0 / 3.0;
-  EXPECT_LT(chi_square(counts,
-                       {{1, third}, {11, third * 2 / 3}, {12, third / 3}, {21, third / 3}, {22, third / 3},
-                        {23, third / 3}},
-                       draws),
-            kChi2_5);
+  EXPECT_LT(
+      chi_square(counts,
+                 {{1, third}, {11, third * 2 / 3}, {12, third / 3}, {21, third / 3}, {22, third / 3}, {23, third / 3}},
+                 draws),
+      kChi2_5);
   Rng empty_rng(1);
   const GridContainer empty(GridGeometry({Vector::Zero(1), Vector::Ones(1)}, {3}), 3,
                             std::make_shared<FitnessRankOrdering>());

@@ -52,9 +52,11 @@ TEST_P(HexapodSensorNoise, AllZeroIsThePapersTaskBitForBit) {
   const bool bullet = std::string(GetParam()) == "bullet";
   const std::vector<double> stored_fitness = bullet ? std::vector<double>{-0x1.56354c8a5f9a1p+4, -0x1.55bdd5f7c40d6p+4}
                                                     : std::vector<double>{-0x1.2543002fa345bp+4, -0x1.24cb899d07b9p+4};
-  const std::vector<double> stored_descriptors =
-      bullet ? std::vector<double>{0x1.d234dc0c7b4c7p-4, -0x1.af20e0e063a78p-5, 0x1.04cb333353619p-2, -0x1.a2994d35ee7b8p-4}
-             : std::vector<double>{0x1.2af16d8afca62p-3, -0x1.3be1ac6ba8a3p-4, 0x1.25b6b2f5b2e18p-2, -0x1.03754498b2a56p-3};
+  const std::vector<double> stored_descriptors = bullet
+                                                     ? std::vector<double>{0x1.d234dc0c7b4c7p-4, -0x1.af20e0e063a78p-5,
+                                                                           0x1.04cb333353619p-2, -0x1.a2994d35ee7b8p-4}
+                                                     : std::vector<double>{0x1.2af16d8afca62p-3, -0x1.3be1ac6ba8a3p-4,
+                                                                           0x1.25b6b2f5b2e18p-2, -0x1.03754498b2a56p-3};
   const std::string base = sim() + ", episode_duration: 1.0";
   const std::string zero =
       ", sensor_noise: {actuator_position: 0, actuator_gain: 0, pose_measurement: exact, tracking_position: 0,"
@@ -76,9 +78,10 @@ TEST_P(HexapodSensorNoise, AllZeroIsThePapersTaskBitForBit) {
 TEST_P(HexapodSensorNoise, TheOpenLoopGaitIgnoresItsSensorsWhichOnlyReachTheMeasuredPose) {
   // Odometry with noisy velocity and yaw-rate sensors: the walk is the noise-free one, only the
   // pose that fitness and descriptor read changes.
-  const HexapodTask task(config(sim() + ", episode_duration: 1.0, fitness_noise: 0, descriptor_noise: 0,"
-                                        " sensor_noise: {pose_measurement: odometry, linear_velocity: 0.05,"
-                                        " linear_velocity_bias: 0.02, angular_velocity: 0.02, angular_velocity_bias: 0.05}"));
+  const HexapodTask task(config(sim() +
+                                ", episode_duration: 1.0, fitness_noise: 0, descriptor_noise: 0,"
+                                " sensor_noise: {pose_measurement: odometry, linear_velocity: 0.05,"
+                                " linear_velocity_bias: 0.02, angular_velocity: 0.02, angular_velocity_bias: 0.05}"));
   const HexapodConfig& c = task.setup().config;
   EXPECT_FALSE(c.sensor_noise.trajectory_on());
   const Vector g = tripod();
@@ -129,7 +132,7 @@ TEST_P(HexapodSensorNoise, MeasurementSpreadIsTheConfiguredDeviation) {
   }
   double mx = 0.0;
   for (double x : xs) mx += x / 3000.0;
-  EXPECT_NEAR(mx, truth.descriptor_x, 0.0015);             // 4 standard errors
+  EXPECT_NEAR(mx, truth.descriptor_x, 0.0015);              // 4 standard errors
   EXPECT_NEAR(sd_of(xs, truth.descriptor_x), 0.02, 0.001);  // 3.5 standard errors
   EXPECT_NEAR(sd_of(ys, truth.descriptor_y), 0.02, 0.001);
   // Odometry with a velocity bias b alone, on a robot standing still: the position error before

@@ -57,13 +57,21 @@ TEST(LocomotionSensorNoise, AllZeroIsThePapersTasksBitForBit) {
     std::vector<double> fitness, descriptors;
   };
   const Stored stored[] = {
-      {"{name: walker, episode_length: 100", true, {0x1.ea1d0db07e0b6p+4, 0x1.24edf1383b52p+4},
+      {"{name: walker, episode_length: 100",
+       true,
+       {0x1.ea1d0db07e0b6p+4, 0x1.24edf1383b52p+4},
        {0x1.b4e81b4e81b4fp-1, 0x1.d0369d0369d03p-1, 0x1.af286bca1af28p-1, 0x1.ca1af286bca1bp-1}},
-      {"{name: ant, episode_length: 50", false, {0x1.3c4094b8aa48p+5, 0x1.39ef159cedbaep+5},
+      {"{name: ant, episode_length: 50",
+       false,
+       {0x1.3c4094b8aa48p+5, 0x1.39ef159cedbaep+5},
        {-0x1.e0636ed36a082p-5, 0x1.e222a236ddedep-6, -0x1.13d8bc475f87bp-3, -0x1.62dabadad11e5p-5}},
-      {"{name: qdrl_cheetah, episode_length: 50", true, {-0x1.e87c6df936104p+2, -0x1.79fb49e635d95p+1},
+      {"{name: qdrl_cheetah, episode_length: 50",
+       true,
+       {-0x1.e87c6df936104p+2, -0x1.79fb49e635d95p+1},
        {0x1.eb851eb851eb8p-2, 0x1.47ae147ae147bp-6, 0x1.eb851eb851eb8p-2, 0x1.eb851eb851eb8p-5}},
-      {"{name: qdrl_ant, episode_length: 30", true, {0x1.ff87f3f5b6512p+3, 0x1.0cab333c5fb7p+4},
+      {"{name: qdrl_ant, episode_length: 30",
+       true,
+       {0x1.ff87f3f5b6512p+3, 0x1.0cab333c5fb7p+4},
        {0x1.ddddddddddddep-2, 0x1p-1, 0x1p-1, 0x1.1111111111111p-1, 0x1.bbbbbbbbbbbbcp-2, 0x1.2222222222222p-1,
         0x1.1111111111111p-1, 0x1p-1}},
   };
@@ -115,7 +123,8 @@ TEST(LocomotionSensorNoise, MeasurementChangesWhatIsScoredAndNothingElse) {
   // spread, and leaves the rollout and the fitness (no position term) untouched, bit for bit.
   const std::string ant = "{name: ant, episode_length: 20, initial_state_noise: 0";
   const Rollouts exact = run(*make(ant + "}"), 1);
-  const Rollouts tracked = run(*make(ant + ", sensor_noise: {pose_measurement: tracking, tracking_position: 0.01}}"), 400);
+  const Rollouts tracked =
+      run(*make(ant + ", sensor_noise: {pose_measurement: tracking, tracking_position: 0.01}}"), 400);
   std::vector<double> xs;
   for (std::size_t s = 0; s < 400; ++s) {
     EXPECT_EQ(tracked.rollouts[s].final_qpos, exact.rollouts[0].final_qpos);
@@ -152,7 +161,8 @@ TEST(LocomotionSensorNoise, MeasurementChangesWhatIsScoredAndNothingElse) {
   EXPECT_NE(wt.result.fitness[0], w.result.fitness[0]);
   EXPECT_NEAR(wt.result.fitness[0], w.result.fitness[0], 1.0);  // (n_end - n_start) / dt: sd 0.18
   EXPECT_EQ(wt.rollouts[0].final_qpos, w.rollouts[0].final_qpos);
-  EXPECT_EQ(std::vector<double>(wt.result.descriptors.begin(), wt.result.descriptors.begin() + 2), w.result.descriptors);
+  EXPECT_EQ(std::vector<double>(wt.result.descriptors.begin(), wt.result.descriptors.begin() + 2),
+            w.result.descriptors);
 }
 
 TEST(LocomotionSensorNoise, ContactFlipsMoveTheFeetContactFractionsAsPredicted) {
@@ -167,7 +177,8 @@ TEST(LocomotionSensorNoise, ContactFlipsMoveTheFeetContactFractionsAsPredicted) 
   for (int foot = 0; foot < 2; ++foot) {
     const double f = exact.result.descriptors[static_cast<std::size_t>(foot)];
     double mean = 0.0;
-    for (std::size_t s = 0; s < 200; ++s) mean += flipped.result.descriptors[2 * s + static_cast<std::size_t>(foot)] / 200.0;
+    for (std::size_t s = 0; s < 200; ++s)
+      mean += flipped.result.descriptors[2 * s + static_cast<std::size_t>(foot)] / 200.0;
     EXPECT_NEAR(mean, f + p * (1.0 - 2.0 * f), tolerance) << foot;
     EXPECT_GT(std::abs(mean - f), 3.0 * tolerance) << foot;  // and the shift is there
   }
@@ -181,8 +192,8 @@ TEST(LocomotionSensorNoise, MotorsAndPhysicsChangeTheRollout) {
   const std::string base = "{name: walker, episode_length: 60, initial_state_noise: 0";
   const auto plain_task = make(base + "}");
   const Rollouts exact = run(*plain_task, 1);
-  for (const char* source : {"actuator_torque: 2.0", "actuator_gain: 0.05", "friction_scale: [0.8, 1.2]",
-                             "mass_scale: [0.9, 1.1]"}) {
+  for (const char* source :
+       {"actuator_torque: 2.0", "actuator_gain: 0.05", "friction_scale: [0.8, 1.2]", "mass_scale: [0.9, 1.1]"}) {
     SCOPED_TRACE(source);
     const auto task = make(base + ", sensor_noise: {" + source + "}}");
     LocomotionWorker worker(*task);
@@ -270,8 +281,10 @@ TEST(NamedSensorNoiseTasks, RegisteredWithFilesHoldingTheBuiltInDefaults) {
     EXPECT_EQ(task->spec().name, name);
     EXPECT_EQ(task->spec().genotype.dimension(), make("{name: " + base + "}")->spec().genotype.dimension());
   }
-  EXPECT_EQ(LocomotionConfig::defaults_for("walker_sensor_noise").sensor_noise.pose_measurement, PoseMeasurement::kTracking);
-  EXPECT_EQ(LocomotionConfig::defaults_for("ant_sensor_noise").sensor_noise.pose_measurement, PoseMeasurement::kOdometry);
+  EXPECT_EQ(LocomotionConfig::defaults_for("walker_sensor_noise").sensor_noise.pose_measurement,
+            PoseMeasurement::kTracking);
+  EXPECT_EQ(LocomotionConfig::defaults_for("ant_sensor_noise").sensor_noise.pose_measurement,
+            PoseMeasurement::kOdometry);
   // The ant's descriptor reads no contacts, so contact_flip is not one of its keys.
   EXPECT_THROW(make("{name: ant, sensor_noise: {contact_flip: 0.1}}"), std::invalid_argument);
 }

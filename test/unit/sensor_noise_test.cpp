@@ -95,7 +95,7 @@ TEST(SensorNoiseKeys, ErrorsNameTheFullKey) {
       {"{mass_scale: [0, 1]}", "task.sensor_noise.mass_scale"},
       {"{mass_scale: [1, 11]}", "task.sensor_noise.mass_scale"},
       {"{tracking_position: 0.001}", "task.sensor_noise.tracking_position"},  // needs pose_measurement: tracking
-      {"{actuator_position: 0.01}", "task.sensor_noise.actuator_position"},  // the walker's motors take torques
+      {"{actuator_position: 0.01}", "task.sensor_noise.actuator_position"},   // the walker's motors take torques
       {"{tracking_heading: 0.01, pose_measurement: tracking}", "task.sensor_noise.tracking_heading"},
       {"3", "task.sensor_noise"},
   };
@@ -109,13 +109,15 @@ TEST(SensorNoiseKeys, ErrorsNameTheFullKey) {
   EXPECT_NE(error_of("{joint_position: 0.001}", hexapod_scope()).find("open-loop"), std::string::npos);
   EXPECT_NE(error_of("{orientation: 0.001}", hexapod_scope()).find("task.sensor_noise.orientation"), std::string::npos);
   EXPECT_NE(error_of("{contact_flip: 0.1}", hexapod_scope()).find("task.sensor_noise.contact_flip"), std::string::npos);
-  EXPECT_NE(error_of("{actuator_torque: 1}", hexapod_scope()).find("task.sensor_noise.actuator_torque"), std::string::npos);
+  EXPECT_NE(error_of("{actuator_torque: 1}", hexapod_scope()).find("task.sensor_noise.actuator_torque"),
+            std::string::npos);
   // Its velocity sensors only matter through odometry.
   const std::string lonely = error_of("{angular_velocity: 0.001}", hexapod_scope());
   EXPECT_NE(lonely.find("task.sensor_noise.angular_velocity"), std::string::npos) << lonely;
   EXPECT_NE(lonely.find("odometry"), std::string::npos) << lonely;
   EXPECT_EQ(error_of("{angular_velocity: 0.001, pose_measurement: odometry}", hexapod_scope()), "");
-  EXPECT_EQ(error_of("{tracking_heading: 0.01, pose_measurement: tracking, actuator_position: 0.01}", hexapod_scope()), "");
+  EXPECT_EQ(error_of("{tracking_heading: 0.01, pose_measurement: tracking, actuator_position: 0.01}", hexapod_scope()),
+            "");
 }
 
 TEST(NoiseChannel, OffChangesAndDrawsNothing) {
@@ -152,7 +154,7 @@ TEST(NoiseChannel, PerStepNoiseAndPerRolloutBiasHaveTheirStandardDeviations) {
   for (double x : within) mean_sd += x / static_cast<double>(within.size());
   EXPECT_NEAR(mean_sd, 0.02, 0.001);  // the sample sd of 20 values, biased low by ~1 %
   const Stats b = stats(biases);
-  EXPECT_NEAR(b.mean, 0.0, 0.05);   // 4.5 standard errors of 0.5 / sqrt(2000)
+  EXPECT_NEAR(b.mean, 0.0, 0.05);  // 4.5 standard errors of 0.5 / sqrt(2000)
   EXPECT_NEAR(b.sd, 0.5, 0.025);
   // The same seed gives the same values.
   ch.start(123);

@@ -305,8 +305,10 @@ TEST(SequentialAdaptMeRun, RoundsSpendAtMostTheBudgetAndTheArchiveIgnoresThreadC
     for (const auto& cell : a.container().cells())
       for (const auto& m : cell)
         archive << m->id << ' ' << m->estimates.fitness << ' ' << m->samples.total_received() << '\n';
-    if (threads == 1) first_archive = archive.str();
-    else EXPECT_EQ(archive.str(), first_archive);
+    if (threads == 1)
+      first_archive = archive.str();
+    else
+      EXPECT_EQ(archive.str(), first_archive);
   }
 }
 

@@ -43,10 +43,10 @@ Vector perturbation_direction(std::size_t dimension, std::uint64_t noise_seed, s
 // What a worker returns for one job.
 struct EvaluationResult {
   std::uint64_t job_id = 0;
-  bool ok = true;             // false: the evaluation failed (error says why)
+  bool ok = true;  // false: the evaluation failed (error says why)
   std::string error;
-  std::vector<double> fitness;      // one per sample
-  std::vector<double> descriptors;  // samples x descriptor dimension, row-major
+  std::vector<double> fitness;           // one per sample
+  std::vector<double> descriptors;       // samples x descriptor dimension, row-major
   std::vector<Trajectory> trajectories;  // one per sample when the job asked for transitions, else none
 };
 
@@ -165,7 +165,7 @@ class ExtractQD {
   TrainingStats last_training_;
 
   std::unique_ptr<SequentialAdaptiveSampling> sequential_;  // extraction adaptive_sequential only
-  std::vector<SampleRequest> requests_;  // sequential: the next (or open) round, aligned with jobs_
+  std::vector<SampleRequest> requests_;                     // sequential: the next (or open) round, aligned with jobs_
 
   bool open_ = false;
   bool round_open_ = false;

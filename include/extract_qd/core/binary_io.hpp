@@ -50,7 +50,9 @@ inline std::vector<double> get_doubles(std::istream& in, std::uint64_t limit = 1
   return v;
 }
 
-inline void put_vector(std::ostream& out, const Vector& v) { put_doubles(out, v.data(), static_cast<std::size_t>(v.size())); }
+inline void put_vector(std::ostream& out, const Vector& v) {
+  put_doubles(out, v.data(), static_cast<std::size_t>(v.size()));
+}
 
 inline Vector get_vector(std::istream& in) {
   const std::vector<double> d = get_doubles(in, 1ULL << 28);

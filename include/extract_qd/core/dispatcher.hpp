@@ -12,10 +12,10 @@
 namespace eqd {
 
 struct DispatchConfig {
-  double worker_timeout_s = 3.0;    // a worker silent this long is dead; its batches go elsewhere
-  double result_timeout_s = 30.0;   // a batch unanswered this long is sent again (the longest deadline)
+  double worker_timeout_s = 3.0;        // a worker silent this long is dead; its batches go elsewhere
+  double result_timeout_s = 30.0;       // a batch unanswered this long is sent again (the longest deadline)
   std::uint64_t chunks_per_worker = 2;  // batches per live worker for each new set of jobs
-  std::uint64_t max_attempts = 5;   // sends of one job before it is declared failed
+  std::uint64_t max_attempts = 5;       // sends of one job before it is declared failed
 };
 
 struct Assignment {
@@ -29,7 +29,7 @@ struct Assignment {
 struct LateBatch {
   std::uint64_t batch_id;
   std::string worker;
-  bool worker_dead;                    // the worker stopped beating (not a missed deadline)
+  bool worker_dead;  // the worker stopped beating (not a missed deadline)
   bool copy;
   std::vector<std::uint64_t> job_ids;  // its jobs still outstanding then
 };
@@ -107,12 +107,12 @@ class Dispatcher {
 
   DispatchConfig config_;
   std::map<std::string, double> last_seen_;
-  std::vector<std::uint64_t> queue_;                      // jobs waiting for a worker
-  std::vector<Copy> copies_;                              // copies waiting for a worker
+  std::vector<std::uint64_t> queue_;  // jobs waiting for a worker
+  std::vector<Copy> copies_;          // copies waiting for a worker
   // Per-job bookkeeping is hashed: it is touched once per job per generation.
-  std::unordered_set<std::uint64_t> requeue_;                      // subset of queue_ sent before
-  std::unordered_map<std::uint64_t, std::uint64_t> attempts_;      // outstanding job -> sends so far
-  std::unordered_map<std::uint64_t, std::string> last_worker_;     // outstanding job -> worker it was sent to
+  std::unordered_set<std::uint64_t> requeue_;                   // subset of queue_ sent before
+  std::unordered_map<std::uint64_t, std::uint64_t> attempts_;   // outstanding job -> sends so far
+  std::unordered_map<std::uint64_t, std::string> last_worker_;  // outstanding job -> worker it was sent to
   std::map<std::uint64_t, Batch> batches_;
   std::vector<std::uint64_t> exhausted_;
   std::vector<LateBatch> late_;

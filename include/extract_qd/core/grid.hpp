@@ -63,9 +63,7 @@ class GridContainer {
   std::size_t depth() const { return depth_; }
   std::size_t capacity() const { return geometry_.num_cells() * depth_; }
   const std::vector<Cell>& cells() const { return cells_; }
-  const Individual* top(std::size_t cell) const {
-    return cells_[cell].empty() ? nullptr : cells_[cell].front().get();
-  }
+  const Individual* top(std::size_t cell) const { return cells_[cell].empty() ? nullptr : cells_[cell].front().get(); }
   std::size_t filled_cells() const { return filled_cells_; }
   std::size_t size() const { return size_; }  // individuals over all depths
   // Indices of non-empty cells, ascending.

@@ -50,8 +50,8 @@ struct Estimates {
 constexpr std::uint64_t kNoParent = 0;
 
 struct Individual {
-  Individual(std::uint64_t id, Vector genotype, std::size_t descriptor_dimension,
-             std::size_t buffer_capacity, std::uint64_t parent_id, std::uint64_t birth_generation);
+  Individual(std::uint64_t id, Vector genotype, std::size_t descriptor_dimension, std::size_t buffer_capacity,
+             std::uint64_t parent_id, std::uint64_t birth_generation);
 
   std::uint64_t id;
   Vector genotype;
@@ -59,9 +59,9 @@ struct Individual {
   Estimates estimates;
   std::uint64_t parent_id;
   std::uint64_t birth_generation;
-  bool challenged = false;  // Adapt-ME: a newcomer with fewer samples claimed to beat it
-  std::uint64_t required_samples = 0;  // Adapt-ME: a deferred challenger waits for this many samples
-  bool returning_elite = false;  // Adapt-ME: re-evaluated grid elite, re-inserted before challengers
+  bool challenged = false;              // Adapt-ME: a newcomer with fewer samples claimed to beat it
+  std::uint64_t required_samples = 0;   // Adapt-ME: a deferred challenger waits for this many samples
+  bool returning_elite = false;         // Adapt-ME: re-evaluated grid elite, re-inserted before challengers
   std::uint64_t perturbation_seed = 0;  // ARIA: noise seed of the first evaluation (its directions)
   double perturbation_sigma = 0.0;      // ARIA: its perturbation size; 0 = unperturbed samples
 

@@ -10,16 +10,16 @@ namespace eqd {
 
 struct GenerationMetrics {
   std::uint64_t generation = 0;
-  std::uint64_t evaluations = 0;      // cumulative, samples counted one by one
-  double illusory_qd_score = 0.0;     // sum over top layer of (fitness estimate + offset)
-  double coverage = 0.0;              // filled cells / cells
-  double max_fitness = 0.0;           // of the top layer (NaN when empty)
+  std::uint64_t evaluations = 0;   // cumulative, samples counted one by one
+  double illusory_qd_score = 0.0;  // sum over top layer of (fitness estimate + offset)
+  double coverage = 0.0;           // filled cells / cells
+  double max_fitness = 0.0;        // of the top layer (NaN when empty)
   // The paper's Average Samples as the authors' code counts it: samples held in the buffers of
   // top-layer elites (capped at the buffer size), mean (archive_sampling_metrics_manager.py).
   double average_samples = 0.0;
   double average_samples_received = 0.0;  // every sample the top-layer elites received, mean
 
-  std::uint64_t extracted = 0;        // elites re-evaluated this generation
+  std::uint64_t extracted = 0;  // elites re-evaluated this generation
   std::uint64_t offspring = 0;
   std::uint64_t new_cells = 0;
   std::uint64_t new_tops = 0;
@@ -49,8 +49,8 @@ std::vector<CorrectedEntry> top_layer_entries(const GridContainer& container);
 struct CorrectedElite {
   std::size_t cell;
   std::uint64_t id;
-  double fitness;             // corrected
-  Vector descriptor;          // corrected
+  double fitness;     // corrected
+  Vector descriptor;  // corrected
   double illusory_fitness;
   Vector illusory_descriptor;
   std::uint64_t samples;
@@ -65,11 +65,11 @@ struct CorrectedArchive {
 };
 
 // Inserts the entries into an empty depth-1 fitness-ranked grid of the same geometry.
-CorrectedArchive build_corrected_archive(const std::vector<CorrectedEntry>& entries,
-                                         const GridGeometry& geometry, double fitness_offset);
+CorrectedArchive build_corrected_archive(const std::vector<CorrectedEntry>& entries, const GridGeometry& geometry,
+                                         double fitness_offset);
 
 // Median over samples of fitness and of each descriptor dimension.
-void median_estimate(const std::vector<double>& fitness, const std::vector<double>& descriptors,
-                     std::size_t dimension, double& fitness_out, Vector& descriptor_out);
+void median_estimate(const std::vector<double>& fitness, const std::vector<double>& descriptors, std::size_t dimension,
+                     double& fitness_out, Vector& descriptor_out);
 
 }  // namespace eqd

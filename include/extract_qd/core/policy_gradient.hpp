@@ -33,9 +33,9 @@ std::string check_trajectory(const Trajectory& trajectory, const PolicySpec& pol
 // What one call of train() did, for logs and tests.
 struct TrainingStats {
   std::uint64_t critic_steps = 0;
-  double first_critic_loss = 0.0;  // TD3 critic loss (sum of both critics' MSE) of the first step
-  double last_critic_loss = 0.0;   // ... and of the last step
-  double greedy_actor_value = 0.0; // mean Q1(s, greedy(s)) of the last actor step's batch
+  double first_critic_loss = 0.0;   // TD3 critic loss (sum of both critics' MSE) of the first step
+  double last_critic_loss = 0.0;    // ... and of the last step
+  double greedy_actor_value = 0.0;  // mean Q1(s, greedy(s)) of the last actor step's batch
 };
 
 class PolicyGradientLearner {

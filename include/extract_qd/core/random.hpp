@@ -23,11 +23,11 @@ inline std::uint64_t derive_seed(std::uint64_t parent, std::uint64_t key) {
 
 // Purpose tags keep the streams of one run apart.
 enum class SeedPurpose : std::uint64_t {
-  kAlgorithm = 1,      // selection, variation, extraction
+  kAlgorithm = 1,        // selection, variation, extraction
   kEvaluationNoise = 2,  // noise of optimisation jobs
-  kReevaluation = 3,   // noise of corrected-archive re-evaluations
-  kNoisyProbe = 4,     // `eqd_run --evaluate`
-  kPolicyGradient = 5,  // the TD3 learner: network initialisation, replay batches, target noise
+  kReevaluation = 3,     // noise of corrected-archive re-evaluations
+  kNoisyProbe = 4,       // `eqd_run --evaluate`
+  kPolicyGradient = 5,   // the TD3 learner: network initialisation, replay batches, target noise
 };
 
 // xoshiro256** (Blackman & Vigna), seeded through SplitMix64: 32 bytes of state, so a fresh

@@ -13,16 +13,14 @@ class Selection {
   virtual ~Selection() = default;
   virtual std::string name() const = 0;
   // Returns `count` parents; the container must not be empty.
-  virtual std::vector<const Individual*> select(const GridContainer& container, std::size_t count,
-                                                Rng& rng) const = 0;
+  virtual std::vector<const Individual*> select(const GridContainer& container, std::size_t count, Rng& rng) const = 0;
 };
 
 // Uniform over filled cells, taking the top of each cell's depth.
 class UniformTopSelection final : public Selection {
  public:
   std::string name() const override { return "uniform"; }
-  std::vector<const Individual*> select(const GridContainer& container, std::size_t count,
-                                        Rng& rng) const override;
+  std::vector<const Individual*> select(const GridContainer& container, std::size_t count, Rng& rng) const override;
 };
 
 // Deep-Grid: uniform over filled cells, then fitness-proportional within the cell's depth
@@ -30,8 +28,7 @@ class UniformTopSelection final : public Selection {
 class FitnessProportionalDepthSelection final : public Selection {
  public:
   std::string name() const override { return "fitness_proportional"; }
-  std::vector<const Individual*> select(const GridContainer& container, std::size_t count,
-                                        Rng& rng) const override;
+  std::vector<const Individual*> select(const GridContainer& container, std::size_t count, Rng& rng) const override;
 };
 
 // ARIA: uniform over filled cells that touch an empty cell (a neighbour at +-1 in one
@@ -42,8 +39,7 @@ std::vector<std::size_t> empty_neighbours(const GridContainer& container, std::s
 class EdgeSelection final : public Selection {
  public:
   std::string name() const override { return "edge"; }
-  std::vector<const Individual*> select(const GridContainer& container, std::size_t count,
-                                        Rng& rng) const override;
+  std::vector<const Individual*> select(const GridContainer& container, std::size_t count, Rng& rng) const override;
   static std::vector<std::size_t> edge_cells(const GridContainer& container);
 };
 
@@ -52,8 +48,7 @@ class EdgeSelection final : public Selection {
 class CrowdingSelection final : public Selection {
  public:
   std::string name() const override { return "crowding"; }
-  std::vector<const Individual*> select(const GridContainer& container, std::size_t count,
-                                        Rng& rng) const override;
+  std::vector<const Individual*> select(const GridContainer& container, std::size_t count, Rng& rng) const override;
 };
 
 }  // namespace eqd

@@ -22,9 +22,9 @@ struct ArchiveImage {
   std::uint32_t width = 0;   // pixels = cells_x * scale
   std::uint32_t height = 0;  // pixels = cells_y * scale
   std::uint32_t channels = 3;
-  std::string encoding;      // sensor_msgs/image_encodings name: "rgb8" or "mono8"
-  std::uint32_t cells_x = 0; // cells along descriptor dimension 0 (left to right)
-  std::uint32_t cells_y = 0; // cells along descriptor dimension 1 (bottom to top); 1 for a 1-D grid
+  std::string encoding;       // sensor_msgs/image_encodings name: "rgb8" or "mono8"
+  std::uint32_t cells_x = 0;  // cells along descriptor dimension 0 (left to right)
+  std::uint32_t cells_y = 0;  // cells along descriptor dimension 1 (bottom to top); 1 for a 1-D grid
   std::uint32_t scale = 0;
   double fitness_lower = 0.0;  // the colour range used
   double fitness_upper = 0.0;

@@ -68,11 +68,11 @@ struct FarmStats {
   std::uint64_t live_workers = 0;         // live and neither quarantined nor banned
   std::uint64_t quarantined_workers = 0;  // live, quarantined
   std::uint64_t banned_workers = 0;
-  std::uint64_t audited_jobs = 0;         // audited jobs settled
-  std::uint64_t audit_mismatches = 0;     // jobs whose answers disagreed
-  std::uint64_t copy_evaluations = 0;     // samples sent as copies (audits, second opinions, probes)
-  std::uint64_t unsigned_rejected = 0;    // messages refused for a missing or bad tag
-  std::uint64_t waived_jobs = 0;          // jobs no other worker could audit or confirm
+  std::uint64_t audited_jobs = 0;       // audited jobs settled
+  std::uint64_t audit_mismatches = 0;   // jobs whose answers disagreed
+  std::uint64_t copy_evaluations = 0;   // samples sent as copies (audits, second opinions, probes)
+  std::uint64_t unsigned_rejected = 0;  // messages refused for a missing or bad tag
+  std::uint64_t waived_jobs = 0;        // jobs no other worker could audit or confirm
 };
 
 class DistributedRun {
@@ -220,8 +220,8 @@ class DistributedRun {
     std::string why;
   };
   std::vector<PendingBan> pending_bans_;
-  std::set<std::uint64_t> copy_retry_;       // copies to ask for again (no worker could take them)
-  std::set<std::uint64_t> replay_ignored_;   // replay: batches of correction jobs only
+  std::set<std::uint64_t> copy_retry_;      // copies to ask for again (no worker could take them)
+  std::set<std::uint64_t> replay_ignored_;  // replay: batches of correction jobs only
   std::map<std::string, double> heartbeat_stamps_;
   std::map<std::string, double> throttle_;
   std::map<std::string, std::uint64_t> applied_unverified_;  // worker -> its answers applied alone in closed rounds

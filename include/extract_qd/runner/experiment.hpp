@@ -77,8 +77,7 @@ CorrectedArchive correct_archive(const GridContainer& container, const Task& tas
 
 // The run's corrected archive computed here: ground truth where the task has one, else R
 // re-evaluations of each top-layer elite on `evaluator` (eqd_run and eqd_replay).
-CorrectedArchive correct_in_process(const Experiment& experiment, const GridContainer& container,
-                                    Evaluator& evaluator);
+CorrectedArchive correct_in_process(const Experiment& experiment, const GridContainer& container, Evaluator& evaluator);
 
 struct RunProgress {
   const GenerationMetrics& metrics;
@@ -120,7 +119,8 @@ struct RunStatus {
 };
 bool write_run_status(const std::string& directory, const RunStatus& status);
 
-// Writes metrics.csv, summary.json, corrected_archive.csv and archive.csv (the illusory archive, full depth) into `directory` (created if needed).
+// Writes metrics.csv, summary.json, corrected_archive.csv and archive.csv (the illusory archive, full depth) into
+// `directory` (created if needed).
 void write_archive_csv(const std::string& path, const GridContainer& container);
 void write_outputs(const std::string& directory, const Experiment& experiment, const ExtractQD& algorithm,
                    const RunOutput& output);

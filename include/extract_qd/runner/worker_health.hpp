@@ -14,16 +14,16 @@ enum class LogLevel { kDebug, kInfo, kWarn, kError };
 using Logger = std::function<void(LogLevel, const std::string&)>;
 
 struct HealthConfig {
-  bool enabled = true;               // false: no faults, back-off, quarantine or failure checks
-  std::uint64_t max_faults = 3;      // consecutive faults that quarantine a worker
-  double backoff_s = 1.0;            // after fault k (< max_faults): no new batch for backoff_s x 2^(k-1)
+  bool enabled = true;           // false: no faults, back-off, quarantine or failure checks
+  std::uint64_t max_faults = 3;  // consecutive faults that quarantine a worker
+  double backoff_s = 1.0;        // after fault k (< max_faults): no new batch for backoff_s x 2^(k-1)
   double backoff_max_s = 30.0;
   double deadline_floor_s = 2.0;     // the shortest deadline a batch gets
   double deadline_factor = 5.0;      // deadline = factor x the batch's expected time, within [floor, ceiling]
   double deadline_ceiling_s = 30.0;  // the longest (the optimizer's result_timeout)
   double probe_interval_s = 5.0;     // a quarantined worker gets one probe job this often, doubling
   double probe_interval_max_s = 60.0;
-  bool confirm_failures = true;      // a STATUS_FAILED answer is checked by another worker first
+  bool confirm_failures = true;  // a STATUS_FAILED answer is checked by another worker first
 
   // Throws std::invalid_argument naming `prefix` + the key.
   void validate(const std::string& prefix) const;
@@ -37,11 +37,11 @@ struct WorkerRecord {
   WorkerState state = WorkerState::kActive;
   std::string reason;  // of the quarantine or ban
   std::uint64_t batches_sent = 0;
-  std::uint64_t answered = 0;        // batches answered, in time or not
-  std::uint64_t late = 0;            // batches that missed their deadline
-  std::uint64_t rejected = 0;        // batches holding malformed results
+  std::uint64_t answered = 0;  // batches answered, in time or not
+  std::uint64_t late = 0;      // batches that missed their deadline
+  std::uint64_t rejected = 0;  // batches holding malformed results
   std::uint64_t results_accepted = 0;
-  std::uint64_t ok_answers = 0;      // accepted answers with status OK (what makes its failures credible)
+  std::uint64_t ok_answers = 0;  // accepted answers with status OK (what makes its failures credible)
   std::uint64_t results_rejected = 0;
   std::uint64_t failures = 0;        // STATUS_FAILED results
   std::uint64_t false_failures = 0;  // ... for jobs other workers evaluated fine
@@ -49,8 +49,8 @@ struct WorkerRecord {
   std::uint64_t faults = 0;
   std::uint64_t quarantines = 0;
   std::uint64_t consecutive_faults = 0;
-  double compute_time_s = 0.0;       // as the worker reported it
-  double per_job_s = -1.0;           // observed seconds per job (moving average); < 0: not known yet
+  double compute_time_s = 0.0;  // as the worker reported it
+  double per_job_s = -1.0;      // observed seconds per job (moving average); < 0: not known yet
   double last_answer = -1e300;
   double backoff_until = -1e300;
   double next_probe = 0.0;

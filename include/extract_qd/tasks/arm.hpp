@@ -9,10 +9,10 @@ namespace eqd {
 struct ArmConfig {
   std::string name = "arm_fitness_noise";
   std::uint64_t dofs = 8;
-  double fitness_noise = 0.1;      // standard deviation added to each fitness sample
-  double descriptor_noise = 0.0;   // standard deviation added to each descriptor dimension
+  double fitness_noise = 0.1;     // standard deviation added to each fitness sample
+  double descriptor_noise = 0.0;  // standard deviation added to each descriptor dimension
   std::uint64_t cells_per_dimension = 16;
-  double fitness_offset = 1.2;     // QD-score offset: 1 + 2 sigma_fitness (authors' code)
+  double fitness_offset = 1.2;  // QD-score offset: 1 + 2 sigma_fitness (authors' code)
 
   static ArmConfig defaults_for(const std::string& task_name);
   static ArmConfig from_yaml(const YAML::Node& node, const std::string& prefix);

@@ -10,7 +10,7 @@
 namespace eqd {
 
 struct ExternalTaskConfig {
-  std::string name;                  // what evaluators announce in their heartbeats
+  std::string name;  // what evaluators announce in their heartbeats
   std::size_t genotype_size = 0;
   Vector genotype_lower, genotype_upper;  // variation clips offspring to these
   Vector initial_lower, initial_upper;    // random initial genotypes; default: the genotype bounds

@@ -103,8 +103,8 @@ class NoiseChannel {
   NoiseChannel(double sd, double bias_sd, int dims);
   bool on() const { return on_; }
   int dims() const { return dims_; }
-  void start(std::uint64_t seed);    // a new rollout: reseed, draw the biases
-  void apply(double* values);         // values[0..dims) += noise; remembered as last()
+  void start(std::uint64_t seed);                      // a new rollout: reseed, draw the biases
+  void apply(double* values);                          // values[0..dims) += noise; remembered as last()
   const double* last() const { return last_.data(); }  // what the last apply() added (zeros if off)
 
  private:
@@ -125,7 +125,7 @@ struct SensorLayout {
   int body_position = 0;
   int feet = 0;
   int actuators = 0;
-  int bodies = 0;            // links whose mass may vary
+  int bodies = 0;  // links whose mass may vary
 };
 
 // The per-rollout state of every noise source of one worker. start() before each rollout.
@@ -149,8 +149,8 @@ class RolloutNoise {
   double friction_scale() const { return friction_scale_; }
   double mass_scale(int body) const { return masses_.empty() ? 1.0 : masses_[static_cast<std::size_t>(body)]; }
   bool has_mass_scales() const { return !masses_.empty(); }
-  const std::vector<double>& gains() const { return gains_; }          // per actuator; empty: nominal
-  const std::vector<double>& mass_scales() const { return masses_; }   // per body; empty: nominal
+  const std::vector<double>& gains() const { return gains_; }         // per actuator; empty: nominal
+  const std::vector<double>& mass_scales() const { return masses_; }  // per body; empty: nominal
 
  private:
   SensorNoiseConfig config_;

@@ -28,7 +28,9 @@ using urdf_model::Pose;
 using urdf_model::Shape;
 
 btVector3 bt(const Eigen::Vector3d& v) { return btVector3(btScalar(v.x()), btScalar(v.y()), btScalar(v.z())); }
-btQuaternion bt(const Eigen::Quaterniond& q) { return btQuaternion(btScalar(q.x()), btScalar(q.y()), btScalar(q.z()), btScalar(q.w())); }
+btQuaternion bt(const Eigen::Quaterniond& q) {
+  return btQuaternion(btScalar(q.x()), btScalar(q.y()), btScalar(q.z()), btScalar(q.w()));
+}
 btTransform bt(const Pose& p) { return btTransform(bt(p.rotation), bt(p.position)); }
 Pose from_bt(const btTransform& t) {
   Pose p;
@@ -101,7 +103,8 @@ class BulletSimulator final : public HexapodSimulator {
         if (s.type == Shape::Type::kBox) {
           shape = std::make_unique<btBoxShape>(bt(0.5 * s.box_size));
         } else if (s.type == Shape::Type::kCylinder) {
-          shape = std::make_unique<btCylinderShapeZ>(btVector3(btScalar(s.radius), btScalar(s.radius), btScalar(0.5 * s.length)));
+          shape = std::make_unique<btCylinderShapeZ>(
+              btVector3(btScalar(s.radius), btScalar(s.radius), btScalar(0.5 * s.length)));
         } else {
           shape = std::make_unique<btSphereShape>(btScalar(s.radius));
         }
@@ -214,7 +217,8 @@ class BulletSimulator final : public HexapodSimulator {
         mb.setupRevolute(j, mass, inertia, joint.parent - 1, parent_to_this, bt(in_child.rotation * joint.axis),
                          bt(in_parent.position), bt(-in_child.position), true);
       } else {
-        mb.setupFixed(j, mass, inertia, joint.parent - 1, parent_to_this, bt(in_parent.position), bt(-in_child.position));
+        mb.setupFixed(j, mass, inertia, joint.parent - 1, parent_to_this, bt(in_parent.position),
+                      bt(-in_child.position));
       }
     }
     mb.finalizeMultiDof();
@@ -241,14 +245,17 @@ class BulletSimulator final : public HexapodSimulator {
       collider->setFriction(btScalar(c.friction * physics.friction_scale));
       collider->setRestitution(0);
       w.world->addCollisionObject(collider.get(), kRobotGroup, kGroundGroup);
-      if (l == 0) mb.setBaseCollider(collider.get());
-      else mb.getLink(l - 1).m_collider = collider.get();
+      if (l == 0)
+        mb.setBaseCollider(collider.get());
+      else
+        mb.getLink(l - 1).m_collider = collider.get();
       w.colliders.push_back(std::move(collider));
     }
     for (int j = 0; j < links; ++j) {
       const urdf_model::Joint& joint = robot.joints[static_cast<std::size_t>(j)];
       if (joint.type != urdf_model::Joint::Type::kRevolute) continue;
-      w.limits.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(&mb, j, btScalar(joint.lower), btScalar(joint.upper)));
+      w.limits.push_back(
+          std::make_unique<btMultiBodyJointLimitConstraint>(&mb, j, btScalar(joint.lower), btScalar(joint.upper)));
       w.world->addMultiBodyConstraint(w.limits.back().get());
     }
     btAlignedObjectArray<btQuaternion> world_to_local;
@@ -283,7 +290,9 @@ class BulletBackend final : public HexapodBackend {
                                std::to_string(probe.calculateSerializeBufferSize()) + " vs " +
                                std::to_string(sizeof(btMultiBodyData)) + " bytes");
   }
-  std::unique_ptr<HexapodSimulator> make_simulator() const override { return std::make_unique<BulletSimulator>(setup_); }
+  std::unique_ptr<HexapodSimulator> make_simulator() const override {
+    return std::make_unique<BulletSimulator>(setup_);
+  }
 
  private:
   std::shared_ptr<const HexapodSetup> setup_;

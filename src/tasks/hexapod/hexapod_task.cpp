@@ -53,23 +53,40 @@ HexapodConfig HexapodConfig::defaults_for(const std::string& name) {
   n.actuator_position = 0.003;  // rad: a smart servo's 12-bit encoder holds within ~2 counts (2 pi / 4096 each)
   n.actuator_gain = 0.05;       // motor-to-motor torque-constant spread, +-10 % at 2 sd
   n.pose_measurement = PoseMeasurement::kOdometry;  // on-board dead reckoning
-  n.linear_velocity = 0.02;     // m/s: a leg-odometry velocity estimate at 50 Hz (our choice)
-  n.linear_velocity_bias = 0.005;   // m/s: ~2.5 % of the 0.2 m/s tripod walk (foot slip)
-  n.angular_velocity = 0.0005;  // rad/s: gyro noise density 0.005 deg/s/sqrt(Hz) over the 25 Hz Nyquist band
+  n.linear_velocity = 0.02;                         // m/s: a leg-odometry velocity estimate at 50 Hz (our choice)
+  n.linear_velocity_bias = 0.005;                   // m/s: ~2.5 % of the 0.2 m/s tripod walk (foot slip)
+  n.angular_velocity = 0.0005;      // rad/s: gyro noise density 0.005 deg/s/sqrt(Hz) over the 25 Hz Nyquist band
   n.angular_velocity_bias = 0.001;  // rad/s: residual bias after a start-up calibration (our choice)
-  n.friction_scale_min = 0.8;   // floor friction +-20 % between trials (our choice)
+  n.friction_scale_min = 0.8;       // floor friction +-20 % between trials (our choice)
   n.friction_scale_max = 1.2;
-  n.mass_scale_min = 0.95;      // link masses +-5 %: cables, fasteners, battery (our choice)
+  n.mass_scale_min = 0.95;  // link masses +-5 %: cables, fasteners, battery (our choice)
   n.mass_scale_max = 1.05;
   return c;
 }
 
 HexapodConfig HexapodConfig::from_yaml(const YAML::Node& node, const std::string& prefix) {
   const ConfigReader r(node, prefix);
-  r.reject_unknown({"name", "simulator", "urdf", "fitness_noise", "descriptor_noise", "episode_duration", "time_step",
-                    "control_step", "gait_period_steps", "position_gain", "velocity_gain", "friction", "clip_targets",
-                    "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max", "position_bound",
-                    "cells_per_dimension", "genotype_bound", "fitness_offset_per_step", "sensor_noise"});
+  r.reject_unknown({"name",
+                    "simulator",
+                    "urdf",
+                    "fitness_noise",
+                    "descriptor_noise",
+                    "episode_duration",
+                    "time_step",
+                    "control_step",
+                    "gait_period_steps",
+                    "position_gain",
+                    "velocity_gain",
+                    "friction",
+                    "clip_targets",
+                    "terminate_when_unhealthy",
+                    "healthy_z_min",
+                    "healthy_z_max",
+                    "position_bound",
+                    "cells_per_dimension",
+                    "genotype_bound",
+                    "fitness_offset_per_step",
+                    "sensor_noise"});
   const std::string name = r.string("name", "hexapod");
   if (name != "hexapod" && name != "hexapod_sensor_noise")
     throw std::invalid_argument("config key '" + r.path("name") + "': not a hexapod task");
@@ -106,7 +123,9 @@ HexapodConfig HexapodConfig::from_yaml(const YAML::Node& node, const std::string
   return c;
 }
 
-std::string HexapodConfig::urdf_path() const { return urdf.empty() ? urdf_model::urdf_directory() + "/hexapod.urdf" : urdf; }
+std::string HexapodConfig::urdf_path() const {
+  return urdf.empty() ? urdf_model::urdf_directory() + "/hexapod.urdf" : urdf;
+}
 std::uint64_t HexapodConfig::substeps() const { return whole_steps(control_step, time_step); }
 std::uint64_t HexapodConfig::controller_steps() const { return whole_steps(episode_duration, control_step); }
 
@@ -176,7 +195,8 @@ HexapodOutcome HexapodSimulator::rollout(const double* genes, bool record_states
     }
     if (!hexapod_base_sane(s.x, s.y, s.z, s.vx, s.vy, s.vz)) {
       out.ok = false;
-      out.error = c.simulator + ": unstable simulation at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
+      out.error = c.simulator +
+                  ": unstable simulation at t = " + std::to_string(static_cast<double>(k + 1) * c.control_step) + " s";
       return out;
     }
     const double yaw = hexapod_yaw(s.qw, s.qx, s.qy, s.qz);

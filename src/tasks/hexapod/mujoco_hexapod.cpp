@@ -30,7 +30,9 @@ std::string num(double v) {
   return buf;
 }
 std::string vec3(const Eigen::Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
-std::string quat(const Eigen::Quaterniond& q) { return num(q.w()) + " " + num(q.x()) + " " + num(q.y()) + " " + num(q.z()); }
+std::string quat(const Eigen::Quaterniond& q) {
+  return num(q.w()) + " " + num(q.x()) + " " + num(q.y()) + " " + num(q.z());
+}
 
 void write_link(std::ostringstream& x, const HexapodSetup& s, int link, int depth) {
   const urdf_model::Robot& robot = s.robot;
@@ -43,17 +45,20 @@ void write_link(std::ostringstream& x, const HexapodSetup& s, int link, int dept
     << num(inertia(0, 2)) << " " << num(inertia(1, 2)) << "\"/>\n";
   for (const Shape& g : l.collisions) {
     x << pad << "  <geom pos=\"" << vec3(g.origin.position) << "\" quat=\"" << quat(g.origin.rotation) << "\" ";
-    if (g.type == Shape::Type::kBox) x << "type=\"box\" size=\"" << vec3(0.5 * g.box_size) << "\"/>\n";
-    else if (g.type == Shape::Type::kCylinder) x << "type=\"cylinder\" size=\"" << num(g.radius) << " " << num(0.5 * g.length) << "\"/>\n";
-    else x << "type=\"sphere\" size=\"" << num(g.radius) << "\"/>\n";
+    if (g.type == Shape::Type::kBox)
+      x << "type=\"box\" size=\"" << vec3(0.5 * g.box_size) << "\"/>\n";
+    else if (g.type == Shape::Type::kCylinder)
+      x << "type=\"cylinder\" size=\"" << num(g.radius) << " " << num(0.5 * g.length) << "\"/>\n";
+    else
+      x << "type=\"sphere\" size=\"" << num(g.radius) << "\"/>\n";
   }
   for (const urdf_model::Joint& j : robot.joints) {
     if (j.parent != link) continue;
     x << pad << "  <body name=\"" << robot.links[static_cast<std::size_t>(j.child)].name << "\" pos=\""
       << vec3(j.origin.position) << "\" quat=\"" << quat(j.origin.rotation) << "\">\n";
     if (j.type == urdf_model::Joint::Type::kRevolute)
-      x << pad << "    <joint name=\"" << j.name << "\" type=\"hinge\" axis=\"" << vec3(j.axis) << "\" limited=\"true\" range=\""
-        << num(j.lower) << " " << num(j.upper) << "\"/>\n";
+      x << pad << "    <joint name=\"" << j.name << "\" type=\"hinge\" axis=\"" << vec3(j.axis)
+        << "\" limited=\"true\" range=\"" << num(j.lower) << " " << num(j.upper) << "\"/>\n";
     write_link(x, s, j.child, depth + 1);
     x << pad << "  </body>\n";
   }
@@ -79,7 +84,8 @@ class MujocoSimulator final : public HexapodSimulator {
       : HexapodSimulator(setup->config), setup_(setup), model_(std::move(model)), data_(mj_makeData(model_.get())) {
     if (!data_) throw std::runtime_error("mujoco: mj_makeData failed");
     active_ = model_.get();
-    for (const urdf_model::Link& l : setup_->robot.links) body_of_link_.push_back(mj_name2id(model_.get(), mjOBJ_BODY, l.name.c_str()));
+    for (const urdf_model::Link& l : setup_->robot.links)
+      body_of_link_.push_back(mj_name2id(model_.get(), mjOBJ_BODY, l.name.c_str()));
   }
 
   bool reset(const HexapodPhysics& physics, std::string& error) override try {
@@ -193,9 +199,11 @@ class MujocoBackend final : public HexapodBackend {
       m = mj_loadXML(file, vfs.get(), error, sizeof error);
     }
     mj_deleteVFS(vfs.get());
-    if (!m) throw std::runtime_error(std::string("mujoco: the MJCF generated from the URDF does not compile: ") + error);
+    if (!m)
+      throw std::runtime_error(std::string("mujoco: the MJCF generated from the URDF does not compile: ") + error);
     model_ = std::shared_ptr<const mjModel>(m, ModelDeleter());
-    if (m->nu != kHexapodJoints) throw std::runtime_error("mujoco: expected 18 actuators, model has " + std::to_string(m->nu));
+    if (m->nu != kHexapodJoints)
+      throw std::runtime_error("mujoco: expected 18 actuators, model has " + std::to_string(m->nu));
   }
   std::unique_ptr<HexapodSimulator> make_simulator() const override {
     return std::make_unique<MujocoSimulator>(setup_, model_);
@@ -230,7 +238,8 @@ std::string hexapod_mjcf(const HexapodSetup& s) {
     const urdf_model::Joint& j = robot.joints[static_cast<std::size_t>(s.joint_of_target[static_cast<std::size_t>(t)])];
     x << "    <general name=\"" << j.name << "\" joint=\"" << j.name << "\" gaintype=\"fixed\" gainprm=\""
       << num(c.position_gain) << "\" biastype=\"affine\" biasprm=\"0 " << num(-c.position_gain) << " "
-      << num(-c.velocity_gain) << "\" forcelimited=\"true\" forcerange=\"" << num(-j.effort) << " " << num(j.effort) << "\"/>\n";
+      << num(-c.velocity_gain) << "\" forcelimited=\"true\" forcerange=\"" << num(-j.effort) << " " << num(j.effort)
+      << "\"/>\n";
   }
   x << "  </actuator>\n</mujoco>\n";
   return x.str();

@@ -125,8 +125,7 @@ Link convert_link(const urdf::Link& in, const std::string& source) {
         if (!positive_finite(p.radius)) fail(source, where + ": <sphere radius> must be positive");
         break;
       }
-      default:
-        fail(source, where + ": mesh collisions are not supported (use box, cylinder or sphere)");
+      default: fail(source, where + ": mesh collisions are not supported (use box, cylinder or sphere)");
     }
     out.collisions.push_back(s);
   }
@@ -144,8 +143,7 @@ Joint convert_joint(const urdf::Joint& in, int parent, int child, const std::str
     out.type = Joint::Type::kFixed;
     return out;
   }
-  if (in.type != urdf::Joint::REVOLUTE)
-    fail(source, where + ": only revolute and fixed joints are supported");
+  if (in.type != urdf::Joint::REVOLUTE) fail(source, where + ": only revolute and fixed joints are supported");
   out.type = Joint::Type::kRevolute;
   out.axis = Eigen::Vector3d(in.axis.x, in.axis.y, in.axis.z);
   if (!out.axis.allFinite() || out.axis.norm() < 1e-9) fail(source, where + ": <axis xyz> must be a non-zero vector");
@@ -157,7 +155,8 @@ Joint convert_joint(const urdf::Joint& in, int parent, int child, const std::str
   out.velocity = in.limits->velocity;
   if (!(std::isfinite(out.lower) && std::isfinite(out.upper) && out.lower <= out.upper))
     fail(source, where + ": <limit> needs lower <= upper");
-  if (!positive_finite(out.effort)) fail(source, where + ": <limit effort> must be positive (it limits the motor torque)");
+  if (!positive_finite(out.effort))
+    fail(source, where + ": <limit effort> must be positive (it limits the motor torque)");
   return out;
 }
 
@@ -220,7 +219,8 @@ std::vector<Pose> link_poses(const Robot& robot, const Pose& root, const std::ve
     const Joint& joint = robot.joints[j];
     Pose motion;
     if (joint.type == Joint::Type::kRevolute) motion.rotation = Eigen::AngleAxisd(q[j], joint.axis);
-    poses[static_cast<std::size_t>(joint.child)] = poses[static_cast<std::size_t>(joint.parent)] * joint.origin * motion;
+    poses[static_cast<std::size_t>(joint.child)] =
+        poses[static_cast<std::size_t>(joint.parent)] * joint.origin * motion;
   }
   return poses;
 }

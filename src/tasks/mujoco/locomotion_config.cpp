@@ -33,35 +33,35 @@ namespace {
 // docs/noise.md ("Named tasks"); each is "typical of" a sensor class, not a datasheet value.
 SensorNoiseConfig walker_sensor_noise() {
   SensorNoiseConfig n;
-  n.joint_position = 0.0005;     // rad: 12-bit magnetic encoder, LSB 2 pi / 4096, quantisation sd LSB / sqrt(12)
+  n.joint_position = 0.0005;      // rad: 12-bit magnetic encoder, LSB 2 pi / 4096, quantisation sd LSB / sqrt(12)
   n.joint_position_bias = 0.003;  // rad: zero-offset calibration within ~2 LSB (our choice)
-  n.joint_velocity = 0.08;       // rad/s: finite difference of two such readings 0.008 s apart, sqrt(2) 0.44e-3 / 0.008
-  n.orientation = 0.002;         // rad: attitude filter of an MPU-6050-class IMU at 125 Hz
-  n.orientation_bias = 0.01;     // rad: mounting and filter error, ~0.6 degrees (our choice)
-  n.angular_velocity = 0.0007;   // rad/s: gyro noise density 0.005 deg/s/sqrt(Hz) over the 62.5 Hz Nyquist band
+  n.joint_velocity = 0.08;      // rad/s: finite difference of two such readings 0.008 s apart, sqrt(2) 0.44e-3 / 0.008
+  n.orientation = 0.002;        // rad: attitude filter of an MPU-6050-class IMU at 125 Hz
+  n.orientation_bias = 0.01;    // rad: mounting and filter error, ~0.6 degrees (our choice)
+  n.angular_velocity = 0.0007;  // rad/s: gyro noise density 0.005 deg/s/sqrt(Hz) over the 62.5 Hz Nyquist band
   n.angular_velocity_bias = 0.001;  // rad/s: residual bias after a start-up calibration (our choice)
-  n.linear_velocity = 0.05;      // m/s: a legged robot's IMU + kinematics velocity estimate (our choice)
+  n.linear_velocity = 0.05;         // m/s: a legged robot's IMU + kinematics velocity estimate (our choice)
   n.linear_velocity_bias = 0.01;    // m/s
-  n.body_position = 0.002;       // m: torso height from leg kinematics (our choice)
-  n.body_position_bias = 0.005;  // m
-  n.contact_flip = 0.02;         // a thresholded foot-force reading chattering at touchdown (our choice)
-  n.actuator_torque = 1.0;       // N m: 1 % of the 100 N m motors (gear 100), torque ripple of a current loop
-  n.actuator_gain = 0.05;        // motor-to-motor torque-constant spread, +-10 % at 2 sd
+  n.body_position = 0.002;          // m: torso height from leg kinematics (our choice)
+  n.body_position_bias = 0.005;     // m
+  n.contact_flip = 0.02;            // a thresholded foot-force reading chattering at touchdown (our choice)
+  n.actuator_torque = 1.0;          // N m: 1 % of the 100 N m motors (gear 100), torque ripple of a current loop
+  n.actuator_gain = 0.05;           // motor-to-motor torque-constant spread, +-10 % at 2 sd
   n.pose_measurement = PoseMeasurement::kTracking;
   n.tracking_position = 0.0005;  // m: motion capture, sub-millimetre
   n.friction_scale_min = 0.8;    // floor friction +-20 % between trials (our choice)
   n.friction_scale_max = 1.2;
-  n.mass_scale_min = 0.95;       // link masses +-5 %: cables, fasteners, battery (our choice)
+  n.mass_scale_min = 0.95;  // link masses +-5 %: cables, fasteners, battery (our choice)
   n.mass_scale_max = 1.05;
   return n;
 }
 
 SensorNoiseConfig ant_sensor_noise() {
   SensorNoiseConfig n = walker_sensor_noise();
-  n.joint_velocity = 0.0125;     // rad/s: the same encoder differenced over the ant's 0.05 s step
-  n.angular_velocity = 0.0003;   // rad/s: the same gyro over the 10 Hz Nyquist band of 20 Hz control
-  n.contact_flip = 0.0;          // the ant's descriptor is its final position: nothing reads contacts
-  n.actuator_torque = 1.5;       // N m: 1 % of the 150 N m motors (gear 150)
+  n.joint_velocity = 0.0125;    // rad/s: the same encoder differenced over the ant's 0.05 s step
+  n.angular_velocity = 0.0003;  // rad/s: the same gyro over the 10 Hz Nyquist band of 20 Hz control
+  n.contact_flip = 0.0;         // the ant's descriptor is its final position: nothing reads contacts
+  n.actuator_torque = 1.5;      // N m: 1 % of the 150 N m motors (gear 150)
   n.pose_measurement = PoseMeasurement::kOdometry;  // a 60 m x 60 m arena: no motion capture
   n.tracking_position = 0.0;
   return n;
@@ -119,7 +119,7 @@ LocomotionConfig LocomotionConfig::defaults_for(const std::string& name) {
     c.healthy_z_min = 0.2;
     c.healthy_z_max = 1.0;
     c.healthy_angle_max = std::numeric_limits<double>::infinity();
-    c.observe_xy = true;  // paper tables: 29 observations (312 / 6600 genes); Brax's default has 27
+    c.observe_xy = true;              // paper tables: 29 observations (312 / 6600 genes); Brax's default has 27
     c.fitness_offset_per_step = 3.0;  // authors' reward_offset ant_omni
   } else if (task_name == "qdrl_cheetah") {
     // Brax v1 HalfCheetah: dt 0.05, ctrl cost 0.1, no health condition.
@@ -167,8 +167,8 @@ std::vector<int> int_list(const YAML::Node& node, const ConfigReader& r, const s
   std::vector<int> out;
   const auto bad = [&] {
     return std::invalid_argument("config key '" + r.path(key) + "' must be " +
-                                 (allow_empty ? "a list" : "a non-empty list") + " of integers >= " +
-                                 std::to_string(minimum));
+                                 (allow_empty ? "a list" : "a non-empty list") +
+                                 " of integers >= " + std::to_string(minimum));
   };
   if (v.IsScalar()) {
     out.push_back(0);
@@ -210,23 +210,71 @@ LocomotionConfig LocomotionConfig::from_yaml(const YAML::Node& node, const std::
   if (planar && position) throw std::logic_error("planar final-position task");
   // Keys meaningful for this task only, so a key of another task is reported as unknown.
   if (planar) {
-    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "hidden_activation",
-                      "initial_state_noise", "fitness_noise", "descriptor_noise", "forward_reward_weight",
-                      "ctrl_cost_weight", "survival_reward", "terminate_when_unhealthy", "healthy_z_min",
-                      "healthy_z_max", "healthy_angle_max", "cells_per_dimension", "fitness_offset_per_step",
-                      "genotype_bound", "sensor_noise"});
+    r.reject_unknown({"name",
+                      "model",
+                      "episode_length",
+                      "frame_skip",
+                      "hidden_layers",
+                      "hidden_activation",
+                      "initial_state_noise",
+                      "fitness_noise",
+                      "descriptor_noise",
+                      "forward_reward_weight",
+                      "ctrl_cost_weight",
+                      "survival_reward",
+                      "terminate_when_unhealthy",
+                      "healthy_z_min",
+                      "healthy_z_max",
+                      "healthy_angle_max",
+                      "cells_per_dimension",
+                      "fitness_offset_per_step",
+                      "genotype_bound",
+                      "sensor_noise"});
   } else if (position) {
-    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "hidden_activation",
-                      "observe_xy", "initial_state_noise", "fitness_noise", "descriptor_noise",
-                      "forward_reward_weight", "ctrl_cost_weight", "contact_cost_weight", "survival_reward",
-                      "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max", "position_bound",
-                      "cells_per_dimension", "fitness_offset_per_step", "genotype_bound", "sensor_noise"});
+    r.reject_unknown({"name",
+                      "model",
+                      "episode_length",
+                      "frame_skip",
+                      "hidden_layers",
+                      "hidden_activation",
+                      "observe_xy",
+                      "initial_state_noise",
+                      "fitness_noise",
+                      "descriptor_noise",
+                      "forward_reward_weight",
+                      "ctrl_cost_weight",
+                      "contact_cost_weight",
+                      "survival_reward",
+                      "terminate_when_unhealthy",
+                      "healthy_z_min",
+                      "healthy_z_max",
+                      "position_bound",
+                      "cells_per_dimension",
+                      "fitness_offset_per_step",
+                      "genotype_bound",
+                      "sensor_noise"});
   } else {
-    r.reject_unknown({"name", "model", "episode_length", "frame_skip", "hidden_layers", "hidden_activation",
-                      "observe_xy", "initial_state_noise", "fitness_noise", "descriptor_noise",
-                      "forward_reward_weight", "ctrl_cost_weight", "contact_cost_weight", "survival_reward",
-                      "terminate_when_unhealthy", "healthy_z_min", "healthy_z_max", "cells_per_dimension",
-                      "fitness_offset_per_step", "genotype_bound", "sensor_noise"});
+    r.reject_unknown({"name",
+                      "model",
+                      "episode_length",
+                      "frame_skip",
+                      "hidden_layers",
+                      "hidden_activation",
+                      "observe_xy",
+                      "initial_state_noise",
+                      "fitness_noise",
+                      "descriptor_noise",
+                      "forward_reward_weight",
+                      "ctrl_cost_weight",
+                      "contact_cost_weight",
+                      "survival_reward",
+                      "terminate_when_unhealthy",
+                      "healthy_z_min",
+                      "healthy_z_max",
+                      "cells_per_dimension",
+                      "fitness_offset_per_step",
+                      "genotype_bound",
+                      "sensor_noise"});
   }
   constexpr double kBig = 1e9;
   const double inf = std::numeric_limits<double>::infinity();

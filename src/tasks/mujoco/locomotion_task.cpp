@@ -50,7 +50,11 @@ RobotLayout layout_of(Robot robot, bool observe_xy) {
     case Robot::kHalfCheetah: return {9, 9, 6, 3, 18, {"ffoot", "bfoot"}};  // the authors' FEET_NAMES order
     case Robot::kAnt:
     default:
-      return {15, 14, 8, 1, observe_xy ? 29 : 27,
+      return {15,
+              14,
+              8,
+              1,
+              observe_xy ? 29 : 27,
               {"front_left_foot", "front_right_foot", "back_left_foot", "back_right_foot"}};
   }
 }
@@ -67,7 +71,8 @@ LocomotionTask::LocomotionTask(LocomotionConfig config, const std::string& prefi
                                 ", set EXTRACT_QD_URDF_DIR to change it)");
   char error[1000] = "";
   model_.reset(mj_loadXML(model_path_.c_str(), nullptr, error, sizeof(error)));
-  if (!model_) throw std::invalid_argument("config key '" + key + "': MuJoCo cannot load " + model_path_ + ": " + error);
+  if (!model_)
+    throw std::invalid_argument("config key '" + key + "': MuJoCo cannot load " + model_path_ + ": " + error);
 
   {
     const RobotLayout layout = layout_of(config_.robot, config_.observe_xy);
@@ -92,7 +97,8 @@ LocomotionTask::LocomotionTask(LocomotionConfig config, const std::string& prefi
     }
     // The actuated joints: every joint after the root, each a hinge with one qpos and one qvel.
     for (int j = layout.root_joints; j < model_->njnt; ++j) {
-      if (model_->jnt_type[j] != mjJNT_HINGE) throw fail("joint " + std::to_string(j) + " after the root is not a hinge");
+      if (model_->jnt_type[j] != mjJNT_HINGE)
+        throw fail("joint " + std::to_string(j) + " after the root is not a hinge");
       joint_qpos_.push_back(model_->jnt_qposadr[j]);
       joint_qvel_.push_back(model_->jnt_dofadr[j]);
     }
@@ -108,9 +114,10 @@ LocomotionTask::LocomotionTask(LocomotionConfig config, const std::string& prefi
     // plain joint actuator (fixed gain, no or affine bias, no activation dynamics).
     const SensorNoiseConfig& n = config_.sensor_noise;
     for (int a = 0; a < model_->nu; ++a) {
-      const bool plain = model_->actuator_trntype[a] == mjTRN_JOINT && model_->actuator_gaintype[a] == mjGAIN_FIXED &&
-                         (model_->actuator_biastype[a] == mjBIAS_NONE || model_->actuator_biastype[a] == mjBIAS_AFFINE) &&
-                         model_->actuator_dyntype[a] == mjDYN_NONE;
+      const bool plain =
+          model_->actuator_trntype[a] == mjTRN_JOINT && model_->actuator_gaintype[a] == mjGAIN_FIXED &&
+          (model_->actuator_biastype[a] == mjBIAS_NONE || model_->actuator_biastype[a] == mjBIAS_AFFINE) &&
+          model_->actuator_dyntype[a] == mjDYN_NONE;
       const double per_ctrl = model_->actuator_gear[6 * a] * model_->actuator_gainprm[mjNGAIN * a];
       if ((n.actuator_torque > 0.0 || n.actuator_gain > 0.0) && (!plain || !(per_ctrl != 0.0)))
         throw std::invalid_argument("config key '" + prefix + ".sensor_noise." +

@@ -21,8 +21,8 @@ namespace {
 
 // Warnings that mean the simulation can no longer be trusted. On a bad qpos/qvel/qacc MuJoCo
 // resets the mjData and carries on, so the counter is the only trace left.
-constexpr int kFatalWarnings[] = {mjWARN_BADQPOS, mjWARN_BADQVEL, mjWARN_BADQACC, mjWARN_BADCTRL,
-                                  mjWARN_CONTACTFULL, mjWARN_CNSTRFULL};
+constexpr int kFatalWarnings[] = {mjWARN_BADQPOS, mjWARN_BADQVEL,     mjWARN_BADQACC,
+                                  mjWARN_BADCTRL, mjWARN_CONTACTFULL, mjWARN_CNSTRFULL};
 constexpr double kZeros[3] = {0.0, 0.0, 0.0};
 
 const char* warning_name(int w) {
@@ -113,7 +113,12 @@ EvaluationResult LocomotionWorker::evaluate(std::uint64_t job_id, const Vector& 
   for (std::uint32_t s = 0; s < samples; ++s) {
     // Sample s draws only from (noise_seed, s): the same on any worker, thread or process.
     std::string why;  // a MuJoCo error (mju_error) fails this job only: error_guard.hpp
-    if (std::string e = mujoco_guard::run([&] { why = rollout(derive_seed(noise_seed, s), r.fitness[s], r.descriptors.data() + s * dim, rollouts_[s], record_transitions_ ? &r.trajectories[s] : nullptr); }); !e.empty()) why = e;
+    if (std::string e = mujoco_guard::run([&] {
+          why = rollout(derive_seed(noise_seed, s), r.fitness[s], r.descriptors.data() + s * dim, rollouts_[s],
+                        record_transitions_ ? &r.trajectories[s] : nullptr);
+        });
+        !e.empty())
+      why = e;
     if (!why.empty()) {
       r.ok = false;
       r.error = name + " sample " + std::to_string(s) + ": " + why;
@@ -226,7 +231,8 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
         noise_.joint_velocity.apply(b + p + 10 + joints);
       }
     }
-    if (trajectory) trajectory->observations.insert(trajectory->observations.end(), observation_.begin(), observation_.end());
+    if (trajectory)
+      trajectory->observations.insert(trajectory->observations.end(), observation_.begin(), observation_.end());
   };
   // Feet contact of the current state: any contact between a foot geom and the floor.
   std::vector<char>& touching = touching_;  // a member: no allocation per rollout
@@ -268,7 +274,8 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
     double energy = 0.0;
     for (int j = 0; j < nu; ++j) {
       double a = action_[j];
-      if (!std::isfinite(a)) return "controller output " + std::to_string(j) + " is not finite at step " + std::to_string(t);
+      if (!std::isfinite(a))
+        return "controller output " + std::to_string(j) + " is not finite at step " + std::to_string(t);
       if (m->actuator_ctrllimited[j]) a = std::clamp(a, m->actuator_ctrlrange[2 * j], m->actuator_ctrlrange[2 * j + 1]);
       d->ctrl[j] = a;
       energy += a * a;  // the cost of the command, whatever the motor then does with it
@@ -278,8 +285,10 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
       std::fill(command_noise_.begin(), command_noise_.end(), 0.0);
       noise_.actuator.apply(command_noise_.data());
       for (int j = 0; j < nu; ++j) {
-        double u = d->ctrl[j] + command_noise_[static_cast<std::size_t>(j)] / task_.torque_per_ctrl()[static_cast<std::size_t>(j)];
-        if (m->actuator_ctrllimited[j]) u = std::clamp(u, m->actuator_ctrlrange[2 * j], m->actuator_ctrlrange[2 * j + 1]);
+        double u = d->ctrl[j] +
+                   command_noise_[static_cast<std::size_t>(j)] / task_.torque_per_ctrl()[static_cast<std::size_t>(j)];
+        if (m->actuator_ctrllimited[j])
+          u = std::clamp(u, m->actuator_ctrlrange[2 * j], m->actuator_ctrlrange[2 * j + 1]);
         d->ctrl[j] = u;
       }
     }
@@ -318,8 +327,8 @@ std::string LocomotionWorker::rollout(std::uint64_t seed, double& fitness, doubl
       }
       contact_cost *= c.contact_cost_weight;
     }
-    const double reward = c.forward_reward_weight * (pose_x() - x_before) / dt - c.ctrl_cost_weight * energy -
-                          contact_cost + survival;
+    const double reward =
+        c.forward_reward_weight * (pose_x() - x_before) / dt - c.ctrl_cost_weight * energy - contact_cost + survival;
     total += reward;
     if (trajectory) {
       // The action the policy chose (the MLP's tanh output), as the critic will see it.

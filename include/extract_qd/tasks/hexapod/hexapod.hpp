@@ -23,27 +23,27 @@ constexpr int kHexapodJoints = 18;  // 3 per leg, index 3 * leg + (k - 1) for jo
 constexpr int kHexapodGenes = 24;
 
 struct HexapodConfig {
-  std::string name = "hexapod";      // hexapod | hexapod_sensor_noise (the same robot with sensor noise)
-  std::string simulator = "bullet";  // bullet | mujoco
-  std::string urdf;                  // empty: urdf_directory()/hexapod.urdf
-  double fitness_noise = 0.05;       // Gaussian sigma on each (summed) fitness sample (paper)
-  double descriptor_noise = 0.05;    // Gaussian sigma on each descriptor dimension, metres (paper)
-  double episode_duration = 20.0;    // s: 1000 controller steps (authors' main.py episode length)
-  double time_step = 0.001;          // s, physics step of both simulators
-  double control_step = 0.02;        // s per controller step (authors' Brax dt); targets held this long
+  std::string name = "hexapod";          // hexapod | hexapod_sensor_noise (the same robot with sensor noise)
+  std::string simulator = "bullet";      // bullet | mujoco
+  std::string urdf;                      // empty: urdf_directory()/hexapod.urdf
+  double fitness_noise = 0.05;           // Gaussian sigma on each (summed) fitness sample (paper)
+  double descriptor_noise = 0.05;        // Gaussian sigma on each descriptor dimension, metres (paper)
+  double episode_duration = 20.0;        // s: 1000 controller steps (authors' main.py episode length)
+  double time_step = 0.001;              // s, physics step of both simulators
+  double control_step = 0.02;            // s per controller step (authors' Brax dt); targets held this long
   std::uint64_t gait_period_steps = 25;  // controller steps per gait cycle (authors' code: 2 pi t / 25)
-  double position_gain = 10.0;       // kp, N m / rad (ours: docs/tasks.md)
-  double velocity_gain = 0.1;        // kd, N m s / rad
-  double friction = 0.6;             // Coulomb coefficient, feet and ground (authors' Brax config)
-  bool clip_targets = true;          // targets clipped to the amplitude-1 range (Brax's joint limits)
+  double position_gain = 10.0;           // kp, N m / rad (ours: docs/tasks.md)
+  double velocity_gain = 0.1;            // kd, N m s / rad
+  double friction = 0.6;                 // Coulomb coefficient, feet and ground (authors' Brax config)
+  bool clip_targets = true;              // targets clipped to the amplitude-1 range (Brax's joint limits)
   bool terminate_when_unhealthy = true;
-  double healthy_z_min = 0.05;       // m: the episode ends when the torso is below ...
-  double healthy_z_max = 0.19;       // ... or above these (authors' Hexapod.step)
-  double position_bound = 2.0;       // m: descriptor bounds [-b, b]^2 (authors' hexapod_omni)
+  double healthy_z_min = 0.05;  // m: the episode ends when the torso is below ...
+  double healthy_z_max = 0.19;  // ... or above these (authors' Hexapod.step)
+  double position_bound = 2.0;  // m: descriptor bounds [-b, b]^2 (authors' hexapod_omni)
   std::uint64_t cells_per_dimension = 32;
-  double genotype_bound = 3.0;       // variation clips genes to [-b, b] (authors' min/max genotype)
+  double genotype_bound = 3.0;           // variation clips genes to [-b, b] (authors' min/max genotype)
   double fitness_offset_per_step = 3.6;  // QD-score offset = this x controller steps (authors')
-  SensorNoiseConfig sensor_noise;    // `sensor_noise` (docs/noise.md): all zero but in hexapod_sensor_noise
+  SensorNoiseConfig sensor_noise;        // `sensor_noise` (docs/noise.md): all zero but in hexapod_sensor_noise
 
   // The defaults of `hexapod` or `hexapod_sensor_noise`; throws naming task.name otherwise.
   static HexapodConfig defaults_for(const std::string& name);
@@ -75,8 +75,8 @@ double hexapod_yaw(double w, double x, double y, double z);
 
 // A rollout is declared unstable (ok = false) when the base leaves these bounds at a controller
 // step: this 2.3 kg robot with 2 N m motors walks well under 1 m/s and cannot jump 2 m.
-constexpr double kHexapodMaxBaseSpeed = 10.0;   // m/s
-constexpr double kHexapodMaxBaseHeight = 2.0;   // m
+constexpr double kHexapodMaxBaseSpeed = 10.0;     // m/s
+constexpr double kHexapodMaxBaseHeight = 2.0;     // m
 constexpr double kHexapodMaxBaseDistance = 50.0;  // m from the start, in the plane
 
 // Finite and within the bounds above.
@@ -99,13 +99,13 @@ struct HexapodStep {
 struct HexapodOutcome {
   bool ok = true;
   std::string error;
-  double fitness = 0.0;        // sum of the counted steps' rewards, in [-pi steps, 0]
-  double descriptor_x = 0.0;   // m, base (x, y) before the last counted step (QDax's convention),
-  double descriptor_y = 0.0;   //    not yet clipped to the descriptor bounds
-  std::uint64_t steps = 0;     // counted controller steps (the last one may be the terminating one)
-  bool terminated = false;     // ended by the torso-height condition
+  double fitness = 0.0;                         // sum of the counted steps' rewards, in [-pi steps, 0]
+  double descriptor_x = 0.0;                    // m, base (x, y) before the last counted step (QDax's convention),
+  double descriptor_y = 0.0;                    //    not yet clipped to the descriptor bounds
+  std::uint64_t steps = 0;                      // counted controller steps (the last one may be the terminating one)
+  bool terminated = false;                      // ended by the torso-height condition
   double x = 0.0, y = 0.0, yaw = 0.0, z = 0.0;  // base pose after the last simulated step
-  std::vector<HexapodStep> states;  // one per counted step, when the rollout was asked to record
+  std::vector<HexapodStep> states;              // one per counted step, when the rollout was asked to record
 };
 
 // What the hexapod's controller and measurement read, for `sensor_noise`'s keys: an open-loop
@@ -175,9 +175,8 @@ std::string hexapod_mjcf(const HexapodSetup& setup);
 // poses, and the measured position before the last counted step (the start pose when the first
 // step ended the episode). `noise` must be started for the sample (its odometry sensors), the
 // meter is restarted from `sample_seed`. Not clipped, no fitness or descriptor noise.
-void hexapod_measure(const HexapodConfig& config, const HexapodOutcome& outcome, RolloutNoise& noise,
-                     PoseMeter& meter, std::uint64_t sample_seed, double& fitness, double& descriptor_x,
-                     double& descriptor_y);
+void hexapod_measure(const HexapodConfig& config, const HexapodOutcome& outcome, RolloutNoise& noise, PoseMeter& meter,
+                     std::uint64_t sample_seed, double& fitness, double& descriptor_x, double& descriptor_y);
 
 class HexapodTask final : public Task {
  public:

@@ -30,20 +30,20 @@ struct Shape {
 
 struct Link {
   std::string name;
-  double mass = 0.0;               // kg, > 0
-  Pose inertial;                   // centre-of-mass frame in the link frame (URDF <inertial><origin>)
-  Eigen::Matrix3d inertia;         // kg m^2, about the COM, in the inertial frame; symmetric positive definite
+  double mass = 0.0;        // kg, > 0
+  Pose inertial;            // centre-of-mass frame in the link frame (URDF <inertial><origin>)
+  Eigen::Matrix3d inertia;  // kg m^2, about the COM, in the inertial frame; symmetric positive definite
   std::vector<Shape> collisions;
-  int parent_joint = -1;           // index into Robot::joints; -1 for the root
+  int parent_joint = -1;  // index into Robot::joints; -1 for the root
 };
 
 struct Joint {
   enum class Type { kRevolute, kFixed };
   std::string name;
   Type type = Type::kRevolute;
-  int parent = -1;                 // link indices
+  int parent = -1;  // link indices
   int child = -1;
-  Pose origin;                     // child link frame (= joint frame) in the parent link frame at q = 0
+  Pose origin;  // child link frame (= joint frame) in the parent link frame at q = 0
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // unit, in the joint frame
   double lower = 0.0, upper = 0.0;                  // rad
   double effort = 0.0;                              // N m, > 0 (the motor torque limit)

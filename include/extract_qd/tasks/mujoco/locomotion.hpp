@@ -31,23 +31,23 @@ struct LocomotionConfig {
   std::uint64_t frame_skip = 4;         // physics steps per control step
   std::vector<int> hidden_layers{8, 8};
   HiddenActivation hidden_activation = HiddenActivation::kRelu;  // output layer: always tanh
-  bool observe_xy = true;               // ant robots: the torso's x, y lead the observation (29, else 27)
-  double initial_state_noise = 0.05;    // half-width of U(-r, r) on the joints' angles and velocities
-  double fitness_noise = 0.0;           // sd of Gaussian noise on each fitness sample
-  double descriptor_noise = 0.0;        // sd of Gaussian noise on each descriptor dimension
-  double forward_reward_weight = 1.0;   // x velocity (m/s) per control step
-  double ctrl_cost_weight = 0.001;      // times sum of squared actions per control step
-  double contact_cost_weight = 0.0;     // ant robots: times sum of squared clipped external forces
-  double survival_reward = 1.0;         // per counted control step (while healthy without termination)
+  bool observe_xy = true;              // ant robots: the torso's x, y lead the observation (29, else 27)
+  double initial_state_noise = 0.05;   // half-width of U(-r, r) on the joints' angles and velocities
+  double fitness_noise = 0.0;          // sd of Gaussian noise on each fitness sample
+  double descriptor_noise = 0.0;       // sd of Gaussian noise on each descriptor dimension
+  double forward_reward_weight = 1.0;  // x velocity (m/s) per control step
+  double ctrl_cost_weight = 0.001;     // times sum of squared actions per control step
+  double contact_cost_weight = 0.0;    // ant robots: times sum of squared clipped external forces
+  double survival_reward = 1.0;        // per counted control step (while healthy without termination)
   bool terminate_when_unhealthy = true;
-  double healthy_z_min = 0.7;           // torso height range of the health condition
+  double healthy_z_min = 0.7;  // torso height range of the health condition
   double healthy_z_max = 2.0;
-  double healthy_angle_max = 1.0;       // planar robots: |torso pitch| (rad) of the health condition
-  double position_bound = 0.0;          // final-position descriptor: bounds [-b, b]^2
+  double healthy_angle_max = 1.0;  // planar robots: |torso pitch| (rad) of the health condition
+  double position_bound = 0.0;     // final-position descriptor: bounds [-b, b]^2
   std::vector<int> cells_per_dimension{16, 16};
-  double fitness_offset_per_step = 0.0; // QD-score offset = this x episode_length
-  double genotype_bound = 10.0;         // genes clipped to [-b, b] by variation
-  SensorNoiseConfig sensor_noise;       // `sensor_noise`: all zero except in the *_sensor_noise tasks
+  double fitness_offset_per_step = 0.0;  // QD-score offset = this x episode_length
+  double genotype_bound = 10.0;          // genes clipped to [-b, b] by variation
+  SensorNoiseConfig sensor_noise;        // `sensor_noise`: all zero except in the *_sensor_noise tasks
 
   // Defaults of a registered task name; throws std::invalid_argument naming task.name otherwise.
   static LocomotionConfig defaults_for(const std::string& task_name);
@@ -119,13 +119,13 @@ struct RolloutInfo {
   double final_y = 0.0;
   std::vector<double> initial_qpos;  // the perturbed initial state (after the noise, before any step)
   std::vector<double> initial_qvel;
-  std::vector<double> final_qpos;    // the state after the last step
+  std::vector<double> final_qpos;  // the state after the last step
   std::vector<double> final_qvel;
-  double measured_x = 0.0;           // the torso after the last step as the pose measurement saw it
+  double measured_x = 0.0;  // the torso after the last step as the pose measurement saw it
   double measured_y = 0.0;
-  double friction_scale = 1.0;       // this rollout's physical factors (sensor_noise)
-  std::vector<double> mass_scales;   // per body after the world; empty: nominal
-  std::vector<double> gains;         // per actuator; empty: nominal
+  double friction_scale = 1.0;      // this rollout's physical factors (sensor_noise)
+  std::vector<double> mass_scales;  // per body after the world; empty: nominal
+  std::vector<double> gains;        // per actuator; empty: nominal
 };
 
 class LocomotionWorker final : public TaskWorker {
@@ -162,7 +162,7 @@ class LocomotionWorker final : public TaskWorker {
   std::vector<double> observation_;
   std::vector<double> action_;
   std::vector<std::uint64_t> contact_steps_;
-  std::vector<char> touching_;  // feet in contact with the floor in the current state
+  std::vector<char> touching_;         // feet in contact with the floor in the current state
   std::vector<double> command_noise_;  // this step's actuator noise (N m)
   std::vector<RolloutInfo> rollouts_;
   std::uint64_t physics_steps_ = 0;

@@ -50,26 +50,6 @@ class PoisonWorker final : public TaskWorker {
   double threshold_;
 };
 
-class PoisonTask final : public Task {
- public:
-  PoisonTask(std::unique_ptr<Task> inner, double threshold) : inner_(std::move(inner)), threshold_(threshold) {}
-  const TaskSpec& spec() const override { return inner_->spec(); }
-  std::unique_ptr<TaskWorker> make_worker() const override {
-    return std::make_unique<PoisonWorker>(inner_->make_worker(), threshold_);
-  }
-  bool has_ground_truth() const override { return inner_->has_ground_truth(); }
-  void ground_truth(const Vector& genotype, double& fitness, Vector& descriptor) const override {
-    inner_->ground_truth(genotype, fitness, descriptor);
-  }
-  bool external() const override { return inner_->external(); }
-  bool evaluators_have_ground_truth() const override { return inner_->evaluators_have_ground_truth(); }
-  double evaluation_deadline() const override { return inner_->evaluation_deadline(); }
-
- private:
-  std::unique_ptr<Task> inner_;
-  double threshold_;
-};
-
 // A task whose every job takes `delay` seconds more (benchmarks: an evaluation of known cost).
 class DelayWorker final : public TaskWorker {
  public:
@@ -92,12 +72,15 @@ class DelayWorker final : public TaskWorker {
   double delay_;
 };
 
-class DelayTask final : public Task {
+// The inner task with each worker wrapped in `Worker` (built from the inner worker and `parameter`):
+// everything else is the inner task's.
+template <typename Worker>
+class WrappedTask final : public Task {
  public:
-  DelayTask(std::unique_ptr<Task> inner, double delay) : inner_(std::move(inner)), delay_(delay) {}
+  WrappedTask(std::unique_ptr<Task> inner, double parameter) : inner_(std::move(inner)), parameter_(parameter) {}
   const TaskSpec& spec() const override { return inner_->spec(); }
   std::unique_ptr<TaskWorker> make_worker() const override {
-    return std::make_unique<DelayWorker>(inner_->make_worker(), delay_);
+    return std::make_unique<Worker>(inner_->make_worker(), parameter_);
   }
   bool has_ground_truth() const override { return inner_->has_ground_truth(); }
   void ground_truth(const Vector& genotype, double& fitness, Vector& descriptor) const override {
@@ -109,7 +92,7 @@ class DelayTask final : public Task {
 
  private:
   std::unique_ptr<Task> inner_;
-  double delay_;
+  double parameter_;
 };
 
 }  // namespace
@@ -125,8 +108,8 @@ std::unique_ptr<Task> make_experiment_task(const YAML::Node& section, const std:
   task.remove(kDelayKey);
   // A C++ task of another package when the section names a plugin.
   std::unique_ptr<Task> made = reader.has("plugin") ? make_plugin_task(task, prefix) : make_task(task, prefix);
-  if (poison) made = std::make_unique<PoisonTask>(std::move(made), threshold);
-  if (slow) made = std::make_unique<DelayTask>(std::move(made), delay);
+  if (poison) made = std::make_unique<WrappedTask<PoisonWorker>>(std::move(made), threshold);
+  if (slow) made = std::make_unique<WrappedTask<DelayWorker>>(std::move(made), delay);
   return made;
 }
 

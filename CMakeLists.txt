@@ -53,6 +53,7 @@ add_library(extract_qd_core
   src/core/orderings.cpp
   src/core/sequential_adaptive.cpp
   src/core/config.cpp
+  src/core/module_registry.cpp
   src/core/algorithm.cpp
   src/core/algorithm_state.cpp
   src/core/metrics.cpp

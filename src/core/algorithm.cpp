@@ -1,5 +1,7 @@
 #include "extract_qd/core/algorithm.hpp"
 
+#include "extract_qd/core/module_registry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -31,117 +33,33 @@ const char* to_string(TellStatus status) {
   return "unknown";
 }
 
+// Modules come from the one registry (module_registry.hpp), where each registers itself.
 std::shared_ptr<const DepthOrdering> make_depth_ordering(const AlgorithmConfig& config) {
-  const std::string& t = config.depth_ordering;
-  const OrderingConfig& o = config.ordering;
-  if (t == "fitness") return std::make_shared<FitnessRankOrdering>();
-  if (t == "reproducibility") return std::make_shared<ReproducibilityRankOrdering>();
-  if (t == "weighted") return std::make_shared<WeightedOrdering>(o.fitness_weight, o.reproducibility_weight);
-  if (t == "low_spread") return std::make_shared<LowSpreadOrdering>();
-  if (t == "delta") return std::make_shared<DeltaOrdering>(o.delta_fitness, o.delta_reproducibility);
-  if (t == "seniority")
-    return std::make_shared<SeniorityOrdering>(o.seniority_replacement == "random"
-                                                   ? SeniorityOrdering::Replacement::kRandom
-                                                   : SeniorityOrdering::Replacement::kOldest);
-  if (t == "pareto_rank") return std::make_shared<ParetoRankOrdering>();
-  if (t == "pareto_front") return std::make_shared<ParetoFrontOrdering>();
-  if (t == "adaptive") return std::make_shared<AdaptiveSamplingOrdering>();
-  if (t == "sample_gated") return std::make_shared<SampleGatedOrdering>(o.gate, o.gate_descriptor_noise_only);
-  throw std::invalid_argument("config key 'algorithm.depth_ordering': unknown value '" + config.depth_ordering + "'");
+  return ModuleRegistry<DepthOrdering>::instance().find(config.depth_ordering, "algorithm.depth_ordering").make(config);
 }
 
 std::shared_ptr<const Selection> make_selection(const AlgorithmConfig& config) {
-  if (config.selection == "uniform") return std::make_shared<UniformTopSelection>();
-  if (config.selection == "fitness_proportional") return std::make_shared<FitnessProportionalDepthSelection>();
-  if (config.selection == "edge") return std::make_shared<EdgeSelection>();
-  if (config.selection == "crowding") return std::make_shared<CrowdingSelection>();
-  throw std::invalid_argument("config key 'algorithm.selection': unknown value '" + config.selection + "'");
+  return ModuleRegistry<Selection>::instance().find(config.selection, "algorithm.selection").make(config);
 }
 
 std::shared_ptr<const Variation> make_variation(const AlgorithmConfig& config) {
-  const VariationConfig& v = config.variation;
-  if (v.type == "gaussian") return std::make_shared<GaussianVariation>(v.sigma);
-  // pga: the genetic share is iso+line-DD; the policy-gradient share is ExtractQD's learner.
-  if (v.type == "iso_line_dd" || v.type == "pga")
-    return std::make_shared<IsoLineDDVariation>(v.sigma_iso, v.sigma_line);
-  if (v.type == "polynomial") return std::make_shared<PolynomialVariation>(v.eta, v.proportion);
-  if (v.type == "aria_nes") return std::make_shared<AriaNesVariation>(v.perturbation, v.learning_rate);
-  throw std::invalid_argument("config key 'algorithm.variation.type': unknown value '" + v.type + "'");
+  return ModuleRegistry<Variation>::instance().find(config.variation.type, "algorithm.variation.type").make(config);
+}
+
+std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config) {
+  return ModuleRegistry<Extraction>::instance().find(config.extraction.type, "algorithm.extraction.type").make(config);
 }
 
 namespace {
-// Adapt-ME's extracts always leave room for one offspring of N samples.
-std::uint64_t adaptive_cap(const AlgorithmConfig& config) {
-  const std::uint64_t room = config.sampling_size > config.samples ? config.sampling_size - config.samples : 0;
-  return std::min(config.extraction.max_extracts, room);
+void check_sample_counts(const AlgorithmConfig& config) {
+  if (config.samples < 1) throw std::invalid_argument("config key 'algorithm.samples' must be at least 1");
+  if (config.sampling_size < 1) throw std::invalid_argument("config key 'algorithm.sampling_size' must be at least 1");
 }
 }  // namespace
 
-std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config) {
-  const ExtractionConfig& e = config.extraction;
-  if (e.type == "none") return std::make_shared<NoExtraction>();
-  if (e.type == "whole_container") return std::make_shared<WholeContainerExtraction>();
-  if (e.type == "adaptive") return std::make_shared<AdaptiveExtraction>(adaptive_cap(config));
-  if (e.type == "adaptive_sequential")
-    return std::make_shared<SequentialAdaptiveExtraction>(
-        config.sampling_size > config.samples ? config.sampling_size - config.samples : 0);
-  if (e.type == "random_exponential" || e.type == "uncertainty") {
-    const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
-    if (e.type == "uncertainty")
-      return std::make_shared<UncertaintyExtraction>(std::min(share, e.max_extracts), e.floor_weight);
-    return std::make_shared<RandomExponentialExtraction>(std::min(share, e.max_extracts));
-  }
-  throw std::invalid_argument("config key 'algorithm.extraction.type': unknown value '" + e.type + "'");
-}
-
 Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
-  if (config.samples < 1) throw std::invalid_argument("config key 'algorithm.samples' must be at least 1");
-  if (config.sampling_size < 1) throw std::invalid_argument("config key 'algorithm.sampling_size' must be at least 1");
-  Budget b{};
-  b.sampling_size = config.sampling_size;
-  b.samples_per_offspring = config.samples;
-  const ExtractionConfig& e = config.extraction;
-  std::string why;
-  if (e.type == "whole_container") {
-    b.max_extracts = capacity;
-    why = "the whole container (" + std::to_string(capacity) + " slots = cells x depth " +
-          std::to_string(config.depth) + ")";
-  } else if (e.type == "adaptive") {
-    b.max_extracts = adaptive_cap(config);
-    why = "up to " + std::to_string(b.max_extracts) + " deferred offspring and challenged elites";
-  } else if (e.type == "adaptive_sequential") {
-    // Every sample but one first evaluation may go to re-sampling; a generation must be able to
-    // re-sample a whole cell, or carried work could never move on.
-    if (config.sampling_size < config.depth || config.sampling_size < config.samples) {
-      std::ostringstream msg;
-      msg << "budget cannot be met for algorithm '" << config.name << "': extraction 'adaptive_sequential' re-samples"
-          << " a whole cell (algorithm.depth " << config.depth << " samples) or a first evaluation (algorithm.samples "
-          << config.samples << ") within one generation, which exceeds sampling_size " << config.sampling_size
-          << "; raise algorithm.sampling_size";
-      throw BudgetError(msg.str());
-    }
-    b.max_extracts = b.sampling_size - b.samples_per_offspring;
-    b.offspring = b.sampling_size / b.samples_per_offspring;  // emitted; the budget decides how many are considered
-    return b;
-  } else if (e.type == "random_exponential" || e.type == "uncertainty") {
-    const auto share = static_cast<std::uint64_t>(std::floor(e.proportion * static_cast<double>(config.sampling_size)));
-    b.max_extracts = std::min<std::uint64_t>(std::min(share, e.max_extracts), capacity);
-    why = std::to_string(b.max_extracts) + " extracted elites (proportion " + std::to_string(e.proportion) +
-          " of sampling_size, capped at " + std::to_string(e.max_extracts) + ")";
-  } else {
-    b.max_extracts = 0;
-    why = "no extraction";
-  }
-  if (b.max_extracts + b.samples_per_offspring > b.sampling_size) {
-    std::ostringstream msg;
-    msg << "budget cannot be met for algorithm '" << config.name << "': extraction '" << e.type << "' re-evaluates "
-        << why << " with one sample each, so " << b.max_extracts << " + " << b.samples_per_offspring
-        << " samples for even one offspring exceed sampling_size " << b.sampling_size
-        << "; raise algorithm.sampling_size or shrink the container (cells or algorithm.depth)";
-    throw BudgetError(msg.str());
-  }
-  b.offspring = (b.sampling_size - b.max_extracts) / b.samples_per_offspring;
-  return b;
+  check_sample_counts(config);
+  return make_extraction(config)->plan(config, capacity);
 }
 
 namespace {
@@ -188,7 +106,7 @@ ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
       variation_(make_variation(config_)),
       extraction_(make_extraction(config_)),
       container_(make_container(config_, task_)),
-      budget_(plan_budget(config_, container_.capacity())),
+      budget_((check_sample_counts(config_), extraction_->plan(config_, container_.capacity()))),
       learner_(make_learner(config_, task_, seed)) {
   if (config_.extraction.type == "adaptive_sequential") {
     if (config_.depth_ordering != "fitness")

@@ -1,5 +1,7 @@
 #include "extract_qd/core/config_yaml.hpp"
 
+#include "extract_qd/core/module_registry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -139,11 +141,16 @@ std::string ConfigReader::string(const std::string& key, const std::string& fall
 
 std::string ConfigReader::choice(const std::string& key, const std::string& fallback,
                                  std::initializer_list<const char*> allowed) const {
+  return choice(key, fallback, std::vector<std::string>(allowed.begin(), allowed.end()));
+}
+
+std::string ConfigReader::choice(const std::string& key, const std::string& fallback,
+                                 const std::vector<std::string>& allowed) const {
   const std::string value = string(key, fallback);
   std::string list;
-  for (const char* a : allowed) {
+  for (const std::string& a : allowed) {
     if (value == a) return value;
-    list += std::string(list.empty() ? "" : ", ") + a;
+    list += (list.empty() ? "" : ", ") + a;
   }
   throw std::invalid_argument("config key '" + path(key) + "': unknown value '" + value + "' (choose one of: " + list +
                               ")");
@@ -227,48 +234,33 @@ ConfigReader ConfigReader::child(const std::string& key) const {
 }
 
 void ConfigReader::reject_unknown(std::initializer_list<const char*> known) const {
+  reject_unknown(std::vector<std::string>(known.begin(), known.end()));
+}
+
+void ConfigReader::reject_unknown(const std::vector<std::string>& known) const {
   if (!node_.IsDefined() || !node_.IsMap()) return;
   for (const auto& entry : node_) {
     const std::string key = entry.first.as<std::string>();
-    bool found = false;
-    for (const char* k : known) found = found || key == k;
-    if (!found) {
-      std::string list;
-      for (const char* k : known) list += std::string(list.empty() ? "" : ", ") + k;
-      throw std::invalid_argument("unknown config key '" + path(key) + "' (known keys here: " + list + ")");
-    }
+    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
+    std::string list;
+    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw std::invalid_argument("unknown config key '" + path(key) + "' (known keys here: " + list + ")");
   }
 }
 
 namespace {
-PolicyGradientConfig read_policy_gradient(const ConfigReader& p) {
-  p.reject_unknown({"proportion_ga", "inject_greedy_actor", "replay_buffer_size", "batch_size", "critic_hidden_layers",
-                    "critic_learning_rate", "greedy_learning_rate", "policy_learning_rate", "discount",
-                    "soft_tau_update", "policy_noise", "noise_clip", "policy_delay", "critic_training_steps",
-                    "pg_training_steps", "reward_scaling", "threads"});
-  PolicyGradientConfig c;
-  c.proportion_ga = p.real_in("proportion_ga", c.proportion_ga, 0.0, 1.0);
-  c.inject_greedy_actor = p.boolean("inject_greedy_actor", c.inject_greedy_actor);
-  c.batch_size = p.count("batch_size", c.batch_size, 1);
-  c.replay_buffer_size = p.count("replay_buffer_size", c.replay_buffer_size, 1);
-  if (c.replay_buffer_size < c.batch_size)
-    throw std::invalid_argument("config key '" + p.path("replay_buffer_size") + "' (" +
-                                std::to_string(c.replay_buffer_size) + ") must be at least batch_size (" +
-                                std::to_string(c.batch_size) + ")");
-  c.critic_hidden_layers = p.integers("critic_hidden_layers", c.critic_hidden_layers, 1);
-  c.critic_learning_rate = p.real_in("critic_learning_rate", c.critic_learning_rate, 1e-12, 10.0);
-  c.greedy_learning_rate = p.real_in("greedy_learning_rate", c.greedy_learning_rate, 1e-12, 10.0);
-  c.policy_learning_rate = p.real_in("policy_learning_rate", c.policy_learning_rate, 1e-12, 10.0);
-  c.discount = p.real_in("discount", c.discount, 0.0, 1.0);
-  c.soft_tau_update = p.real_in("soft_tau_update", c.soft_tau_update, 0.0, 1.0);
-  c.policy_noise = p.real_in("policy_noise", c.policy_noise, 0.0, 1e3);
-  c.noise_clip = p.real_in("noise_clip", c.noise_clip, 0.0, 1e3);
-  c.policy_delay = p.count("policy_delay", c.policy_delay, 1);
-  c.critic_training_steps = p.count("critic_training_steps", c.critic_training_steps, 0);
-  c.pg_training_steps = p.count("pg_training_steps", c.pg_training_steps, 0);
-  c.reward_scaling = p.real_in("reward_scaling", c.reward_scaling, 0.0, 1e9);
-  c.threads = p.count("threads", c.threads, 1);
-  return c;
+// A module's map (or, for a depth ordering, its bare name): `type` chosen from the registry, its
+// own keys checked and read by its registered reader.
+template <class Module>
+std::string read_module(const ConfigReader& map, const std::string& fallback, AlgorithmConfig& c) {
+  const ModuleRegistry<Module>& registry = ModuleRegistry<Module>::instance();
+  const std::string type = map.choice("type", fallback, registry.names());
+  const ModuleSpec<Module>& spec = registry.find(type, map.path("type"));
+  std::vector<std::string> known{"type"};
+  known.insert(known.end(), spec.keys.begin(), spec.keys.end());
+  map.reject_unknown(known);
+  if (spec.read) spec.read(map, c);
+  return type;
 }
 }  // namespace
 
@@ -282,81 +274,16 @@ AlgorithmConfig algorithm_config_from_yaml(const YAML::Node& node, const std::st
   c.samples = r.count("samples", c.samples, 1);
   c.depth = r.count("depth", c.depth, 1);
   // depth_ordering: a name, or a map with `type` and that ordering's parameters.
-  const std::initializer_list<const char*> orderings = {"fitness",  "reproducibility", "weighted",    "low_spread",
-                                                        "delta",    "seniority",       "pareto_rank", "pareto_front",
-                                                        "adaptive", "sample_gated"};
-  if (r.has("depth_ordering") && node["depth_ordering"].IsMap()) {
-    const ConfigReader o = r.child("depth_ordering");
-    c.depth_ordering = o.choice("type", c.depth_ordering, orderings);
-    if (c.depth_ordering == "weighted") {
-      o.reject_unknown({"type", "fitness_weight", "reproducibility_weight"});
-    } else if (c.depth_ordering == "delta") {
-      o.reject_unknown({"type", "delta_fitness", "delta_reproducibility"});
-    } else if (c.depth_ordering == "seniority") {
-      o.reject_unknown({"type", "replacement"});
-    } else if (c.depth_ordering == "sample_gated") {
-      o.reject_unknown({"type", "gate", "descriptor_noise_only"});
-    } else {
-      o.reject_unknown({"type"});
-    }
-    c.ordering.fitness_weight = o.real("fitness_weight", c.ordering.fitness_weight);
-    c.ordering.reproducibility_weight = o.real("reproducibility_weight", c.ordering.reproducibility_weight);
-    c.ordering.delta_fitness = o.real_in("delta_fitness", c.ordering.delta_fitness, 0.0, 1e12);
-    c.ordering.delta_reproducibility = o.real_in("delta_reproducibility", c.ordering.delta_reproducibility, 0.0, 1e12);
-    c.ordering.seniority_replacement = o.choice("replacement", c.ordering.seniority_replacement, {"oldest", "random"});
-    c.ordering.gate = o.count("gate", c.ordering.gate, 1);
-    c.ordering.gate_descriptor_noise_only = o.boolean("descriptor_noise_only", c.ordering.gate_descriptor_noise_only);
-  } else {
-    c.depth_ordering = r.choice("depth_ordering", c.depth_ordering, orderings);
-  }
-  c.selection = r.choice("selection", c.selection, {"uniform", "fitness_proportional", "edge", "crowding"});
+  if (r.has("depth_ordering") && node["depth_ordering"].IsMap())
+    c.depth_ordering = read_module<DepthOrdering>(r.child("depth_ordering"), c.depth_ordering, c);
+  else
+    c.depth_ordering = r.choice("depth_ordering", c.depth_ordering, ModuleRegistry<DepthOrdering>::instance().names());
+  c.selection = r.choice("selection", c.selection, ModuleRegistry<Selection>::instance().names());
   c.fitness_estimator = r.choice("fitness_estimator", "mean", {"median", "mean"}) == "mean" ? FitnessEstimator::kMean
                                                                                             : FitnessEstimator::kMedian;
   c.sample_buffer_size = r.count("sample_buffer_size", c.sample_buffer_size, 1);
-
-  const ConfigReader v = r.child("variation");
-  c.variation.type = v.choice("type", c.variation.type, {"gaussian", "iso_line_dd", "polynomial", "aria_nes", "pga"});
-  if (c.variation.type == "gaussian") {
-    v.reject_unknown({"type", "sigma"});
-  } else if (c.variation.type == "polynomial") {
-    v.reject_unknown({"type", "eta", "proportion"});
-  } else if (c.variation.type == "aria_nes") {
-    v.reject_unknown({"type", "perturbation", "learning_rate"});
-  } else if (c.variation.type == "pga") {
-    v.reject_unknown({"type", "sigma_iso", "sigma_line", "policy_gradient"});
-    c.variation.policy_gradient = read_policy_gradient(v.child("policy_gradient"));
-  } else {
-    v.reject_unknown({"type", "sigma_iso", "sigma_line"});
-  }
-  c.variation.sigma = v.real_in("sigma", c.variation.sigma, 0.0, 1e9);
-  c.variation.sigma_iso = v.real_in("sigma_iso", c.variation.sigma_iso, 0.0, 1e9);
-  c.variation.sigma_line = v.real_in("sigma_line", c.variation.sigma_line, 0.0, 1e9);
-  c.variation.eta = v.real_in("eta", c.variation.eta, 0.0, 1e9);
-  c.variation.proportion = v.real_in("proportion", c.variation.proportion, 0.0, 1.0);
-  c.variation.perturbation = v.real_in("perturbation", c.variation.perturbation, 1e-12, 1e9);
-  c.variation.learning_rate = v.real_in("learning_rate", c.variation.learning_rate, 1e-12, 1e9);
-
-  const ConfigReader e = r.child("extraction");
-  c.extraction.type =
-      e.choice("type", c.extraction.type,
-               {"none", "random_exponential", "whole_container", "adaptive", "adaptive_sequential", "uncertainty"});
-  if (c.extraction.type == "random_exponential") {
-    e.reject_unknown({"type", "proportion", "max_extracts"});
-  } else if (c.extraction.type == "uncertainty") {
-    e.reject_unknown({"type", "proportion", "max_extracts", "floor_weight"});
-    c.extraction.floor_weight = e.real_in("floor_weight", c.extraction.floor_weight, 1e-9, 1e9);
-  } else if (c.extraction.type == "adaptive") {
-    e.reject_unknown({"type", "max_extracts"});
-  } else if (c.extraction.type == "adaptive_sequential") {
-    e.reject_unknown({"type", "emptied_slots_count_as_full", "resample_full_elites"});
-    c.extraction.emptied_slots_count_as_full =
-        e.boolean("emptied_slots_count_as_full", c.extraction.emptied_slots_count_as_full);
-    c.extraction.resample_full_elites = e.boolean("resample_full_elites", c.extraction.resample_full_elites);
-  } else {
-    e.reject_unknown({"type"});
-  }
-  c.extraction.proportion = e.real_in("proportion", c.extraction.proportion, 0.0, 1.0);
-  c.extraction.max_extracts = e.count("max_extracts", c.extraction.max_extracts, 0);
+  c.variation.type = read_module<Variation>(r.child("variation"), c.variation.type, c);
+  c.extraction.type = read_module<Extraction>(r.child("extraction"), c.extraction.type, c);
   return c;
 }
 

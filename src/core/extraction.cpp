@@ -7,12 +7,17 @@
 
 #include "extract_qd/core/extraction.hpp"
 
+#include <sstream>
+
+#include "extract_qd/core/config_yaml.hpp"
+#include "extract_qd/core/module_registry.hpp"
+
 namespace eqd {
 
 RandomExponentialExtraction::RandomExponentialExtraction(std::size_t count) : count_(count) {}
 
-std::size_t RandomExponentialExtraction::max_extracts(const GridContainer& container) const {
-  return std::min(count_, container.capacity());
+std::size_t RandomExponentialExtraction::max_extracts_in(std::size_t capacity) const {
+  return std::min(count_, capacity);
 }
 
 namespace {
@@ -78,9 +83,7 @@ UncertaintyExtraction::UncertaintyExtraction(std::size_t count, double floor_wei
     throw std::invalid_argument("config key 'algorithm.extraction.floor_weight' must be finite and > 0");
 }
 
-std::size_t UncertaintyExtraction::max_extracts(const GridContainer& container) const {
-  return std::min(count_, container.capacity());
-}
+std::size_t UncertaintyExtraction::max_extracts_in(std::size_t capacity) const { return std::min(count_, capacity); }
 
 namespace {
 double normal_cdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
@@ -221,5 +224,135 @@ std::vector<std::unique_ptr<Individual>> AdaptiveExtraction::extract(GridContain
   std::reverse(out.begin() + static_cast<long>(first), out.end());
   return out;
 }
+
+// ---------- the budget ----------
+
+Budget Extraction::plan(const AlgorithmConfig& config, std::size_t capacity) const {
+  Budget b{};
+  b.sampling_size = config.sampling_size;
+  b.samples_per_offspring = config.samples;
+  b.max_extracts = max_extracts_in(capacity);
+  if (b.max_extracts + b.samples_per_offspring > b.sampling_size) {
+    std::ostringstream msg;
+    msg << "budget cannot be met for algorithm '" << config.name << "': extraction '" << name() << "' re-evaluates "
+        << describe_extracts(config, capacity) << " with one sample each, so " << b.max_extracts << " + "
+        << b.samples_per_offspring << " samples for even one offspring exceed sampling_size " << b.sampling_size
+        << "; raise algorithm.sampling_size or shrink the container (cells or algorithm.depth)";
+    throw BudgetError(msg.str());
+  }
+  b.offspring = (b.sampling_size - b.max_extracts) / b.samples_per_offspring;
+  return b;
+}
+
+std::string Extraction::describe_extracts(const AlgorithmConfig&, std::size_t capacity) const {
+  return std::to_string(max_extracts_in(capacity)) + " extracted elites";
+}
+
+namespace {
+std::string describe_share(std::size_t extracts, const ExtractionConfig& e) {
+  return std::to_string(extracts) + " extracted elites (proportion " + std::to_string(e.proportion) +
+         " of sampling_size, capped at " + std::to_string(e.max_extracts) + ")";
+}
+}  // namespace
+
+std::string RandomExponentialExtraction::describe_extracts(const AlgorithmConfig& config, std::size_t capacity) const {
+  return describe_share(max_extracts_in(capacity), config.extraction);
+}
+
+std::string UncertaintyExtraction::describe_extracts(const AlgorithmConfig& config, std::size_t capacity) const {
+  return describe_share(max_extracts_in(capacity), config.extraction);
+}
+
+std::string WholeContainerExtraction::describe_extracts(const AlgorithmConfig& config, std::size_t capacity) const {
+  return "the whole container (" + std::to_string(capacity) + " slots = cells x depth " + std::to_string(config.depth) +
+         ")";
+}
+
+std::string AdaptiveExtraction::describe_extracts(const AlgorithmConfig&, std::size_t) const {
+  return "up to " + std::to_string(max_) + " deferred offspring and challenged elites";
+}
+
+Budget SequentialAdaptiveExtraction::plan(const AlgorithmConfig& config, std::size_t) const {
+  if (config.sampling_size < config.depth || config.sampling_size < config.samples) {
+    std::ostringstream msg;
+    msg << "budget cannot be met for algorithm '" << config.name << "': extraction 'adaptive_sequential' re-samples"
+        << " a whole cell (algorithm.depth " << config.depth << " samples) or a first evaluation (algorithm.samples "
+        << config.samples << ") within one generation, which exceeds sampling_size " << config.sampling_size
+        << "; raise algorithm.sampling_size";
+    throw BudgetError(msg.str());
+  }
+  Budget b{};
+  b.sampling_size = config.sampling_size;
+  b.samples_per_offspring = config.samples;
+  b.max_extracts = max_;
+  b.offspring = b.sampling_size / b.samples_per_offspring;
+  return b;
+}
+
+// ---------- registration: each extraction's keys, reader and factory ----------
+
+namespace {
+// EME's and the uncertainty extraction's share: proportion x S, capped at max_extracts.
+std::size_t extraction_share(const AlgorithmConfig& c) {
+  const auto share =
+      static_cast<std::uint64_t>(std::floor(c.extraction.proportion * static_cast<double>(c.sampling_size)));
+  return static_cast<std::size_t>(std::min<std::uint64_t>(share, c.extraction.max_extracts));
+}
+// What the S - N samples a generation leaves after one first evaluation allow.
+std::uint64_t room_after_one_offspring(const AlgorithmConfig& c) {
+  return c.sampling_size > c.samples ? c.sampling_size - c.samples : 0;
+}
+void read_proportion(const ConfigReader& r, AlgorithmConfig& c) {
+  c.extraction.proportion = r.real_in("proportion", c.extraction.proportion, 0.0, 1.0);
+}
+void read_max_extracts(const ConfigReader& r, AlgorithmConfig& c) {
+  c.extraction.max_extracts = r.count("max_extracts", c.extraction.max_extracts, 0);
+}
+
+const RegisterModule<Extraction> kNone("none", {{}, {}, [](const AlgorithmConfig&) {
+                                                  return std::make_shared<NoExtraction>();
+                                                }});
+const RegisterModule<Extraction> kRandomExponential(
+    "random_exponential",
+    {{"proportion", "max_extracts"},
+     [](const ConfigReader& r, AlgorithmConfig& c) {
+       read_proportion(r, c);
+       read_max_extracts(r, c);
+     },
+     [](const AlgorithmConfig& c) { return std::make_shared<RandomExponentialExtraction>(extraction_share(c)); }});
+const RegisterModule<Extraction> kUncertainty("uncertainty", {{"proportion", "max_extracts", "floor_weight"},
+                                                              [](const ConfigReader& r, AlgorithmConfig& c) {
+                                                                read_proportion(r, c);
+                                                                read_max_extracts(r, c);
+                                                                c.extraction.floor_weight =
+                                                                    r.real_in("floor_weight", c.extraction.floor_weight,
+                                                                              1e-9, 1e9);
+                                                              },
+                                                              [](const AlgorithmConfig& c) {
+                                                                return std::make_shared<UncertaintyExtraction>(
+                                                                    extraction_share(c), c.extraction.floor_weight);
+                                                              }});
+const RegisterModule<Extraction> kWholeContainer("whole_container",
+                                                 {{}, {}, [](const AlgorithmConfig&) {
+                                                    return std::make_shared<WholeContainerExtraction>();
+                                                  }});
+// Adapt-ME's extracts always leave room for one offspring of N samples.
+const RegisterModule<Extraction> kAdaptive("adaptive",
+                                           {{"max_extracts"}, read_max_extracts, [](const AlgorithmConfig& c) {
+                                              return std::make_shared<AdaptiveExtraction>(std::min<std::uint64_t>(
+                                                  c.extraction.max_extracts, room_after_one_offspring(c)));
+                                            }});
+const RegisterModule<Extraction> kAdaptiveSequential(
+    "adaptive_sequential", {{"emptied_slots_count_as_full", "resample_full_elites"},
+                            [](const ConfigReader& r, AlgorithmConfig& c) {
+                              c.extraction.emptied_slots_count_as_full =
+                                  r.boolean("emptied_slots_count_as_full", c.extraction.emptied_slots_count_as_full);
+                              c.extraction.resample_full_elites =
+                                  r.boolean("resample_full_elites", c.extraction.resample_full_elites);
+                            },
+                            [](const AlgorithmConfig& c) {
+                              return std::make_shared<SequentialAdaptiveExtraction>(room_after_one_offspring(c));
+                            }});
+}  // namespace
 
 }  // namespace eqd

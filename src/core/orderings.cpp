@@ -5,6 +5,8 @@
 #include <stdexcept>
 
 #include "extract_qd/core/depth_ordering.hpp"
+#include "extract_qd/core/config_yaml.hpp"
+#include "extract_qd/core/module_registry.hpp"
 
 namespace eqd {
 
@@ -290,5 +292,67 @@ void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t in
   (void)rng;
   members = std::move(kept);
 }
+
+// ---------- registration: each ordering's keys, reader and factory ----------
+
+namespace {
+template <class O>
+ModuleSpec<DepthOrdering> ordering_without_keys() {
+  return {{}, {}, [](const AlgorithmConfig&) { return std::make_shared<O>(); }};
+}
+const RegisterModule<DepthOrdering> kFitness("fitness", ordering_without_keys<FitnessRankOrdering>());
+const RegisterModule<DepthOrdering> kReproducibility("reproducibility",
+                                                     ordering_without_keys<ReproducibilityRankOrdering>());
+const RegisterModule<DepthOrdering> kLowSpread("low_spread", ordering_without_keys<LowSpreadOrdering>());
+const RegisterModule<DepthOrdering> kParetoRank("pareto_rank", ordering_without_keys<ParetoRankOrdering>());
+const RegisterModule<DepthOrdering> kParetoFront("pareto_front", ordering_without_keys<ParetoFrontOrdering>());
+const RegisterModule<DepthOrdering> kAdaptive("adaptive", ordering_without_keys<AdaptiveSamplingOrdering>());
+const RegisterModule<DepthOrdering> kWeighted("weighted",
+                                              {{"fitness_weight", "reproducibility_weight"},
+                                               [](const ConfigReader& r, AlgorithmConfig& c) {
+                                                 c.ordering.fitness_weight =
+                                                     r.real("fitness_weight", c.ordering.fitness_weight);
+                                                 c.ordering.reproducibility_weight = r.real(
+                                                     "reproducibility_weight", c.ordering.reproducibility_weight);
+                                               },
+                                               [](const AlgorithmConfig& c) {
+                                                 return std::make_shared<WeightedOrdering>(
+                                                     c.ordering.fitness_weight, c.ordering.reproducibility_weight);
+                                               }});
+const RegisterModule<DepthOrdering> kDelta(
+    "delta", {{"delta_fitness", "delta_reproducibility"},
+              [](const ConfigReader& r, AlgorithmConfig& c) {
+                c.ordering.delta_fitness = r.real_in("delta_fitness", c.ordering.delta_fitness, 0.0, 1e12);
+                c.ordering.delta_reproducibility =
+                    r.real_in("delta_reproducibility", c.ordering.delta_reproducibility, 0.0, 1e12);
+              },
+              [](const AlgorithmConfig& c) {
+                return std::make_shared<DeltaOrdering>(c.ordering.delta_fitness, c.ordering.delta_reproducibility);
+              }});
+// Deep-Grid keeps a cell's latest arrivals (Flageat & Cully 2020; the authors' container).
+const RegisterModule<DepthOrdering> kSeniority("seniority", {{"replacement"},
+                                                             [](const ConfigReader& r, AlgorithmConfig& c) {
+                                                               c.ordering.seniority_replacement = r.choice(
+                                                                   "replacement", c.ordering.seniority_replacement,
+                                                                   {"oldest", "random"});
+                                                             },
+                                                             [](const AlgorithmConfig& c) {
+                                                               return std::make_shared<SeniorityOrdering>(
+                                                                   c.ordering.seniority_replacement == "random"
+                                                                       ? SeniorityOrdering::Replacement::kRandom
+                                                                       : SeniorityOrdering::Replacement::kOldest);
+                                                             }});
+const RegisterModule<DepthOrdering> kSampleGated("sample_gated",
+                                                 {{"gate", "descriptor_noise_only"},
+                                                  [](const ConfigReader& r, AlgorithmConfig& c) {
+                                                    c.ordering.gate = r.count("gate", c.ordering.gate, 1);
+                                                    c.ordering.gate_descriptor_noise_only = r.boolean(
+                                                        "descriptor_noise_only", c.ordering.gate_descriptor_noise_only);
+                                                  },
+                                                  [](const AlgorithmConfig& c) {
+                                                    return std::make_shared<SampleGatedOrdering>(
+                                                        c.ordering.gate, c.ordering.gate_descriptor_noise_only);
+                                                  }});
+}  // namespace
 
 }  // namespace eqd

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/core/policy_gradient_plugin.hpp"
 
 namespace eqd {
@@ -101,6 +102,37 @@ std::unique_ptr<PolicyGradientLearner> make_policy_gradient_learner(const Policy
   // and honours a changed EXTRACT_QD_PG_LIBRARY.
   const PolicyGradientFactory factory = load_policy_gradient_factory();
   return std::unique_ptr<PolicyGradientLearner>(factory(config, policy, initial_actor, seed));
+}
+
+// The pga variation's `policy_gradient` map (registered with the variations in variation.cpp).
+PolicyGradientConfig read_policy_gradient_config(const ConfigReader& p) {
+  p.reject_unknown({"proportion_ga", "inject_greedy_actor", "replay_buffer_size", "batch_size", "critic_hidden_layers",
+                    "critic_learning_rate", "greedy_learning_rate", "policy_learning_rate", "discount",
+                    "soft_tau_update", "policy_noise", "noise_clip", "policy_delay", "critic_training_steps",
+                    "pg_training_steps", "reward_scaling", "threads"});
+  PolicyGradientConfig c;
+  c.proportion_ga = p.real_in("proportion_ga", c.proportion_ga, 0.0, 1.0);
+  c.inject_greedy_actor = p.boolean("inject_greedy_actor", c.inject_greedy_actor);
+  c.batch_size = p.count("batch_size", c.batch_size, 1);
+  c.replay_buffer_size = p.count("replay_buffer_size", c.replay_buffer_size, 1);
+  if (c.replay_buffer_size < c.batch_size)
+    throw std::invalid_argument("config key '" + p.path("replay_buffer_size") + "' (" +
+                                std::to_string(c.replay_buffer_size) + ") must be at least batch_size (" +
+                                std::to_string(c.batch_size) + ")");
+  c.critic_hidden_layers = p.integers("critic_hidden_layers", c.critic_hidden_layers, 1);
+  c.critic_learning_rate = p.real_in("critic_learning_rate", c.critic_learning_rate, 1e-12, 10.0);
+  c.greedy_learning_rate = p.real_in("greedy_learning_rate", c.greedy_learning_rate, 1e-12, 10.0);
+  c.policy_learning_rate = p.real_in("policy_learning_rate", c.policy_learning_rate, 1e-12, 10.0);
+  c.discount = p.real_in("discount", c.discount, 0.0, 1.0);
+  c.soft_tau_update = p.real_in("soft_tau_update", c.soft_tau_update, 0.0, 1.0);
+  c.policy_noise = p.real_in("policy_noise", c.policy_noise, 0.0, 1e3);
+  c.noise_clip = p.real_in("noise_clip", c.noise_clip, 0.0, 1e3);
+  c.policy_delay = p.count("policy_delay", c.policy_delay, 1);
+  c.critic_training_steps = p.count("critic_training_steps", c.critic_training_steps, 0);
+  c.pg_training_steps = p.count("pg_training_steps", c.pg_training_steps, 0);
+  c.reward_scaling = p.real_in("reward_scaling", c.reward_scaling, 0.0, 1e9);
+  c.threads = p.count("threads", c.threads, 1);
+  return c;
 }
 
 }  // namespace eqd

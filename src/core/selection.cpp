@@ -6,6 +6,7 @@
 #include <string>
 
 #include "extract_qd/core/selection.hpp"
+#include "extract_qd/core/module_registry.hpp"
 
 namespace eqd {
 
@@ -107,5 +108,19 @@ std::vector<const Individual*> CrowdingSelection::select(const GridContainer& co
                         return weighted_pick(front, d, r);
                       });
 }
+
+// ---------- registration ----------
+
+namespace {
+template <class S>
+ModuleSpec<Selection> selection_without_keys() {
+  return {{}, {}, [](const AlgorithmConfig&) { return std::make_shared<S>(); }};
+}
+const RegisterModule<Selection> kUniform("uniform", selection_without_keys<UniformTopSelection>());
+const RegisterModule<Selection> kFitnessProportional("fitness_proportional",
+                                                     selection_without_keys<FitnessProportionalDepthSelection>());
+const RegisterModule<Selection> kEdge("edge", selection_without_keys<EdgeSelection>());
+const RegisterModule<Selection> kCrowding("crowding", selection_without_keys<CrowdingSelection>());
+}  // namespace
 
 }  // namespace eqd

@@ -8,6 +8,8 @@
 #include "extract_qd/core/algorithm.hpp"  // perturbation_direction
 #include "extract_qd/core/variation.hpp"
 #include "extract_qd/core/selection.hpp"  // empty_neighbours
+#include "extract_qd/core/config_yaml.hpp"
+#include "extract_qd/core/module_registry.hpp"
 
 namespace eqd {
 
@@ -147,5 +149,56 @@ Vector AriaNesVariation::vary_individuals(const std::vector<const Individual*>& 
   if (!empty.empty()) target = empty[std::uniform_int_distribution<std::size_t>(0, empty.size() - 1)(rng)];
   return bounds.clip(parent.genotype + step(parent, container, target));
 }
+
+// ---------- registration: each variation's keys, reader and factory ----------
+
+namespace {
+void read_iso_line(const ConfigReader& r, AlgorithmConfig& c) {
+  c.variation.sigma_iso = r.real_in("sigma_iso", c.variation.sigma_iso, 0.0, 1e9);
+  c.variation.sigma_line = r.real_in("sigma_line", c.variation.sigma_line, 0.0, 1e9);
+}
+std::shared_ptr<const Variation> make_iso_line(const AlgorithmConfig& c) {
+  return std::make_shared<IsoLineDDVariation>(c.variation.sigma_iso, c.variation.sigma_line);
+}
+
+const RegisterModule<Variation> kGaussian("gaussian", {{"sigma"},
+                                                       [](const ConfigReader& r, AlgorithmConfig& c) {
+                                                         c.variation.sigma =
+                                                             r.real_in("sigma", c.variation.sigma, 0.0, 1e9);
+                                                       },
+                                                       [](const AlgorithmConfig& c) {
+                                                         return std::make_shared<GaussianVariation>(c.variation.sigma);
+                                                       }});
+const RegisterModule<Variation> kIsoLineDD("iso_line_dd", {{"sigma_iso", "sigma_line"}, read_iso_line, make_iso_line});
+// pga: the genetic share is iso+line-DD; the policy-gradient share is ExtractQD's learner, which
+// reads its own keys (policy_gradient.cpp).
+const RegisterModule<Variation> kPga("pga", {{"sigma_iso", "sigma_line", "policy_gradient"},
+                                             [](const ConfigReader& r, AlgorithmConfig& c) {
+                                               read_iso_line(r, c);
+                                               c.variation.policy_gradient =
+                                                   read_policy_gradient_config(r.child("policy_gradient"));
+                                             },
+                                             make_iso_line});
+const RegisterModule<Variation> kPolynomial("polynomial", {{"eta", "proportion"},
+                                                           [](const ConfigReader& r, AlgorithmConfig& c) {
+                                                             c.variation.eta =
+                                                                 r.real_in("eta", c.variation.eta, 0.0, 1e9);
+                                                             c.variation.proportion = r.real_in(
+                                                                 "proportion", c.variation.proportion, 0.0, 1.0);
+                                                           },
+                                                           [](const AlgorithmConfig& c) {
+                                                             return std::make_shared<PolynomialVariation>(
+                                                                 c.variation.eta, c.variation.proportion);
+                                                           }});
+const RegisterModule<Variation> kAriaNes(
+    "aria_nes", {{"perturbation", "learning_rate"},
+                 [](const ConfigReader& r, AlgorithmConfig& c) {
+                   c.variation.perturbation = r.real_in("perturbation", c.variation.perturbation, 1e-12, 1e9);
+                   c.variation.learning_rate = r.real_in("learning_rate", c.variation.learning_rate, 1e-12, 1e9);
+                 },
+                 [](const AlgorithmConfig& c) {
+                   return std::make_shared<AriaNesVariation>(c.variation.perturbation, c.variation.learning_rate);
+                 }});
+}  // namespace
 
 }  // namespace eqd

@@ -141,7 +141,7 @@ TEST(AlgorithmConfig, UnknownChoicesNameTheKeyAndTheChoices) {
   EXPECT_ERROR_NAMES(parse("fitness_estimator: mode"), "algorithm.fitness_estimator");
   EXPECT_ERROR_NAMES(parse("fitness_estimator: mode"), "median, mean");
   EXPECT_ERROR_NAMES(parse("variation: {type: simulated_binary}"), "algorithm.variation.type");
-  EXPECT_ERROR_NAMES(parse("variation: {type: simulated_binary}"), "gaussian, iso_line_dd, polynomial");
+  EXPECT_ERROR_NAMES(parse("variation: {type: simulated_binary}"), "aria_nes, gaussian, iso_line_dd, pga, polynomial");
   EXPECT_ERROR_NAMES(parse("extraction: {type: lottery}"), "algorithm.extraction.type");
   EXPECT_ERROR_NAMES(parse("extraction: {type: lottery}"), "whole_container");
   EXPECT_ERROR_NAMES(parse("depth_ordering: pareto"), "algorithm.depth_ordering");

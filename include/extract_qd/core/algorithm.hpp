@@ -70,20 +70,7 @@ struct TellOutcome {
   bool rejected() const { return status != TellStatus::kAccepted && status != TellStatus::kEvaluationFailed; }
 };
 
-// Per-generation evaluation split, fixed at start.
-struct Budget {
-  std::uint64_t sampling_size;
-  std::uint64_t samples_per_offspring;
-  std::uint64_t max_extracts;
-  std::uint64_t offspring;  // per generation
-};
-
-// A configuration whose extraction leaves no room for one offspring within the sampling size (the
-// paper's blank entries, e.g. AS on 1024 cells at S = 1024). eqd_run exits with its own code, 3.
-class BudgetError : public std::invalid_argument {
- public:
-  using std::invalid_argument::invalid_argument;
-};
+// Budget and BudgetError are extraction.hpp's: an extraction plans its own share of S.
 
 // Checks the configuration against the container; throws BudgetError naming the numbers.
 Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity);

@@ -31,6 +31,8 @@ class ConfigReader {
   std::string string(const std::string& key, const std::string& fallback) const;
   std::string choice(const std::string& key, const std::string& fallback,
                      std::initializer_list<const char*> allowed) const;
+  std::string choice(const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& allowed) const;
   double real(const std::string& key, double fallback) const;
   double real_in(const std::string& key, double fallback, double lo, double hi) const;
   std::uint64_t count(const std::string& key, std::uint64_t fallback, std::uint64_t minimum = 0) const;
@@ -41,12 +43,16 @@ class ConfigReader {
 
   // Throws std::invalid_argument naming the first key not in `known`.
   void reject_unknown(std::initializer_list<const char*> known) const;
+  void reject_unknown(const std::vector<std::string>& known) const;
   std::string path(const std::string& key) const;
 
  private:
   YAML::Node node_;
   std::string prefix_;
 };
+
+// The pga variation's `policy_gradient` map.
+PolicyGradientConfig read_policy_gradient_config(const ConfigReader& reader);
 
 AlgorithmConfig algorithm_config_from_yaml(const YAML::Node& node, const std::string& prefix = "algorithm");
 RunConfig run_config_from_yaml(const YAML::Node& node, const std::string& prefix = "run");

@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <limits>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/tasks/mujoco/locomotion.hpp"
@@ -209,73 +211,32 @@ LocomotionConfig LocomotionConfig::from_yaml(const YAML::Node& node, const std::
   const bool position = c.descriptor == LocomotionDescriptor::kFinalPosition;
   if (planar && position) throw std::logic_error("planar final-position task");
   // Keys meaningful for this task only, so a key of another task is reported as unknown.
+  std::vector<std::string> known{"name",
+                                 "model",
+                                 "episode_length",
+                                 "frame_skip",
+                                 "hidden_layers",
+                                 "hidden_activation",
+                                 "initial_state_noise",
+                                 "fitness_noise",
+                                 "descriptor_noise",
+                                 "forward_reward_weight",
+                                 "ctrl_cost_weight",
+                                 "survival_reward",
+                                 "terminate_when_unhealthy",
+                                 "healthy_z_min",
+                                 "healthy_z_max",
+                                 "cells_per_dimension",
+                                 "fitness_offset_per_step",
+                                 "genotype_bound",
+                                 "sensor_noise"};
   if (planar) {
-    r.reject_unknown({"name",
-                      "model",
-                      "episode_length",
-                      "frame_skip",
-                      "hidden_layers",
-                      "hidden_activation",
-                      "initial_state_noise",
-                      "fitness_noise",
-                      "descriptor_noise",
-                      "forward_reward_weight",
-                      "ctrl_cost_weight",
-                      "survival_reward",
-                      "terminate_when_unhealthy",
-                      "healthy_z_min",
-                      "healthy_z_max",
-                      "healthy_angle_max",
-                      "cells_per_dimension",
-                      "fitness_offset_per_step",
-                      "genotype_bound",
-                      "sensor_noise"});
-  } else if (position) {
-    r.reject_unknown({"name",
-                      "model",
-                      "episode_length",
-                      "frame_skip",
-                      "hidden_layers",
-                      "hidden_activation",
-                      "observe_xy",
-                      "initial_state_noise",
-                      "fitness_noise",
-                      "descriptor_noise",
-                      "forward_reward_weight",
-                      "ctrl_cost_weight",
-                      "contact_cost_weight",
-                      "survival_reward",
-                      "terminate_when_unhealthy",
-                      "healthy_z_min",
-                      "healthy_z_max",
-                      "position_bound",
-                      "cells_per_dimension",
-                      "fitness_offset_per_step",
-                      "genotype_bound",
-                      "sensor_noise"});
+    known.push_back("healthy_angle_max");
   } else {
-    r.reject_unknown({"name",
-                      "model",
-                      "episode_length",
-                      "frame_skip",
-                      "hidden_layers",
-                      "hidden_activation",
-                      "observe_xy",
-                      "initial_state_noise",
-                      "fitness_noise",
-                      "descriptor_noise",
-                      "forward_reward_weight",
-                      "ctrl_cost_weight",
-                      "contact_cost_weight",
-                      "survival_reward",
-                      "terminate_when_unhealthy",
-                      "healthy_z_min",
-                      "healthy_z_max",
-                      "cells_per_dimension",
-                      "fitness_offset_per_step",
-                      "genotype_bound",
-                      "sensor_noise"});
+    known.insert(known.end(), {"observe_xy", "contact_cost_weight"});
+    if (position) known.push_back("position_bound");
   }
+  r.reject_unknown(known);
   constexpr double kBig = 1e9;
   const double inf = std::numeric_limits<double>::infinity();
   c.model = r.string("model", c.model);

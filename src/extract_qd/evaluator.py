@@ -2,10 +2,11 @@
 
 Subclass `Evaluator`, set `task`, `genotype_size` and `descriptor_size`, write
 `evaluate(genotype, samples, rng)`, and call `run()`. The class joins the optimiser's run (its
-configuration comes from the latched `experiment_config`), announces itself by heartbeats, takes
-the batches addressed to its node name, evaluates their jobs on threads or processes, answers
-each batch once, turns an exception into a failed job (STATUS_FAILED with the error text),
-reports progress so slow batches are not sent elsewhere, and stops cleanly on shutdown.
+configuration comes from the latched `experiment_config`), announces itself by heartbeats, hears
+its batches on its own topic (`<node name>/evaluation_requests`), evaluates their jobs on threads
+or processes, answers each batch once, turns an exception into a failed job (STATUS_FAILED with
+the error text), reports progress so slow batches are not sent elsewhere, and stops cleanly on
+shutdown.
 
 Private parameters (all optional; constructor arguments win over class attributes, parameters
 over both): ~task, ~genotype_size, ~descriptor_size, ~workers (parallel evaluations, default 1),
@@ -16,7 +17,6 @@ over both): ~task, ~genotype_size, ~descriptor_size, ~workers (parallel evaluati
 import concurrent.futures
 import math
 import multiprocessing
-import struct
 import threading
 import time
 import traceback
@@ -213,7 +213,6 @@ class Evaluator(object):
         key_file = rospy.get_param('~key_file', '')
         self._key = protocol.read_key(key_file) if key_file else b''
         self.name = rospy.get_name()
-        self._name_bytes = self.name.encode('utf-8')
         self.config = None        # experiment_config as a dict, once received
         self.refusals = []        # reasons the optimiser gave for refusing this worker
         self.jobs_done = 0
@@ -230,9 +229,9 @@ class Evaluator(object):
         self._subscribers = [
             rospy.Subscriber('experiment_config', String, self._on_config, queue_size=1),
             rospy.Subscriber('worker_refusals', WorkerRefusal, self._on_refusal, queue_size=10),
-            # Raw, so that batches for other workers are dropped unread (see _on_raw_request).
-            rospy.Subscriber('evaluation_requests', rospy.AnyMsg, self._on_raw_request, queue_size=1000,
-                             tcp_nodelay=True),
+            # Our own topic: only our batches reach us (the optimiser sends nothing before it connects).
+            rospy.Subscriber(protocol.request_topic(self.name), EvaluationRequest, self._on_request,
+                             queue_size=1000, tcp_nodelay=True),
         ]
         self._heartbeat = rospy.Timer(rospy.Duration(1.0 / rate), self._beat)
         self._thread = threading.Thread(target=self._work, name='extract_qd-evaluator', daemon=True)
@@ -358,18 +357,6 @@ class Evaluator(object):
         rospy.logerr('%s: the optimiser (protocol version %d) refuses this evaluator: %s', self.name,
                      msg.protocol_version, msg.reason)
 
-    def _on_raw_request(self, raw):
-        # Every worker hears every batch: read the addressee (second field; strings are a uint32
-        # length then bytes) and deserialise only our own.
-        buff = raw._buff
-        (n,) = struct.unpack_from('<I', buff, 0)
-        (m,) = struct.unpack_from('<I', buff, 4 + n)
-        if buff[8 + n:8 + n + m] != self._name_bytes:
-            return
-        msg = EvaluationRequest()
-        msg.deserialize(buff)
-        self._on_request(msg)
-
     def _on_request(self, msg):
         if msg.worker_id != self.name:
             return
@@ -382,9 +369,8 @@ class Evaluator(object):
             self._lock.notify_all()
 
     def _beat(self, _event):
-        if (self.config is None or self._results_pub.get_num_connections() < self._min_subscribers or
-                self._subscribers[2].get_num_connections() < 1):
-            return  # join only once the optimiser (and a recorder) hears our results and we hear its requests
+        if self.config is None or self._results_pub.get_num_connections() < self._min_subscribers:
+            return  # join only once the optimiser (and a recorder) hears our results
         with self._lock:
             status = WorkerStatus(stamp=rospy.Time.now(), worker_id=self.name, task=self.task,
                                   threads=self.workers, jobs_done=self.jobs_done,

@@ -10,8 +10,18 @@ import hmac
 import struct
 
 # The version of docs/protocol.md this client speaks, announced in every heartbeat; the optimiser
-# refuses other versions (C++: eqd::kProtocolVersion).
-PROTOCOL_VERSION = 1
+# refuses other versions (C++: eqd::kProtocolVersion). Version 2: each worker hears its batches on
+# its own topic (request_topic).
+PROTOCOL_VERSION = 2
+
+# The shared topic on which the optimiser publishes a copy of every batch, for monitors only.
+REQUESTS_COPY_TOPIC = 'evaluation_requests'
+
+
+def request_topic(worker_id):
+    """The topic a worker hears its own batches on: `evaluation_requests` under its fully resolved
+    node name (`rospy.get_name()`), i.e. its private `~evaluation_requests` (C++: eqd::request_topic)."""
+    return worker_id + '/evaluation_requests'
 
 STATUS_OK = 0
 STATUS_FAILED = 1

@@ -3,7 +3,9 @@
 // optimizer_services.cpp.
 #include "extract_qd/ros/optimizer_node.hpp"
 
+#include <ros/names.h>
 #include <std_msgs/String.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <extract_qd/EvaluationRequest.h>
@@ -78,6 +80,14 @@ FarmConfig farm_config(const ros::NodeHandle& nh) {
   return c;
 }
 
+// User and system time of every thread of this process (roscpp's network threads included).
+double process_cpu_s() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
 MessageKey key_from_params(const ros::NodeHandle& nh) {
   const std::string path = param<std::string>(nh, "key_file", "");
   if (path.empty()) return {};
@@ -104,6 +114,7 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   run_ = std::make_unique<DistributedRun>(experiment_, farm, std::move(key), run_id_, DistributedRun::Mode::kLive,
                                           [this](LogLevel level, const std::string& text) { farm_log(level, text); });
   run_->set_clock([this] { return now(); });
+  run_->set_reachability([this](const std::string& worker) { return reachable(worker); });
   min_workers_ = positive(private_nh_, "min_workers", 1);
   startup_timeout_s_ = param(private_nh_, "startup_timeout", startup_timeout_s_);
   correction_timeout_s_ = param(private_nh_, "correction_timeout", correction_timeout_s_);
@@ -130,7 +141,7 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   seen_generation_ = run_->algorithm().generation();
 
   // Deep queues: a recorder that lags briefly must not lose requests.
-  requests_pub_ = nh_.advertise<extract_qd::EvaluationRequest>("evaluation_requests", 4096);
+  requests_pub_ = nh_.advertise<extract_qd::EvaluationRequest>("evaluation_requests", 4096);  // the copy
   stats_pub_ = nh_.advertise<extract_qd::GenerationStats>("generation_stats", 1000);
   config_pub_ = nh_.advertise<std_msgs::String>("experiment_config", 1, /*latch=*/true);
   farm_pub_ = nh_.advertise<std_msgs::String>("farm_config", 1, /*latch=*/true);
@@ -237,10 +248,40 @@ void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& ms
   changed_.notify_all();  // a correction may have finished
 }
 
+bool OptimizerNode::reachable(const std::string& worker) {
+  auto it = worker_pubs_.find(worker);
+  if (it == worker_pubs_.end()) {
+    const std::string topic = request_topic(worker);
+    std::string error;
+    if (worker.empty() || worker[0] != '/' || !ros::names::validate(topic, error)) {
+      ROS_WARN_THROTTLE(10.0,
+                        "optimizer: worker id '%s' is no fully resolved node name (docs/protocol.md): it gets "
+                        "no work",
+                        worker.c_str());
+      return false;
+    }
+    // Deep enough for every batch a round may queue for one worker while its connection is busy.
+    it = worker_pubs_.emplace(worker, nh_.advertise<extract_qd::EvaluationRequest>(topic, 1024)).first;
+    ROS_DEBUG("optimizer: opened %s for worker %s", topic.c_str(), worker.c_str());
+  }
+  // Only a connected subscriber hears a batch: one sent earlier would be lost (a whole deadline).
+  return it->second.getNumSubscribers() > 0;
+}
+
 void OptimizerNode::publish(std::vector<RequestBatch> requests) {
+  // Without a monitor the copy is not published at all, so it costs no serialisation whatever
+  // roscpp does with a topic nobody hears.
+  const bool monitored = requests_pub_.getNumSubscribers() > 0;
   for (RequestBatch& r : requests) {
     const extract_qd::EvaluationRequest msg = conv::to_msg(r);
-    requests_pub_.publish(msg);
+    const auto it = worker_pubs_.find(r.worker);
+    if (it != worker_pubs_.end()) {
+      it->second.publish(msg);
+    } else {  // cannot happen: a worker is in service only once reachable() opened its topic
+      ROS_ERROR("optimizer: no request topic for worker %s; batch %llu is lost", r.worker.c_str(),
+                static_cast<unsigned long long>(r.batch_id));
+    }
+    if (monitored) requests_pub_.publish(msg);
     record("evaluation_requests", msg);
   }
 }
@@ -254,15 +295,16 @@ void OptimizerNode::step() {
   if (!started_) {
     const auto eligible = run_->eligible_workers(t);
     if (eligible.size() < min_workers_) return;
-    // A recorder must hear everything from the first request on: every worker plus the recorder
-    // on requests and config, the recorder on stats (workers wait for it on their results).
+    // A recorder must hear everything from the first request on: on the requests' copy, on
+    // config (beside every worker) and on stats (workers wait for it on their results).
     if (wait_for_recorder_ &&
-        (requests_pub_.getNumSubscribers() < eligible.size() + 1 ||
-         config_pub_.getNumSubscribers() < eligible.size() + 1 || stats_pub_.getNumSubscribers() < 1)) {
+        (requests_pub_.getNumSubscribers() < 1 || config_pub_.getNumSubscribers() < eligible.size() + 1 ||
+         stats_pub_.getNumSubscribers() < 1)) {
       ROS_INFO_THROTTLE(5.0, "optimizer: waiting for the recorder to subscribe");
       return;
     }
     started_ = true;
+    cpu_at_start_ = process_cpu_s();
     start_time_ = t - (output_.elapsed_s.empty() ? 0.0 : output_.elapsed_s.back());
     generation_start_ = t;
     ROS_INFO("optimizer: %zu workers live, starting", eligible.size());
@@ -304,6 +346,7 @@ void OptimizerNode::after_generation_closed() {
   stats_pub_.publish(stats);
   record("generation_stats", stats);
   const std::uint64_t total = experiment_.run.generations;
+  if (seen_generation_ == total) output_.optimizer_cpu_s = process_cpu_s() - cpu_at_start_;
   if (t - last_log_ >= 2.0 || seen_generation_ == total) {
     last_log_ = t;
     const double rate = stats.elapsed > 0 ? static_cast<double>(m.evaluations) / stats.elapsed : 0.0;
@@ -347,8 +390,14 @@ int OptimizerNode::run() {
     work_queue_.callAvailable(ros::WallDuration(0.01));
     std::lock_guard<std::mutex> lock(mutex_);
     const double step_begin = now();
-    step();
-    busy_s_ += now() - step_begin;
+    // At once when the run has something to send; else every few milliseconds, for what the clock
+    // decides (deadlines, dead workers, probes). A step after every answer would cost the optimiser
+    // more per generation the more workers (and so answers) there are.
+    if (!started_ || done_ || run_->step_wanted() || step_begin - last_step_ >= kStepPeriod_s) {
+      last_step_ = step_begin;
+      step();
+      busy_s_ += now() - step_begin;
+    }
     if (!started_ && now() - begin > startup_timeout_s_) {
       char text[256];
       std::snprintf(

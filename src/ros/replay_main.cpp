@@ -111,6 +111,9 @@ int replay(const std::string& bag_path, std::string output, const std::string& t
   for (const rosbag::MessageInstance& m : traffic) {
     if (auto req = m.instantiate<extract_qd::EvaluationRequest>()) {
       if (req->run_id != run_id) continue;  // another run's traffic
+      // A `rosbag record -a` bag holds each batch twice, on the worker's own topic and on the
+      // shared copy (protocol 2); batch ids are never reused, so the second is that copy.
+      if (requested.count(req->batch_id)) continue;
       run.record_sent(conv::from_msg(*req));
       requested.insert(req->batch_id);
       const auto d = deferred.find(req->batch_id);

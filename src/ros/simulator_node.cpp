@@ -59,8 +59,10 @@ class SimulatorNode {
     status_pub_ = nh_.advertise<extract_qd::WorkerStatus>("worker_status", 10);
     config_sub_ = nh_.subscribe("experiment_config", 1, &SimulatorNode::on_config, this);
     refusals_sub_ = nh_.subscribe("worker_refusals", 10, &SimulatorNode::on_refusal, this);
-    requests_sub_ =
-        nh_.subscribe("evaluation_requests", 256, &SimulatorNode::on_request, this, ros::TransportHints().tcpNoDelay());
+    // Our own topic (protocol 2): only our batches reach us. The optimiser opens it at our first
+    // heartbeat and sends nothing until this subscription is connected.
+    requests_sub_ = nh_.subscribe(eqd::request_topic(name_), 256, &SimulatorNode::on_request, this,
+                                  ros::TransportHints().tcpNoDelay());
     heartbeat_ = nh_.createWallTimer(ros::WallDuration(1.0 / rate), [this](const ros::WallTimerEvent&) { beat(); });
     worker_ = std::thread([this] { work(); });
     if (master_period > 0.0)
@@ -127,7 +129,7 @@ class SimulatorNode {
   }
 
   void on_request(const extract_qd::EvaluationRequest::ConstPtr& msg) {
-    if (msg->worker_id != name_) return;
+    if (msg->worker_id != name_) return;  // published on our topic by someone else: not ours to answer
     if (key_.enabled() && !key_.verify(conv::from_msg(*msg))) {
       ROS_WARN_THROTTLE(10.0, "simulator %s: ignoring batch %llu of run '%s': %s", name_.c_str(),
                         static_cast<unsigned long long>(msg->batch_id), msg->run_id.c_str(),
@@ -144,10 +146,9 @@ class SimulatorNode {
 
   void beat() {
     // Announce ourselves only once everyone who must hear our results (optimizer, recorder) listens.
+    // Our request topic has no publisher before our first heartbeat: the optimiser waits for our
+    // subscription to connect before it sends us anything.
     if (results_pub_.getNumSubscribers() < min_result_subscribers_) return;
-    // ... and only once we can hear requests: a batch sent before our subscription is connected
-    // would be lost and cost the run a whole result_timeout.
-    if (requests_sub_.getNumPublishers() == 0) return;
     extract_qd::WorkerStatus status;
     status.stamp = ros::Time::now();
     status.worker_id = name_;

@@ -192,11 +192,25 @@ void DistributedRun::heartbeat(const Heartbeat& hb, double now) {
       it->second = hb.stamp;
     }
   }
+  if (reachable_ && !reachable_(hb.worker)) {
+    note_unreachable(hb.worker, now);
+    return;
+  }
+  unreachable_since_.erase(hb.worker);
   if (!health_.find(hb.worker))
     log(LogLevel::kInfo, "worker " + hb.worker + " joined (" + std::to_string(hb.threads) + " evaluation threads)");
   health_.record(hb.worker);
   dispatcher_.heartbeat(hb.worker, now);
   note_progress(hb, now);
+}
+
+void DistributedRun::note_unreachable(const std::string& worker, double now) {
+  const double since = unreachable_since_.emplace(worker, now).first->second;
+  // A moment is normal (the connection is being made); longer, the worker listens elsewhere.
+  if (now - since < config_.dispatch.worker_timeout_s) return;
+  log_throttled(LogLevel::kWarn, "unreachable " + worker, now, 10.0,
+                "worker " + worker + " heartbeats but has not been reachable for " + secs(now - since) +
+                    " (it does not subscribe to its own request topic, docs/protocol.md): it gets no work");
 }
 
 void DistributedRun::note_progress(const Heartbeat& hb, double now) {
@@ -467,6 +481,15 @@ std::vector<RequestBatch> DistributedRun::send_probes(double now) {
     for (auto& r : batch) out.push_back(std::move(r));
   }
   return out;
+}
+
+bool DistributedRun::step_wanted() const {
+  if (mode_ != Mode::kLive || paused_ || done_) return false;
+  const std::uint64_t total = experiment_.run.generations;
+  // The conditions under which step() opens a round or starts the final correction.
+  const bool round_due = !round_open() && (algorithm_->generation_open() || algorithm_->generation() < total);
+  const bool correction_due = algorithm_->generation() >= total && !final_run_correction_;
+  return round_due || correction_due || dispatcher_.queued() > 0 || !copy_retry_.empty() || !pending_bans_.empty();
 }
 
 std::vector<RequestBatch> DistributedRun::step(double now) {

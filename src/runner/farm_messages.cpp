@@ -99,6 +99,8 @@ std::string canonical_bytes(const ResultBatch& b) {
   return e.take();
 }
 
+std::string request_topic(const std::string& worker_id) { return worker_id + "/evaluation_requests"; }
+
 std::string canonical_bytes(const Heartbeat& h) {
   Encoder e("extract_qd/WorkerStatus/2");
   e.text(h.worker);

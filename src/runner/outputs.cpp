@@ -158,6 +158,7 @@ void write_outputs(const std::string& directory, const Experiment& experiment, c
          << "  \"rejected_results\": " << output.rejected_results << ",\n"
          << "  \"optimisation_s\": " << number(output.optimisation_s) << ",\n";
     if (output.optimizer_busy_s >= 0.0) json << "  \"optimizer_busy_s\": " << number(output.optimizer_busy_s) << ",\n";
+    if (output.optimizer_cpu_s >= 0.0) json << "  \"optimizer_cpu_s\": " << number(output.optimizer_cpu_s) << ",\n";
     json << "  \"correction_s\": " << number(output.correction_s) << "\n"
          << "}\n";
   }

@@ -16,7 +16,7 @@ import time
 import rospy
 
 PKG = 'extract_qd'
-PROTOCOL_VERSION = 1  # include/extract_qd/runner/farm_messages.hpp kProtocolVersion, docs/protocol.md
+PROTOCOL_VERSION = 2  # include/extract_qd/runner/farm_messages.hpp kProtocolVersion, docs/protocol.md
 
 
 def find_executable(name):
@@ -205,8 +205,17 @@ def remove_output(path):
 # encoding is the Python client's, so the tests check it against the C++ side too ---
 
 from extract_qd.protocol import PROTOCOL_VERSION as _CLIENT_VERSION, canonical_results, canonical_status  # noqa: E402,F401
+from extract_qd.protocol import request_topic as _client_request_topic  # noqa: E402
 
 assert _CLIENT_VERSION == PROTOCOL_VERSION, 'extract_qd.protocol and the tests disagree on the protocol version'
+
+
+def request_topic(worker_id):
+    """A worker's own request topic, as docs/protocol.md §1 spells it (eqd::request_topic in C++)."""
+    return worker_id + '/evaluation_requests'
+
+
+assert _client_request_topic('/ns/w') == request_topic('/ns/w'), 'the client and the tests disagree on request topics'
 
 
 def read_key(path):

@@ -65,10 +65,12 @@ class FarmChecks(unittest.TestCase):
         support.wait_for_publisher(warnings.sub, ns + '/optimizer', 30)
         support.wait_for_connections(stats.subscriber, 30, 'a connection to generation_stats')
         support.wait_for_connections(requests.subscriber, 30, 'a connection to evaluation_requests')
-        # The optimizer waits for three workers: the misbehaving one starts now that we listen.
+        # The optimizer waits for three workers: the misbehaving one starts now that we listen. A
+        # node that gets no work starts first, and is refused before the run starts, so that it
+        # hears the run's first batches (a run of a few tenths of a second would be over first).
         spawned = []
-        names = [bad] + ([rospy.get_param('~no_work_for')] if rospy.has_param('~no_work_for') else [])
-        for name in names:
+
+        def spawn(name):
             params = ['__ns:=' + ns, '__name:=' + name, '_behaviour:=' + BEHAVIOURS[name]]
             if name == 'insider' and key:
                 params.append('_key_file:=' + key)
@@ -76,6 +78,12 @@ class FarmChecks(unittest.TestCase):
             spawned.append((subprocess.Popen(['/usr/bin/python3', os.path.join(HERE, 'farm_worker.py')] + params,
                                              stdout=log, stderr=subprocess.STDOUT), log))
         self.addCleanup(lambda: [(p.terminate(), p.wait(), f.close()) for p, f in spawned])
+        if rospy.has_param('~no_work_for'):
+            stranger = ns + '/' + rospy.get_param('~no_work_for')
+            spawn(rospy.get_param('~no_work_for'))
+            support.wait_for(lambda: warnings.has('ignoring worker ' + stranger), 30,
+                             'the optimizer to refuse %s before the run starts' % stranger)
+        spawn(bad)
 
         summary = support.wait_for_summary(out, 70)
         self.assertEqual(summary['generations'], generations)

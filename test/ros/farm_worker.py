@@ -41,15 +41,25 @@ class FarmWorker(object):
         self.forged = 0
         self.results_pub = rospy.Publisher('evaluation_results', EvaluationResults, queue_size=1000)
         self.status_pub = rospy.Publisher('worker_status', WorkerStatus, queue_size=10)
-        # Every request reaches every worker; Python deserialises only those it acts on (the
-        # addressee is the second field), so this node does not slow the machine it shares.
-        if self.behaviour != 'silent':
+        if self.behaviour == 'forger':
+            # A snooper: it reads other workers' batches from the optimiser's copy of all of them
+            # (deserialising only those it forges: the addressee is the second field).
             self.requests_sub = rospy.Subscriber('evaluation_requests', rospy.AnyMsg, self.on_raw_request,
                                                  queue_size=10000, tcp_nodelay=True)
+        else:
+            # Its own topic, even when silent: the optimiser sends work only to a connected worker.
+            self.requests_sub = rospy.Subscriber(support.request_topic(self.name), EvaluationRequest,
+                                                 self.on_request, queue_size=10000, tcp_nodelay=True)
         self.timer = rospy.Timer(rospy.Duration(0.25), self.beat)
         rospy.loginfo('farm worker %s: %s%s', self.name, self.behaviour, ' (signing)' if self.key else '')
 
     def beat(self, _event):
+        # As real workers do: announce ourselves once the optimiser hears our results; the forger
+        # also once it hears the copy of every batch (the test waits for its refusal to start the run).
+        if self.results_pub.get_num_connections() < 1:
+            return
+        if self.behaviour == 'forger' and self.requests_sub.get_num_connections() < 1:
+            return
         status = WorkerStatus(stamp=rospy.Time.now(), worker_id=self.name, task=self.task, threads=1,
                               jobs_done=self.answered, batches_pending=0,
                               protocol_version=support.PROTOCOL_VERSION, genotype_size=self.genes,
@@ -69,13 +79,9 @@ class FarmWorker(object):
         (n,) = struct.unpack_from('<I', buff, 0)            # run_id
         (m,) = struct.unpack_from('<I', buff, 4 + n)        # worker_id
         addressee = buff[8 + n:8 + n + m].decode('utf-8', 'replace')
-        mine = addressee == self.name
-        if self.behaviour == 'forger':
-            if mine or self.forged >= FORGED_BATCHES:
-                return
-            self.forged += 1
-        elif not mine:
+        if addressee == self.name or self.forged >= FORGED_BATCHES:
             return
+        self.forged += 1
         req = EvaluationRequest()
         req.deserialize(buff)
         self.on_request(req)

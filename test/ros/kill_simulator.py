@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Killing one of three simulators mid-run: the optimizer notices (worker_timeout 1 s), sends its
-unanswered jobs to the others, completes, and its archive equals eqd_run's."""
+unanswered jobs to the others; a simulator started again under the dead one's name gets work on the
+same request topic; the run completes, and its archive equals eqd_run's."""
 import os
 import sys
 import unittest
@@ -9,7 +10,7 @@ import rosnode
 import rospy
 import rostest
 
-from extract_qd.msg import GenerationStats
+from extract_qd.msg import GenerationStats, WorkerStatus
 
 import eqd_test_support as support
 
@@ -26,6 +27,7 @@ class KillSimulator(unittest.TestCase):
         os.makedirs(out, exist_ok=True)
 
         stats = support.TopicLog('generation_stats', GenerationStats)
+        beats = support.TopicLog('worker_status', WorkerStatus)
         support.wait_for_connections(stats.subscriber, 30, 'a connection to generation_stats')
         # The optimizer waits for three live workers: the third one starts now that we listen.
         third = support.spawn_node('simulator_node', ns, 'simulator_3', out)
@@ -41,6 +43,19 @@ class KillSimulator(unittest.TestCase):
         self.assertEqual((killed, failed), ([victim], []))
         kill_generation = stats.last().generation
         rospy.loginfo('killed %s after generation %d', victim, kill_generation)
+        support.wait_for(lambda: stats.last().live_workers == 2, 30, 'the optimizer to take %s for dead' % victim)
+        # Restarted under the same name: the optimizer's publisher on its topic is the old one, and
+        # must serve the new process once its subscription connects.
+        seen = len(beats.messages())
+        restarted = support.spawn_node('simulator_node', ns, 'simulator_1', out)
+        self.addCleanup(restarted.stop)
+        restart_generation = stats.last().generation
+
+        def restarted_worked():
+            return any(b.worker_id == victim and b.jobs_done > 0 for b in beats.messages()[seen:])
+        support.wait_for(restarted_worked, 30, 'the restarted %s to evaluate jobs' % victim)
+        rospy.loginfo('restarted %s after generation %d; it works from generation %d', victim, restart_generation,
+                      stats.last().generation)
 
         summary = support.wait_for_summary(out, 45)
         self.assertEqual(summary['generations'], generations)
@@ -50,7 +65,8 @@ class KillSimulator(unittest.TestCase):
                          'generation_stats lost or reordered messages')
         final = history[-1]
         self.assertLess(kill_generation, generations - 100, 'the kill did not land mid-run')
-        self.assertEqual(final.live_workers, 2)
+        self.assertLess(restart_generation, generations - 100, 'the restart did not land mid-run')
+        self.assertEqual(final.live_workers, 3, 'the restarted worker is not in service at the end')
         after = [s for s in history if s.generation > kill_generation]
         self.assertIn(2, [s.live_workers for s in after])
         rospy.loginfo('resent jobs %d; live workers after the kill %s', final.resent_jobs,
@@ -63,6 +79,7 @@ class KillSimulator(unittest.TestCase):
         support.assert_same_file(self, os.path.join(reference, 'corrected_archive.csv'),
                                  os.path.join(out, 'corrected_archive.csv'))
         third.stop()
+        restarted.stop()
         support.remove_output(out)
 
 

@@ -78,10 +78,14 @@ class Saboteur(object):
         self.stale = 0
         self.foreign = 0
         self.old_jobs = {}              # generation -> [(id, samples)] seen in requests of it
+        self.pending_stale = []         # jobs of closed generations not yet used in a forged answer
         self.results_pub = rospy.Publisher('evaluation_results', EvaluationResults, queue_size=1000)
         self.status_pub = rospy.Publisher('worker_status', WorkerStatus, queue_size=10)
-        self.requests_sub = rospy.Subscriber('evaluation_requests', EvaluationRequest, self.on_request,
+        # Its own batches on its own topic; every worker's from the optimiser's shared copy, to
+        # forge answers for jobs of closed generations.
+        self.requests_sub = rospy.Subscriber(support.request_topic(name), EvaluationRequest, self.on_request,
                                              queue_size=100000)
+        self.copies_sub = rospy.Subscriber('evaluation_requests', EvaluationRequest, self.on_copy, queue_size=100000)
         self.timer = None
 
     def start_heartbeat(self):
@@ -99,14 +103,25 @@ class Saboteur(object):
     def warn(self, reason, n=1):
         self.expected_warnings[reason] = self.expected_warnings.get(reason, 0) + n
 
+    def note_jobs(self, req):
+        # Jobs of a closed generation: a request for generation g is only sent once every
+        # generation before g has closed. Returns those seen so far, forgetting them.
+        stale = [job for g, jobs in self.old_jobs.items() if g < req.generation for job in jobs]
+        self.old_jobs = {g: jobs for g, jobs in self.old_jobs.items() if g >= req.generation}
+        if req.generation not in self.old_jobs:
+            self.old_jobs[req.generation] = [(j.id, j.samples) for j in req.jobs[:4]]
+        return stale
+
+    def on_copy(self, req):
+        if req.worker_id == self.name:
+            return  # ours arrive on our own topic
+        with self.lock:
+            self.pending_stale += self.note_jobs(req)
+
     def on_request(self, req):
         with self.lock:
-            # Jobs of a closed generation: a request for generation g is only sent once every
-            # generation before g has closed.
-            stale = [job for g, jobs in self.old_jobs.items() if g < req.generation for job in jobs]
-            self.old_jobs = {g: jobs for g, jobs in self.old_jobs.items() if g >= req.generation}
-            if req.generation not in self.old_jobs:
-                self.old_jobs[req.generation] = [(j.id, j.samples) for j in req.jobs[:4]]
+            stale = self.pending_stale + self.note_jobs(req)
+            self.pending_stale = []
             if req.worker_id != self.name or self.silent:
                 return
             self.batches += 1
@@ -170,7 +185,7 @@ class MalformedResults(unittest.TestCase):
         warnings = WarningLog(ns + '/optimizer', name)
         saboteur = Saboteur(name, int(support.private_param('sabotaged_batches')))
         support.wait_for_publisher(warnings.sub, ns + '/optimizer', 30)
-        for endpoint, what in ((stats.subscriber, 'generation_stats'), (saboteur.requests_sub, 'evaluation_requests'),
+        for endpoint, what in ((stats.subscriber, 'generation_stats'), (saboteur.copies_sub, 'evaluation_requests'),
                                (saboteur.results_pub, 'evaluation_results (the optimizer subscribing)'),
                                (saboteur.status_pub, 'worker_status (the optimizer subscribing)')):
             support.wait_for_connections(endpoint, 30, 'a connection on ' + what)

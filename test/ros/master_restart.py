@@ -188,7 +188,8 @@ class MasterRestart(unittest.TestCase):
             return state and {'/optimizer'} <= nodes_of(state, 2, '/get_archive') and \
                 {'/simulator_1', '/simulator_2'} <= nodes_of(state, 0, '/evaluation_results') and \
                 {'/optimizer'} <= nodes_of(state, 1, '/evaluation_results') and \
-                {'/simulator_1', '/simulator_2'} <= nodes_of(state, 1, '/evaluation_requests')
+                all(w in nodes_of(state, 1, w + '/evaluation_requests') for w in ('/simulator_1', '/simulator_2')) and \
+                {'/optimizer'} <= nodes_of(state, 0, '/simulator_1/evaluation_requests')
         begin = time.time()
         support.wait_for(registered, 20, 'the run\'s nodes registered with the new master', poll=0.1)
         rospy.loginfo('the run\'s nodes registered with the new master %.1f s after it started', time.time() - begin)

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "farm_harness.hpp"
@@ -59,6 +60,69 @@ TEST(DistributedRun, AnHonestFarmGivesTheInProcessArchive) {
   EXPECT_EQ(s.late_batches, 0u);
   EXPECT_EQ(s.live_workers, 3u);
   EXPECT_EQ(s.quarantined_workers, 0u);
+}
+
+// The ROS node answers "reachable" once the worker's own request topic has a subscriber: before,
+// a batch would be lost; after a connection is lost, the worker's batches must go elsewhere.
+TEST(DistributedRun, AWorkerGetsWorkOnlyWhileTheTransportCanReachIt) {
+  const Experiment e = arm(150);  // about 7 simulated seconds: long enough for every phase below
+  Farm farm(e, farm_config());
+  farm.add("/a", Behaviour::kHonest);
+  farm.add("/b", Behaviour::kHonest);
+  auto reachable_b = [&farm] { return (farm.now >= 1.5 && farm.now < 3.0) || farm.now >= 5.0; };
+  std::vector<std::string> asked;
+  farm.run->set_reachability([&](const std::string& w) {
+    asked.push_back(w);
+    return w != "/b" || reachable_b();
+  });
+  while (farm.now < 1.45) farm.tick(0.005);
+  EXPECT_EQ(farm.requests_to.count("/b"), 0u) << "a batch went to a worker that could not hear it";
+  EXPECT_GT(farm.requests_to["/a"], 0u);
+  EXPECT_EQ(farm.run->live_workers(farm.now), std::vector<std::string>{"/a"});
+  EXPECT_TRUE(farm.logged("worker /b heartbeats but has not been reachable")) << "no warning after worker_timeout";
+  EXPECT_NE(std::find(asked.begin(), asked.end(), "/b"), asked.end());
+  while (farm.now < 2.9) farm.tick(0.005);
+  const std::size_t while_reachable = farm.requests_to["/b"];
+  EXPECT_GT(while_reachable, 0u);
+  EXPECT_EQ(farm.run->live_workers(farm.now), (std::vector<std::string>{"/a", "/b"}));
+  // Unreachable again (its connection dropped): out of service after worker_timeout, as if silent.
+  while (farm.now < 4.5) farm.tick(0.005);
+  EXPECT_EQ(farm.run->live_workers(farm.now), std::vector<std::string>{"/a"});
+  const std::size_t later = farm.requests_to["/b"];
+  while (farm.now < 4.9) farm.tick(0.005);
+  EXPECT_EQ(farm.requests_to["/b"], later) << "batches went to an unreachable worker";
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  ASSERT_GT(farm.now, 5.5) << "the run ended before the worker could reconnect: nothing tested";
+  EXPECT_GT(farm.requests_to["/b"], later) << "the reconnected worker got no work";
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
+}
+
+// The node steps at once only when step_wanted(), else every few milliseconds for the clock.
+TEST(DistributedRun, AStepIsWantedWhenThereIsSomethingToSendNotWhileAnswersAreAwaited) {
+  const Experiment e = arm(3);
+  Farm farm(e, farm_config());
+  farm.add("/a", Behaviour::kHonest, 0.01);
+  farm.add("/b", Behaviour::kHonest, 0.01);
+  EXPECT_TRUE(farm.run->step_wanted()) << "no round open yet";
+  while (farm.requests_to.empty()) farm.tick(0.005);
+  EXPECT_FALSE(farm.run->step_wanted()) << "the round is out: only answers or the clock can change anything";
+  farm.run->set_dispatching_paused(true, farm.now);
+  EXPECT_FALSE(farm.run->step_wanted()) << "a paused run sends nothing";
+  farm.run->set_dispatching_paused(false, farm.now);
+  // The tick that delivers the round's last answer closes it after its step: the next round is due.
+  const std::uint64_t generation = farm.run->algorithm().generation();
+  bool wanted_early = false;
+  while (farm.run->algorithm().generation() == generation) {
+    farm.tick(0.001);
+    wanted_early = wanted_early || (farm.run->algorithm().generation() == generation && farm.run->step_wanted());
+  }
+  EXPECT_FALSE(wanted_early) << "a step was wanted before the round closed (nothing to send)";
+  EXPECT_TRUE(farm.run->step_wanted()) << "the next round is due";
+  farm.run_to_end();
+  ASSERT_TRUE(farm.run->done());
+  EXPECT_FALSE(farm.run->step_wanted());
+  EXPECT_EQ(test::archive_text(farm.run->algorithm().container()), reference_archive(e));
 }
 
 TEST(DistributedRun, ASilentWorkerCostsAFewDeadlinesInAllNotOnePerGeneration) {

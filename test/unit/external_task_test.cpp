@@ -176,7 +176,9 @@ TEST(ExternalTask, WorkersSpeakingAnotherProtocolTaskOrShapeAreRefusedSayingWhy)
     std::string task, expected;
   };
   const std::vector<Case> cases = {
-      {7, 8, 2, "numpy_arm", "it speaks protocol version 7, this optimiser speaks version 1"},
+      {7, 8, 2, "numpy_arm", "it speaks protocol version 7, this optimiser speaks version 2"},
+      // A worker of protocol 1 listens on the shared topic only: refused, not left waiting.
+      {1, 8, 2, "numpy_arm", "it speaks protocol version 1, this optimiser speaks version 2"},
       {0, 8, 2, "numpy_arm", "protocol version 0 (none announced)"},
       {kProtocolVersion, 8, 2, "arm_fitness_noise", "it serves task 'arm_fitness_noise', this run needs 'numpy_arm'"},
       {kProtocolVersion, 9, 2, "numpy_arm", "it announces genotype_size 9, task 'numpy_arm' has 8 genes"},

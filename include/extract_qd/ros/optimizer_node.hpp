@@ -6,6 +6,7 @@
 #include <rosbag/bag.h>
 
 #include <condition_variable>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -49,6 +50,9 @@ class OptimizerNode {
   // All of these run with mutex_ held.
   void step();
   void publish(std::vector<RequestBatch> requests);
+  // The run's reachability test: opens the worker's request topic on first call; true once the
+  // worker subscribes to it.
+  bool reachable(const std::string& worker);
   void record_decisions();
   void after_generation_closed();
   void write_checkpoint(const std::string& path);
@@ -82,6 +86,10 @@ class OptimizerNode {
   std::uint64_t image_every_ = 10;  // generations between archive_image messages; 0 = never
   ArchiveImageOptions image_options_;
 
+  // Each worker's own request topic (request_topic), opened at its first accepted heartbeat.
+  std::map<std::string, ros::Publisher> worker_pubs_;
+  // `evaluation_requests`: a copy of every batch for monitors and recorders, published only while
+  // someone subscribes (workers do not: they hear their own topic).
   ros::Publisher requests_pub_;
   ros::Publisher stats_pub_;
   ros::Publisher config_pub_;
@@ -105,7 +113,10 @@ class OptimizerNode {
   double start_time_ = 0.0;
   double generation_start_ = 0.0;
   double last_log_ = -1e9;
-  double busy_s_ = 0.0;  // time spent in result handling and step(), i.e. the optimizer's own work
+  static constexpr double kStepPeriod_s = 0.005;  // the longest wait for a step the clock calls for
+  double last_step_ = -1e9;
+  double busy_s_ = 0.0;
+  double cpu_at_start_ = 0.0;  // process CPU time when the first generation started  // time spent in result handling and step(), i.e. the optimizer's own work
   std::uint64_t seen_generation_ = 0;
   std::vector<std::string> checkpoint_requests_;
   std::string last_checkpoint_message_;

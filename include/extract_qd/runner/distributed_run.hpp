@@ -92,6 +92,13 @@ class DistributedRun {
   // Optional: a clock to measure the optimiser's own long computations (asking a round, telling
   // one: policy-gradient training) so that they count against no worker's deadline.
   void set_clock(std::function<double()> clock) { clock_ = std::move(clock); }
+  // Optional: whether the transport can deliver a batch to `worker` now (the ROS node: its own
+  // request topic has a subscriber; it opens the topic on the first call). Called for each
+  // heartbeat that passed every check; until it answers true the heartbeat makes no live worker,
+  // so no batch goes out before the worker can hear it, and a worker that lost its connection
+  // loses its batches as a silent one does. Unset: every accepted heartbeat counts.
+  using Reachability = std::function<bool(const std::string& worker)>;
+  void set_reachability(Reachability reachable) { reachable_ = std::move(reachable); }
 
   const ExtractQD& algorithm() const { return *algorithm_; }
   ExtractQD& mutable_algorithm() { return *algorithm_; }
@@ -109,6 +116,12 @@ class DistributedRun {
   // Live: opens rounds when due, starts the final correction, sends, resends, audits, probes, gives
   // up on hopeless jobs. Returns the batches to publish (signed when a key is set).
   std::vector<RequestBatch> step(double now);
+  // Live: whether step() has work it should do at once: a round to open, jobs or copies queued
+  // (resends, audits, corrections), the run to finish. What the clock decides (deadlines, dead
+  // workers, probes, sweeps) is not included: step at least every few milliseconds as well. Lets
+  // the node skip the step after an answer that changed nothing, a cost that would otherwise grow
+  // with the number of workers (each answers its own batches).
+  bool step_wanted() const;
   // The optimiser was busy for `seconds` outside the run's own calls.
   void pause(double seconds);
   // An operator's pause (a robot to reset or recharge): while paused, step() sends nothing (no new
@@ -190,6 +203,7 @@ class DistributedRun {
   void log_throttled(LogLevel level, const std::string& key, double now, double period, const std::string& text);
   void refuse_worker(const std::string& worker, const std::string& what, double now, const std::string& reason);
   void note_progress(const Heartbeat& heartbeat, double now);
+  void note_unreachable(const std::string& worker, double now);
 
   const Experiment& experiment_;
   FarmConfig config_;
@@ -198,6 +212,8 @@ class DistributedRun {
   Mode mode_;
   Logger log_;
   std::function<double()> clock_;
+  Reachability reachable_;
+  std::map<std::string, double> unreachable_since_;  // accepted heartbeats, no way to reach the worker yet
   std::unique_ptr<ExtractQD> algorithm_;
   Dispatcher dispatcher_;
   WorkerHealth health_;

@@ -93,6 +93,7 @@ struct RunOutput {
   double correction_s = 0.0;
   std::uint64_t rejected_results = 0;
   double optimizer_busy_s = -1.0;  // optimizer node: its own work (ask, tell, dispatch), not waiting
+  double optimizer_cpu_s = -1.0;   // optimizer node: CPU time of its process, every thread, while optimising
 };
 
 // Restores run.resume_from into a fresh `algorithm` when set; returns the history so far.

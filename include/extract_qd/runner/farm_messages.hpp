@@ -11,8 +11,14 @@
 namespace eqd {
 
 // The version of the evaluation protocol (docs/protocol.md) this optimiser speaks. Workers announce
-// theirs in every heartbeat; a worker announcing another version gets no work.
-constexpr std::uint32_t kProtocolVersion = 1;
+// theirs in every heartbeat; a worker announcing another version gets no work. Version 2: each
+// worker hears its batches on its own topic (request_topic), not on the shared one.
+constexpr std::uint32_t kProtocolVersion = 2;
+
+// The topic a worker hears its batches on: `evaluation_requests` under its node name (the worker's
+// private `~evaluation_requests`), e.g. /run_a/simulator_1/evaluation_requests. `worker_id` is the
+// fully resolved node name the worker announces.
+std::string request_topic(const std::string& worker_id);
 
 enum class BatchPurpose : std::uint8_t {
   kWork = 0,   // jobs for the algorithm or a correction

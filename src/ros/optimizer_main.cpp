@@ -1,3 +1,4 @@
+#include <malloc.h>
 #include <ros/ros.h>
 
 #include <cstdio>
@@ -14,6 +15,13 @@ std::string output_folder(const ros::NodeHandle& private_nh) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Keep freed memory instead of giving the top of the heap back after each large free: the run
+  // allocates and frees a generation's worth of ledger entries and messages every generation,
+  // and on a virtual machine each shrink of the heap costs a TLB shootdown on every core (1.5x
+  // the optimizer's CPU per generation on the arm; bench/README.md "Through ROS"). The memory
+  // kept is the node's peak. eqd_run's pattern does not trigger it (measured: no change).
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest; bigger blocks would be mmap'd and unmapped
   // Progress lines must reach roslaunch's log as they are written, also when its output goes to
   // a file or a pipe (stdio would otherwise hold them in a 4 kB buffer until the node exits).
   std::setvbuf(stdout, nullptr, _IOLBF, 0);

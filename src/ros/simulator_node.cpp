@@ -1,6 +1,7 @@
 // Simulator worker: evaluates the batches addressed to it, announces itself by heartbeat.
 // The task comes from the optimiser's latched `experiment_config`, so a worker on another
 // machine needs nothing but the master's address (and, for a signed run, the key file).
+#include <malloc.h>
 #include <ros/ros.h>
 #include <std_msgs/String.h>
 
@@ -250,6 +251,9 @@ class SimulatorNode {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Batches are allocated and freed all run long: keep freed memory (see optimizer_main.cpp).
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
   std::setvbuf(stdout, nullptr, _IOLBF, 0);
   ros::init(argc, argv, "simulator");
   ros::NodeHandle nh;  // outlives the node, so a failure can still be logged

@@ -83,6 +83,7 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
     return refuse("banned_worker", "worker '" + b.worker + "' is banned: " + health_.find(b.worker)->reason);
   if (sb.answered) return refuse("batch_answered", batch_name + " was answered already");
   sb.answered = true;
+  closed_unanswered_.erase(b.batch_id);
   if (mode_ == Mode::kLive) dispatcher_.answered(b.batch_id);
   health_.answered(b.worker, sb.sent, sb.job_ids.size(), b.compute_time_s, now);
   if (sb.purpose == BatchPurpose::kProbe) return receive_probe(sb, b, now);

@@ -108,9 +108,18 @@ void DistributedRun::pause(double seconds) {
   if (!(seconds > 0.0)) return;
   dispatcher_.pause(seconds);
   health_.pause(seconds);
-  for (auto& [id, b] : batches_) {
-    b.sent += seconds;
-    b.progress_at += seconds;
+  shift_batch_clocks(seconds);
+}
+
+// Only batches an answer may still come to: the thousands of answered closed ones kept for
+// duplicate detection would make every pause (one per ask and tell) cost as much as the run is old.
+void DistributedRun::shift_batch_clocks(double seconds) {
+  for (const std::set<std::uint64_t>* ids : {&open_batches_, &closed_unanswered_}) {
+    for (std::uint64_t id : *ids) {
+      SentBatch& b = batches_.at(id);
+      b.sent += seconds;
+      b.progress_at += seconds;
+    }
   }
 }
 
@@ -127,10 +136,7 @@ void DistributedRun::set_dispatching_paused(bool paused, double now) {
   const double seconds = std::max(0.0, now - paused_since_);
   dispatcher_.shift_deadlines(seconds);
   health_.pause(seconds);
-  for (auto& [id, b] : batches_) {
-    b.sent += seconds;
-    b.progress_at += seconds;
-  }
+  shift_batch_clocks(seconds);
   log(LogLevel::kInfo, "dispatching resumed after " + secs(seconds));
 }
 

@@ -388,11 +388,13 @@ void DistributedRun::finish_group(Group& g, double) {
     }
     b.closed = true;
     if (mode_ == Mode::kLive && !b.answered) dispatcher_.answered(*it);
+    if (!b.answered) closed_unanswered_.insert(*it);
     closed_batches_.push_back(*it);
     it = open_batches_.erase(it);
   }
   // Keep the most recent closed batches only (older ones answer "no longer open").
   while (closed_batches_.size() > 4096) {
+    closed_unanswered_.erase(closed_batches_.front());
     batches_.erase(closed_batches_.front());
     closed_batches_.pop_front();
   }

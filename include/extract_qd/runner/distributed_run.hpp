@@ -163,6 +163,7 @@ class DistributedRun {
   struct Entry;
   struct Group;
   struct SentBatch;
+  void shift_batch_clocks(double seconds);  // of the batches an answer may still come to
 
   // validation (distributed_receive.cpp)
   ReceiveReport receive_probe(const SentBatch& batch, const ResultBatch& results, double now);
@@ -223,6 +224,7 @@ class DistributedRun {
   std::map<std::uint64_t, SentBatch> batches_;                         // sent batches, recent closed ones too
   std::set<std::uint64_t> open_batches_;                               // ... not closed yet
   std::deque<std::uint64_t> closed_batches_;                           // ... closed, oldest first
+  std::set<std::uint64_t> closed_unanswered_;  // ... closed before their answer came (its time still counts)
   std::uint64_t highest_batch_ = 0;
   std::vector<std::shared_ptr<Correction>> corrections_;
   std::shared_ptr<Correction> final_run_correction_;

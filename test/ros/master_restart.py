@@ -30,6 +30,7 @@ import xmlrpc.client
 import rospkg
 import rospy
 import rostest
+from std_srvs.srv import SetBool
 
 import eqd_test_support as support
 
@@ -69,6 +70,13 @@ class Master(object):
             return pid if code == 1 else None
         except (OSError, xmlrpc.client.Error):
             return None
+
+    def lookup_service(self, name):
+        try:
+            code, _, uri = xmlrpc.client.ServerProxy(self.uri).lookupService('/master_restart_test', name)
+        except (OSError, xmlrpc.client.Error):
+            return None
+        return uri if code == 1 else None
 
     def state(self):
         code, _, state = xmlrpc.client.ServerProxy(self.uri).getSystemState('/master_restart_test')
@@ -164,7 +172,19 @@ class MasterRestart(unittest.TestCase):
                 'generations:=%d' % self.generations, 'min_workers:=%d' % workers, 'exit_when_done:=true',
                 'image_every:=0'] + list(extra)
 
+    def pause_service(self):
+        """The optimizer's pause service over a persistent connection, opened through the master
+        now: it keeps working while the master is away (the test node's own master is rostest's)."""
+        support.wait_for(lambda: self.master.lookup_service('/pause'), 30, 'the pause service', poll=0.1)
+        uri = self.master.lookup_service('/pause')
+        pause = rospy.ServiceProxy('/pause', SetBool, persistent=True)
+        pause._get_service_uri = lambda request: uri  # instead of asking the test node's master
+        pause(False)  # connects; resuming a run that is not paused changes nothing
+        return pause
+
     def restart_master_mid_run(self, run, at_generation):
+        late_simulator = not rospy.get_param('~combined', False)
+        pause = self.pause_service() if late_simulator else None
         support.wait_for(lambda: run.generation() >= at_generation or run.proc.poll() is not None, 60,
                          'generation %d' % at_generation, poll=0.05)
         self.assertIsNone(run.proc.poll(), 'the run ended before the master could be restarted')
@@ -180,7 +200,11 @@ class MasterRestart(unittest.TestCase):
         # run, whose times compare with an undisturbed run of two simulators). Started before the
         # registration check: on a loaded machine that check takes seconds, long enough for the
         # run to end before a simulator started after it got any work.
-        if not rospy.get_param('~combined', False):
+        if late_simulator:
+            # Held until the late simulator is connected: a fast machine would finish the run first.
+            answer = pause(True)
+            self.assertTrue(answer.success, answer.message)
+            rospy.loginfo('paused for the late simulator: %s', answer.message)
             self.spawn('simulator_3', [support.find_executable('simulator_node'), '__name:=simulator_3'])
         # Every node of the run registers again with the new master.
         def registered():
@@ -202,6 +226,16 @@ class MasterRestart(unittest.TestCase):
         self.assertIn('generation:', proc.stdout)
         rospy.loginfo('get_archive answered through the new master %.1f s after it started (generation %d)',
                       time.time() - begin, run.generation())
+        if late_simulator:
+            def connected():
+                state = self.master.state()
+                topic = '/simulator_3/evaluation_requests'
+                return state and {'/optimizer'} <= nodes_of(state, 0, topic) and {'/simulator_3'} <= nodes_of(state, 1, topic)
+            support.wait_for(connected, 30, 'the late simulator\'s request topic', poll=0.1)
+            time.sleep(2.0)  # a few of its heartbeats (2 Hz), so that the optimizer counts it
+            answer = pause(False)
+            self.assertTrue(answer.success, answer.message)
+            rospy.loginfo('resumed: %s', answer.message)
         return old, new
 
     def test_run_through_a_master_restart(self):

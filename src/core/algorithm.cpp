@@ -50,16 +50,14 @@ std::shared_ptr<const Extraction> make_extraction(const AlgorithmConfig& config)
   return ModuleRegistry<Extraction>::instance().find(config.extraction.type, "algorithm.extraction.type").make(config);
 }
 
-namespace {
-void check_sample_counts(const AlgorithmConfig& config) {
+Budget plan_budget(const AlgorithmConfig& config, const Extraction& extraction, std::size_t capacity) {
   if (config.samples < 1) throw std::invalid_argument("config key 'algorithm.samples' must be at least 1");
   if (config.sampling_size < 1) throw std::invalid_argument("config key 'algorithm.sampling_size' must be at least 1");
+  return extraction.plan(config, capacity);
 }
-}  // namespace
 
 Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity) {
-  check_sample_counts(config);
-  return make_extraction(config)->plan(config, capacity);
+  return plan_budget(config, *make_extraction(config), capacity);
 }
 
 namespace {
@@ -106,7 +104,7 @@ ExtractQD::ExtractQD(AlgorithmConfig config, TaskSpec task, std::uint64_t seed)
       variation_(make_variation(config_)),
       extraction_(make_extraction(config_)),
       container_(make_container(config_, task_)),
-      budget_((check_sample_counts(config_), extraction_->plan(config_, container_.capacity()))),
+      budget_(plan_budget(config_, *extraction_, container_.capacity())),
       learner_(make_learner(config_, task_, seed)) {
   if (config_.extraction.type == "adaptive_sequential") {
     if (config_.depth_ordering != "fitness")

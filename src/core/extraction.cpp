@@ -309,9 +309,7 @@ void read_max_extracts(const ConfigReader& r, AlgorithmConfig& c) {
   c.extraction.max_extracts = r.count("max_extracts", c.extraction.max_extracts, 0);
 }
 
-const RegisterModule<Extraction> kNone("none", {{}, {}, [](const AlgorithmConfig&) {
-                                                  return std::make_shared<NoExtraction>();
-                                                }});
+const RegisterModule<Extraction> kNone("none", without_keys<Extraction, NoExtraction>());
 const RegisterModule<Extraction> kRandomExponential(
     "random_exponential",
     {{"proportion", "max_extracts"},
@@ -333,9 +331,7 @@ const RegisterModule<Extraction> kUncertainty("uncertainty", {{"proportion", "ma
                                                                     extraction_share(c), c.extraction.floor_weight);
                                                               }});
 const RegisterModule<Extraction> kWholeContainer("whole_container",
-                                                 {{}, {}, [](const AlgorithmConfig&) {
-                                                    return std::make_shared<WholeContainerExtraction>();
-                                                  }});
+                                                 without_keys<Extraction, WholeContainerExtraction>());
 // Adapt-ME's extracts always leave room for one offspring of N samples.
 const RegisterModule<Extraction> kAdaptive("adaptive",
                                            {{"max_extracts"}, read_max_extracts, [](const AlgorithmConfig& c) {

@@ -296,17 +296,13 @@ void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t in
 // ---------- registration: each ordering's keys, reader and factory ----------
 
 namespace {
-template <class O>
-ModuleSpec<DepthOrdering> ordering_without_keys() {
-  return {{}, {}, [](const AlgorithmConfig&) { return std::make_shared<O>(); }};
-}
-const RegisterModule<DepthOrdering> kFitness("fitness", ordering_without_keys<FitnessRankOrdering>());
+const RegisterModule<DepthOrdering> kFitness("fitness", without_keys<DepthOrdering, FitnessRankOrdering>());
 const RegisterModule<DepthOrdering> kReproducibility("reproducibility",
-                                                     ordering_without_keys<ReproducibilityRankOrdering>());
-const RegisterModule<DepthOrdering> kLowSpread("low_spread", ordering_without_keys<LowSpreadOrdering>());
-const RegisterModule<DepthOrdering> kParetoRank("pareto_rank", ordering_without_keys<ParetoRankOrdering>());
-const RegisterModule<DepthOrdering> kParetoFront("pareto_front", ordering_without_keys<ParetoFrontOrdering>());
-const RegisterModule<DepthOrdering> kAdaptive("adaptive", ordering_without_keys<AdaptiveSamplingOrdering>());
+                                                     without_keys<DepthOrdering, ReproducibilityRankOrdering>());
+const RegisterModule<DepthOrdering> kLowSpread("low_spread", without_keys<DepthOrdering, LowSpreadOrdering>());
+const RegisterModule<DepthOrdering> kParetoRank("pareto_rank", without_keys<DepthOrdering, ParetoRankOrdering>());
+const RegisterModule<DepthOrdering> kParetoFront("pareto_front", without_keys<DepthOrdering, ParetoFrontOrdering>());
+const RegisterModule<DepthOrdering> kAdaptive("adaptive", without_keys<DepthOrdering, AdaptiveSamplingOrdering>());
 const RegisterModule<DepthOrdering> kWeighted("weighted",
                                               {{"fitness_weight", "reproducibility_weight"},
                                                [](const ConfigReader& r, AlgorithmConfig& c) {

@@ -112,15 +112,11 @@ std::vector<const Individual*> CrowdingSelection::select(const GridContainer& co
 // ---------- registration ----------
 
 namespace {
-template <class S>
-ModuleSpec<Selection> selection_without_keys() {
-  return {{}, {}, [](const AlgorithmConfig&) { return std::make_shared<S>(); }};
-}
-const RegisterModule<Selection> kUniform("uniform", selection_without_keys<UniformTopSelection>());
+const RegisterModule<Selection> kUniform("uniform", without_keys<Selection, UniformTopSelection>());
 const RegisterModule<Selection> kFitnessProportional("fitness_proportional",
-                                                     selection_without_keys<FitnessProportionalDepthSelection>());
-const RegisterModule<Selection> kEdge("edge", selection_without_keys<EdgeSelection>());
-const RegisterModule<Selection> kCrowding("crowding", selection_without_keys<CrowdingSelection>());
+                                                     without_keys<Selection, FitnessProportionalDepthSelection>());
+const RegisterModule<Selection> kEdge("edge", without_keys<Selection, EdgeSelection>());
+const RegisterModule<Selection> kCrowding("crowding", without_keys<Selection, CrowdingSelection>());
 }  // namespace
 
 }  // namespace eqd

@@ -113,13 +113,7 @@ SensorNoiseConfig sensor_noise_from_yaml(const YAML::Node& task_node, const std:
       }
     }
   }
-  for (const auto& entry : node) {
-    const std::string key = entry.first.as<std::string>();
-    if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-    std::string list;
-    for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-    throw std::invalid_argument("unknown config key '" + r.path(key) + "' (known keys here: " + list + ")");
-  }
+  r.reject_unknown(known);
 
   const auto sd = [&](const char* key, double fallback) { return r.real_in(key, fallback, 0.0, kMaxSd); };
   c.joint_position = sd("joint_position", c.joint_position);

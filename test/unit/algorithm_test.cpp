@@ -14,20 +14,13 @@
 
 #include "extract_qd/core/algorithm.hpp"
 #include "extract_qd/tasks/arm.hpp"
+#include "test_support.hpp"
 
 namespace eqd {
 namespace {
 
-// A tiny task: genotype in [0, 1]^2, descriptor x0 in 4 cells, fitness -(x1 - 0.5)^2 + N(0, 0.1^2).
-TaskSpec tiny_task() {
-  TaskSpec t;
-  t.name = "tiny";
-  t.genotype = {Vector::Zero(2), Vector::Ones(2)};
-  t.descriptor = {Vector::Zero(1), Vector::Ones(1)};
-  t.cells_per_dimension = {4};
-  t.fitness_offset = 1.0;
-  return t;
-}
+// tiny_task (test_support.hpp): descriptor x0 in 4 cells; here fitness -(x1 - 0.5)^2 + N(0, 0.1^2).
+using test::tiny_task;
 
 EvaluationResult evaluate_tiny(const Job& job) {
   EvaluationResult r;

@@ -11,6 +11,7 @@
 #include "extract_qd/core/algorithm.hpp"
 #include "extract_qd/core/config_yaml.hpp"
 #include "extract_qd/core/module_registry.hpp"
+#include "test_support.hpp"
 
 namespace eqd {
 namespace {
@@ -46,15 +47,7 @@ const RegisterModule<Extraction> kFirstCells(
 
 AlgorithmConfig parse(const std::string& yaml) { return algorithm_config_from_yaml(YAML::Load(yaml), "algorithm"); }
 
-TaskSpec tiny_task() {
-  TaskSpec t;
-  t.name = "tiny";
-  t.genotype = {Vector::Zero(2), Vector::Ones(2)};
-  t.descriptor = {Vector::Zero(1), Vector::Ones(1)};
-  t.cells_per_dimension = {4};
-  t.fitness_offset = 1.0;
-  return t;
-}
+using test::tiny_task;
 
 std::vector<EvaluationResult> evaluate(const std::vector<Job>& jobs) {
   std::vector<EvaluationResult> out;

@@ -14,4 +14,16 @@ inline Vector vec(std::initializer_list<double> values) {
   return out;
 }
 
+// A tiny task: genotype in [0, 1]^2, descriptor in [0, 1] over 4 cells (its evaluation is each
+// test's own).
+inline TaskSpec tiny_task() {
+  TaskSpec t;
+  t.name = "tiny";
+  t.genotype = {Vector::Zero(2), Vector::Ones(2)};
+  t.descriptor = {Vector::Zero(1), Vector::Ones(1)};
+  t.cells_per_dimension = {4};
+  t.fitness_offset = 1.0;
+  return t;
+}
+
 }  // namespace eqd::test

@@ -74,6 +74,8 @@ struct TellOutcome {
 
 // Checks the configuration against the container; throws BudgetError naming the numbers.
 Budget plan_budget(const AlgorithmConfig& config, std::size_t capacity);
+// The same with the extraction already built (the algorithm's own).
+Budget plan_budget(const AlgorithmConfig& config, const Extraction& extraction, std::size_t capacity);
 
 std::shared_ptr<const DepthOrdering> make_depth_ordering(const AlgorithmConfig& config);
 std::shared_ptr<const Selection> make_selection(const AlgorithmConfig& config);

@@ -50,6 +50,12 @@ extern template class ModuleRegistry<Variation>;
 extern template class ModuleRegistry<Extraction>;
 extern template class ModuleRegistry<DepthOrdering>;
 
+// The spec of a module that has no parameters: no keys, no reader, a default-constructed Concrete.
+template <class Module, class Concrete>
+ModuleSpec<Module> without_keys() {
+  return {{}, {}, [](const AlgorithmConfig&) { return std::make_shared<Concrete>(); }};
+}
+
 // A static object of this type in a module's source file registers it when the library loads.
 template <class Module>
 struct RegisterModule {

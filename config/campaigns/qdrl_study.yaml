@@ -8,7 +8,7 @@
 name: qdrl_study
 description: >-
   Extract-QD paper, QD-RL study: ME, PGA-ME and EPGA on qdrl_cheetah, 128 evaluations per
-  generation, 40 generations, the presets' TD3 settings, 5 seeds.
+  generation, 30 generations, the presets' TD3 settings, 5 seeds.
 runner: eqd_run
 output: output/campaigns/qdrl_study
 jobs: 2
@@ -18,4 +18,4 @@ seeds: 5
 tasks:
   qdrl_cheetah:
     config: config/experiments/qdrl_cheetah_study.yaml
-    notes: 1024 cells, 1000-step episodes, S = 128, 40 generations, R = 16
+    notes: 1024 cells, 1000-step episodes, S = 128, 30 generations, R = 16

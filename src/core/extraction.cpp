@@ -14,7 +14,14 @@
 
 namespace eqd {
 
-RandomExponentialExtraction::RandomExponentialExtraction(std::size_t count) : count_(count) {}
+RandomExponentialExtraction::RandomExponentialExtraction(std::size_t count, bool waiting_first)
+    : count_(count), waiting_first_(waiting_first) {}
+
+bool waits_below_a_less_fit_member(const std::vector<std::unique_ptr<Individual>>& cell, std::size_t rank) {
+  for (std::size_t above = 0; above < rank && above < cell.size(); ++above)
+    if (cell[rank]->estimates.fitness > cell[above]->estimates.fitness) return true;
+  return false;
+}
 
 std::size_t RandomExponentialExtraction::max_extracts_in(std::size_t capacity) const {
   return std::min(count_, capacity);
@@ -72,8 +79,13 @@ std::vector<std::unique_ptr<Individual>> RandomExponentialExtraction::extract(Gr
   for (std::size_t r = 0; r < growth.size(); ++r) growth[r] = std::exp(static_cast<double>(r));
   const auto& cells = container.cells();
   for (std::size_t c = 0; c < cells.size(); ++c)
-    for (std::size_t r = 0; r < cells[c].size(); ++r)
-      slots.push_back({std::log(positive_uniform(rng)) * growth[r], c, r});
+    for (std::size_t r = 0; r < cells[c].size(); ++r) {
+      // One draw per slot either way, so without waiting members the keys are EME's. EME's keys
+      // are <= 0; a waiting member's 1 + u ranks above all of them, ties broken at random.
+      const double u = positive_uniform(rng);
+      const bool waiting = waiting_first_ && r > 0 && waits_below_a_less_fit_member(cells[c], r);
+      slots.push_back({waiting ? 1.0 + u : std::log(u) * growth[r], c, r});
+    }
   return take_largest(container, std::move(slots), count_);
 }
 
@@ -318,6 +330,14 @@ const RegisterModule<Extraction> kRandomExponential(
        read_max_extracts(r, c);
      },
      [](const AlgorithmConfig& c) { return std::make_shared<RandomExponentialExtraction>(extraction_share(c)); }});
+const RegisterModule<Extraction> kWaitingFirst(
+    "waiting_first",
+    {{"proportion", "max_extracts"},
+     [](const ConfigReader& r, AlgorithmConfig& c) {
+       read_proportion(r, c);
+       read_max_extracts(r, c);
+     },
+     [](const AlgorithmConfig& c) { return std::make_shared<RandomExponentialExtraction>(extraction_share(c), true); }});
 const RegisterModule<Extraction> kUncertainty("uncertainty", {{"proportion", "max_extracts", "floor_weight"},
                                                               [](const ConfigReader& r, AlgorithmConfig& c) {
                                                                 read_proportion(r, c);

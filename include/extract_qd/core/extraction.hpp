@@ -60,20 +60,29 @@ class NoExtraction final : public Extraction {
 };
 
 // EME: `count` elites drawn without replacement over all slots, weight exp(-depth rank).
+// With `waiting_first` (extraction `waiting_first`, beyond the paper, docs/methods.md): members
+// ranked below a member they are fitter than (held back by a sample gate, e.g. `sample_gated`)
+// are taken first, in random order, and the rest of the count is drawn as EME's. Where no member
+// waits (any fitness-ordered cell) it draws exactly what EME draws.
 class RandomExponentialExtraction final : public Extraction {
  public:
-  explicit RandomExponentialExtraction(std::size_t count);
-  std::string name() const override { return "random_exponential"; }
+  explicit RandomExponentialExtraction(std::size_t count, bool waiting_first = false);
+  std::string name() const override { return waiting_first_ ? "waiting_first" : "random_exponential"; }
   std::size_t max_extracts_in(std::size_t capacity) const override;
   std::vector<std::unique_ptr<Individual>> extract(GridContainer& container, Rng& rng) const override;
   std::size_t count() const { return count_; }
+  bool waiting_first() const { return waiting_first_; }
 
  protected:
   std::string describe_extracts(const AlgorithmConfig& config, std::size_t capacity) const override;
 
  private:
   std::size_t count_;
+  bool waiting_first_;
 };
+
+// Whether rank `rank` of `cell` is fitter (by its estimate) than some member ranked above it.
+bool waits_below_a_less_fit_member(const std::vector<std::unique_ptr<Individual>>& cell, std::size_t rank);
 
 // Beyond EME (docs/methods.md): `count` elites drawn without replacement over all slots with
 // weight floor + (P(misplaced) + P(mis-ranked)) / sqrt(n). P(misplaced) is the probability that the

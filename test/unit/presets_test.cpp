@@ -48,6 +48,7 @@ const std::map<std::string, Expected>& table() {
       // Beyond the paper (docs/methods.md "Beyond EME"): EME's budget with a sample gate.
       {"eme_gated", {2, 8, "sample_gated", "uniform", "random_exponential"}},
       {"eme_gated_uncertainty", {2, 8, "sample_gated", "uniform", "uncertainty"}},
+      {"eme_gated_waiting", {2, 8, "sample_gated", "uniform", "waiting_first"}},
       {"deep_grid", {1, 32, "seniority", "fitness_proportional", "none"}},
       {"adapt_me", {1, 8, "fitness", "uniform", "adaptive_sequential"}},
       {"adapt_me_parallel", {1, 8, "adaptive", "uniform", "adaptive"}},

@@ -162,22 +162,18 @@ def walker_controller(eqd_run, work):
     return genes, float(best['fitness'])
 
 
-def main():
+def parse_args():
     p = argparse.ArgumentParser(description=__doc__.split('\n')[1])
     p.add_argument('--samples', type=int, default=512)
     p.add_argument('--jobs', type=int, default=1, help='eqd_run processes at once (the machine is shared)')
     p.add_argument('--eqd-run')
     p.add_argument('--work', default=os.path.join(REPO, 'output', 'noise_figure'))
     p.add_argument('--figure', default=os.path.join(REPO, 'docs', 'noise_figure.png'))
-    a = p.parse_args()
-    eqd_run = find_eqd_run(a.eqd_run)
-    os.makedirs(a.work, exist_ok=True)
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    import numpy as np
+    return p.parse_args()
 
-    walker_genes, walker_fitness = walker_controller(eqd_run, a.work)
+
+def evaluate_all(np, eqd_run, a, walker_genes):
+    """{robot: [(label, samples as an array)]} of every configuration, --jobs evaluations at once."""
     controllers = {'hexapod': tripod_short(), 'walker': walker_genes}
     todo = [(robot, i, config) for robot in ('hexapod', 'walker') for i, config in enumerate(configurations(robot))]
     with concurrent.futures.ThreadPoolExecutor(max_workers=a.jobs) as pool:
@@ -186,44 +182,53 @@ def main():
     results = {'hexapod': [], 'walker': []}
     for (robot, _, config), v in zip(todo, values):
         results[robot].append((config[0], v))
+    return results
 
+
+def draw_panels(scatter, hist, robot, results, colours, titles):
+    """One robot's row: the descriptors (scatter) and the fitness distributions (hist)."""
+    for k, (label, v) in enumerate(results[robot]):
+        c = colours[k % len(colours)]
+        marker = '*' if len(v) == 1 else '.'
+        size = 160 if len(v) == 1 else 5
+        scatter.scatter(v[:, 1], v[:, 2], s=size, marker=marker, color=c, alpha=0.9 if len(v) == 1 else 0.35,
+                        label='%s (n = %d)' % (label, len(v)), zorder=3 if len(v) == 1 else 2)
+        if len(v) == 1:
+            hist.axvline(v[0, 0], color=c, lw=2, label=label)
+        else:
+            hist.hist(v[:, 0], bins=40, histtype='step', color=c, lw=1.4, label=label)
+    if robot == 'hexapod':
+        scatter.set_xlabel('descriptor x: final x as measured (m)')
+        scatter.set_ylabel('descriptor y: final y as measured (m)')
+        scatter.set_aspect('equal', adjustable='datalim')
+        hist.set_xlabel('fitness: sum of -(direction error) over 250 steps (rad)')
+    else:
+        scatter.set_xlabel('descriptor: right-foot contact fraction')
+        scatter.set_ylabel('descriptor: left-foot contact fraction')
+        hist.set_xlabel('fitness: speed - energy + survival over up to 1000 steps')
+    scatter.set_title(titles[robot])
+    hist.set_title('fitness distribution of the same controller')
+    hist.set_ylabel('samples')
+    scatter.grid(alpha=0.3)
+    hist.grid(alpha=0.3)
+    scatter.legend(fontsize=7, loc='best', markerscale=2)
+
+
+def draw_figure(plt, results, samples, path):
     fig, axes = plt.subplots(2, 2, figsize=(13, 10.5))
     colours = plt.rcParams['axes.prop_cycle'].by_key()['color']
     titles = {'hexapod': 'hexapod, tripod gait (open loop), MuJoCo, 5 s',
               'walker': 'walker, ME elite (closed-loop MLP), 8 s'}
     for row, robot in enumerate(('hexapod', 'walker')):
         scatter, hist = axes[row]
-        for k, (label, v) in enumerate(results[robot]):
-            c = colours[k % len(colours)]
-            marker = '*' if len(v) == 1 else '.'
-            size = 160 if len(v) == 1 else 5
-            scatter.scatter(v[:, 1], v[:, 2], s=size, marker=marker, color=c, alpha=0.9 if len(v) == 1 else 0.35,
-                            label='%s (n = %d)' % (label, len(v)), zorder=3 if len(v) == 1 else 2)
-            if len(v) == 1:
-                hist.axvline(v[0, 0], color=c, lw=2, label=label)
-            else:
-                hist.hist(v[:, 0], bins=40, histtype='step', color=c, lw=1.4, label=label)
-        if robot == 'hexapod':
-            scatter.set_xlabel('descriptor x: final x as measured (m)')
-            scatter.set_ylabel('descriptor y: final y as measured (m)')
-            scatter.set_aspect('equal', adjustable='datalim')
-            hist.set_xlabel('fitness: sum of -(direction error) over 250 steps (rad)')
-        else:
-            scatter.set_xlabel('descriptor: right-foot contact fraction')
-            scatter.set_ylabel('descriptor: left-foot contact fraction')
-            hist.set_xlabel('fitness: speed - energy + survival over up to 1000 steps')
-        scatter.set_title(titles[robot])
-        hist.set_title('fitness distribution of the same controller')
-        hist.set_ylabel('samples')
-        scatter.grid(alpha=0.3)
-        hist.grid(alpha=0.3)
-        scatter.legend(fontsize=7, loc='best', markerscale=2)
+        draw_panels(scatter, hist, robot, results, colours, titles)
     fig.suptitle('What each sensor-noise source does to one fixed controller (%d samples per configuration)'
-                 % a.samples)
+                 % samples)
     fig.tight_layout()
-    fig.savefig(a.figure, dpi=110)
-    print('noise_figure.py: wrote %s' % a.figure, file=sys.stderr)
+    fig.savefig(path, dpi=110)
 
+
+def print_table(np, results, walker_fitness):
     print('| robot | configuration | samples | fitness mean | fitness sd | descriptor 1 mean (sd) | descriptor 2 mean (sd) |')
     print('|---|---|---|---|---|---|---|')
     for robot in ('hexapod', 'walker'):
@@ -233,6 +238,22 @@ def main():
             print('| %s | %s | %d | %.3f | %.3f | %.4f (%.4f) | %.4f (%.4f) |'
                   % (robot, label, len(v), m[0], sd[0], m[1], sd[1], m[2], sd[2]))
     print('\nwalker controller: best corrected elite of the ME run, corrected fitness %.2f' % walker_fitness)
+
+
+def main():
+    a = parse_args()
+    eqd_run = find_eqd_run(a.eqd_run)
+    os.makedirs(a.work, exist_ok=True)
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    walker_genes, walker_fitness = walker_controller(eqd_run, a.work)
+    results = evaluate_all(np, eqd_run, a, walker_genes)
+    draw_figure(plt, results, a.samples, a.figure)
+    print('noise_figure.py: wrote %s' % a.figure, file=sys.stderr)
+    print_table(np, results, walker_fitness)
 
 
 if __name__ == '__main__':

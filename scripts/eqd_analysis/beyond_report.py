@@ -37,8 +37,8 @@ def shown_path(path):
     return os.path.relpath(path, REPO) if path.startswith(REPO + os.sep) else path
 
 
-def write_beyond_report(parts, report, candidates, reference, found, overlap):
-    """README.md of the beyond-EME report. found: {candidate: (tuning claim, confirmation claim or None)}."""
+def beyond_intro(parts, report, candidates, reference, overlap):
+    """The report's title, how to regenerate it, the question, the seeds and the campaigns' descriptions."""
     tuning, confirmation = parts[0], (parts[1] if len(parts) > 1 else None)
     ref = label(reference)
     command = 'bash scripts/report.sh %s %s --candidates %s%s%s' % (
@@ -66,11 +66,12 @@ def write_beyond_report(parts, report, candidates, reference, found, overlap):
     for part in parts:
         if part.c.manifest and part.c.manifest.get('description'):
             lines += ['%s campaign: %s' % (part.role.capitalize(), part.c.manifest['description']), '']
-    lines += ['## Result', '']
-    for m, (t, k) in found.items():
-        lines += [final_line(m, reference, t, k, overlap)[1], '']
-    for part in parts:
-        lines += budgets_section(part.c, '## Budgets and runs: %s' % part.title)
+    return lines
+
+
+def beyond_problems(parts):
+    """The problems and the tasks not run of both campaigns (nothing when there are none)."""
+    lines = []
     problems = [(part, p) for part in parts for p in part.c.problems]
     not_run = [(part, t, r) for part in parts for t, r in part.c.not_run.items()]
     if problems:
@@ -80,8 +81,15 @@ def write_beyond_report(parts, report, candidates, reference, found, overlap):
     if not_run:
         lines += ['## Tasks not run', ''] + ['- %s campaign, %s: %s' % (part.role, task_label(t), r)
                                              for part, t, r in not_run] + ['']
+    return lines
+
+
+def beyond_statistics(parts, candidates, reference):
+    """Medians and quartiles, then the candidates against the reference and the reference against every method."""
+    ref = label(reference)
     notes = ' '.join('%s: %s.' % (name[0].upper() + name[1:], METRIC_NOTES[m])
                      for m, name in METRICS if m in METRIC_NOTES)
+    lines = []
     for part in parts:
         lines += ['## Results: %s' % part.title, '', summary_table(part.c), '']
     lines += ['Medians and quartiles over seeds. %s Re-evaluation share: evaluations spent on extracted elites over '
@@ -104,16 +112,28 @@ def write_beyond_report(parts, report, candidates, reference, found, overlap):
         lines += ['### %s' % part.title.capitalize(), '', tables,
                   'Full table: [pvalues%s.csv](pvalues%s.csv); per-run values: [results%s.csv](results%s.csv).' % (
                       (part.suffix,) * 4), '']
+    return lines
+
+
+def beyond_figures(parts):
+    lines = []
     for part in parts:
         lines += ['## Figures: %s' % part.title, '']
         for title, fname in part.figures:
             lines += ['### %s (%s)' % (title, part.role), '', '![%s, %s](%s)' % (title, part.role, fname), '']
-    lines += ['## Claims: better than %s on at least %d tasks and not worse on any' % (ref, BEYOND_MIN_TASKS), '',
-              'Criterion: %s The verdict is stated separately for the tuning seeds and for the untuned confirmation '
-              'seeds; a result holds only if the confirmation agrees. With n1 and n2 seeds the smallest two-sided p '
-              'is 2 / C(n1 + n2, n1), and Holm\'s correction multiplies the smallest p of a family by its size; for '
-              'the comparisons below:' % beyond_criterion(reference), '',
-              min_p_table([cl for pair in found.values() for cl in pair if cl is not None]), '']
+    return lines
+
+
+def beyond_claims_section(parts, reference, found, overlap):
+    """The claim per candidate on the tuning and the confirmation seeds, and its result."""
+    confirmation = parts[1] if len(parts) > 1 else None
+    lines = ['## Claims: better than %s on at least %d tasks and not worse on any' % (label(reference),
+                                                                                      BEYOND_MIN_TASKS), '',
+             'Criterion: %s The verdict is stated separately for the tuning seeds and for the untuned confirmation '
+             'seeds; a result holds only if the confirmation agrees. With n1 and n2 seeds the smallest two-sided p '
+             'is 2 / C(n1 + n2, n1), and Holm\'s correction multiplies the smallest p of a family by its size; for '
+             'the comparisons below:' % beyond_criterion(reference), '',
+             min_p_table([cl for pair in found.values() for cl in pair if cl is not None]), '']
     for candidate, claims_pair in found.items():
         lines += ['### %s' % label(candidate), '']
         for part, claim in zip(parts, claims_pair):
@@ -125,6 +145,21 @@ def write_beyond_report(parts, report, candidates, reference, found, overlap):
         if confirmation is None:
             lines += ['**Confirmation seeds: not given** — no confirmation campaign.', '']
         lines += [final_line(candidate, reference, claims_pair[0], claims_pair[1], overlap)[1], '']
+    return lines
+
+
+def write_beyond_report(parts, report, candidates, reference, found, overlap):
+    """README.md of the beyond-EME report. found: {candidate: (tuning claim, confirmation claim or None)}."""
+    lines = beyond_intro(parts, report, candidates, reference, overlap)
+    lines += ['## Result', '']
+    for m, (t, k) in found.items():
+        lines += [final_line(m, reference, t, k, overlap)[1], '']
+    for part in parts:
+        lines += budgets_section(part.c, '## Budgets and runs: %s' % part.title)
+    lines += beyond_problems(parts)
+    lines += beyond_statistics(parts, candidates, reference)
+    lines += beyond_figures(parts)
+    lines += beyond_claims_section(parts, reference, found, overlap)
     with open(os.path.join(report, 'README.md'), 'w') as f:
         f.write('\n'.join(lines))
 

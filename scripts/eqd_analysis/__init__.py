@@ -1,0 +1,1 @@
+"""The analysis behind scripts/analyse.py (its docstring describes the outputs; its comment lists the modules)."""

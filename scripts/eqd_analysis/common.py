@@ -11,13 +11,13 @@ REPO = os.path.dirname(HERE)
 # The third-party modules: the other modules import np, pd, plt and (scipy's) stats from here, so that a
 # missing one stops with the hint below.
 try:
-    import numpy as np
-    import pandas as pd
+    import numpy as np  # noqa: F401
+    import pandas as pd  # noqa: F401
     import tabulate  # noqa: F401  (DataFrame.to_markdown)
     import matplotlib
     matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    from scipy import stats
+    import matplotlib.pyplot as plt  # noqa: F401
+    from scipy import stats  # noqa: F401
 except ImportError as e:  # pragma: no cover - depends on the interpreter
     sys.exit('analyse.py: %s; install python3-numpy python3-scipy python3-matplotlib python3-pandas '
              'python3-tabulate (scripts/install_deps.sh) and run it with /usr/bin/python3' % e)

@@ -1,0 +1,1 @@
+"""The campaign tool behind scripts/campaign.py (its docstring describes the tool; its comment lists the modules)."""

@@ -4,7 +4,6 @@ import os
 import shutil
 
 
-
 def read_json(path):
     try:
         with open(path) as f:

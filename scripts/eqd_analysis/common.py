@@ -29,6 +29,7 @@ METHOD_LABELS = {
     'me_weighted': 'ME-Weighted', 'as_weighted': 'AS-Weighted', 'me_low_spread': 'ME-Low-Spread',
     'me_delta': 'ME-Delta', 'as_delta': 'AS-Delta', 'mome_x': 'MOME-X', 'aria': 'ARIA', 'pga_me': 'PGA-ME',
     'epga': 'EPGA', 'eme_gated': 'EME-Gated', 'eme_gated_uncertainty': 'EME-Gated-Unc.',
+    'eme_gated_waiting': 'EME-Gated-Wait.',
 }
 TASK_LABELS = {
     'arm_fitness_noise': 'Arm (fitness noise)', 'arm_descriptor_noise': 'Arm (descriptor noise)',

@@ -7,13 +7,14 @@
 #   /usr/bin/python3 scripts/campaign.py config/campaigns/beyond_eme_confirm.yaml --jobs 2
 name: beyond_eme_confirm
 description: >-
-  Beyond EME, confirmation on untuned seeds 10-19: EME-Gated and EME-Gated-Uncertainty against
-  ME, ME-Sampling, AS, Deep-Grid, Adapt-ME and EME on the arm tasks, S = 1024, 1000 generations.
+  Beyond EME, confirmation on untuned seeds 10-19: EME-Gated, EME-Gated-Uncertainty and
+  EME-Gated-Waiting against ME, ME-Sampling, AS, Deep-Grid, Adapt-ME and EME on the arm tasks,
+  S = 1024, 1000 generations.
 runner: eqd_run
 output: output/campaigns/beyond_eme_confirm
 jobs: 2
 threads: 1
-presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated, eme_gated_uncertainty]
+presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated, eme_gated_uncertainty, eme_gated_waiting]
 seeds: [10, 11, 12, 13, 14, 15, 16, 17, 18, 19]
 # The arm budget is set per task: a campaign-wide `set` would come after the walker's overlay.
 tasks:
@@ -26,5 +27,5 @@ tasks:
   walker:
     config: config/experiments/walker_study.yaml
     seeds: [1, 2, 3, 4, 5]
-    presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated]
+    presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated, eme_gated_waiting]
     notes: the robot study's walker budget (S = 1024, 8 generations, 250-step episodes, R = 16); EME-Gated-Uncertainty, refuted on the arm, is not run

@@ -5,11 +5,12 @@
 # networks, no x in the observation, 1000-step episodes), and as many generations as 5 seeds of
 # the three methods fit in a few hours here. Measured: a PGA-ME generation costs about 24 s of one
 # core (TD3's 5000 critic steps and 63 x 100 policy-gradient steps, plus 128 rollouts of 43 ms),
-# ME's about 5.5 s; correcting a run's archive with R = 16 (about 760 elites x 16 rollouts of
-# 30-45 ms) about 6-12 min. 40 generations did not fit (two ME runs took 880 s each, 640-720 s of
-# it the correction, so the 15 runs needed about 5.7 h of one core); 30 generations need about
-# 3.7 h, under two hours on two cores. R = 16: the report's note gives the corrected QD-score's
-# change from R = 8 to R = 16 (re-corrected from the final checkpoints).
+# ME's about 5.5 s. Correcting a run's archive with R = 16 (about 760 elites x 16 rollouts of
+# 30-45 ms) costs 510-600 s, more than ME's whole optimisation. Measured with two runs sharing the
+# two cores: 40 generations did not fit (ME runs of 880 s), and at 30 an ME run takes 165-215 s
+# plus the correction and a PGA-ME run about 21 s per generation plus the correction: about 4 h of
+# one core for the 15 runs, 2 h on two free cores. R = 16; the change of the corrected QD-score
+# from R = 8 to R = 16 (re-corrected from the final checkpoints) is in the report's note.
 #   eqd_run --task qdrl_cheetah --algorithm epga --config config/experiments/qdrl_cheetah_study.yaml
 algorithm:
   sampling_size: 128         # the paper's QD-RL budget per generation

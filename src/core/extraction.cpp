@@ -330,14 +330,15 @@ const RegisterModule<Extraction> kRandomExponential(
        read_max_extracts(r, c);
      },
      [](const AlgorithmConfig& c) { return std::make_shared<RandomExponentialExtraction>(extraction_share(c)); }});
-const RegisterModule<Extraction> kWaitingFirst(
-    "waiting_first",
-    {{"proportion", "max_extracts"},
-     [](const ConfigReader& r, AlgorithmConfig& c) {
-       read_proportion(r, c);
-       read_max_extracts(r, c);
-     },
-     [](const AlgorithmConfig& c) { return std::make_shared<RandomExponentialExtraction>(extraction_share(c), true); }});
+const RegisterModule<Extraction> kWaitingFirst("waiting_first", {{"proportion", "max_extracts"},
+                                                                 [](const ConfigReader& r, AlgorithmConfig& c) {
+                                                                   read_proportion(r, c);
+                                                                   read_max_extracts(r, c);
+                                                                 },
+                                                                 [](const AlgorithmConfig& c) {
+                                                                   return std::make_shared<RandomExponentialExtraction>(
+                                                                       extraction_share(c), true);
+                                                                 }});
 const RegisterModule<Extraction> kUncertainty("uncertainty", {{"proportion", "max_extracts", "floor_weight"},
                                                               [](const ConfigReader& r, AlgorithmConfig& c) {
                                                                 read_proportion(r, c);

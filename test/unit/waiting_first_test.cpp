@@ -130,8 +130,7 @@ TEST(WaitingFirstExtraction, FromTheConfigurationWithEmesBudget) {
   EXPECT_EQ(plan_budget(c, 256 * 8).max_extracts, 256u);
   EXPECT_EQ(plan_budget(c, 256 * 8).offspring, 384u);
   try {
-    algorithm_config_from_yaml(
-        YAML::Load("name: x\nextraction: {type: waiting_first, floor_weight: 0.2}\n"));
+    algorithm_config_from_yaml(YAML::Load("name: x\nextraction: {type: waiting_first, floor_weight: 0.2}\n"));
     FAIL() << "floor_weight is not a waiting_first key";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("algorithm.extraction.floor_weight"), std::string::npos) << e.what();

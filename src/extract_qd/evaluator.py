@@ -17,6 +17,7 @@ over both): ~task, ~genotype_size, ~descriptor_size, ~workers (parallel evaluati
 import concurrent.futures
 import math
 import multiprocessing
+import struct
 import threading
 import time
 import traceback
@@ -67,10 +68,17 @@ def job_rng(noise_seed):
     return generator
 
 
+def _flat_list(values):
+    """Any array-like of numbers as a flat list of floats (a float64 ndarray without a copy)."""
+    if type(values) is numpy.ndarray and values.dtype == numpy.float64:
+        return values.ravel().tolist()
+    return numpy.asarray(values, dtype=float).reshape(-1).tolist()
+
+
 def _check_samples(fitness, descriptors, samples, descriptor_size):
     """evaluate()'s return value as flat lists, or EvaluationError saying what is wrong with it."""
-    f = numpy.asarray(fitness, dtype=float).reshape(-1).tolist()
-    d = numpy.asarray(descriptors, dtype=float).reshape(-1).tolist()
+    f = _flat_list(fitness)
+    d = _flat_list(descriptors)
     if len(f) != samples:
         raise EvaluationError('evaluate() returned %d fitness values for %d samples' % (len(f), samples))
     if len(d) != samples * descriptor_size:
@@ -169,6 +177,54 @@ def run_batch(evaluator, jobs):
         except Exception as e:
             outcomes[i] = (protocol.STATUS_FAILED, _failure_text(e), [], [])
     return outcomes
+
+
+def job_result(job_id, status, error, fitness, descriptors):
+    """A JobResult without genpy's generic constructor (a loop of setattr: 1.7 us of a job's 30 on
+    the numpy arm); the same fields, no trajectories."""
+    r = JobResult.__new__(JobResult)
+    r.job_id, r.status, r.error, r.fitness, r.descriptors, r.trajectories = (job_id, status, error, fitness,
+                                                                             descriptors, [])
+    return r
+
+
+_RESULT_STRUCTS = {}
+
+
+def _result_struct(error_bytes, fitness_count, descriptor_count):
+    """One JobResult without trajectories as genpy lays it out: job_id, status, error, fitness,
+    descriptors, an empty trajectory array."""
+    key = (error_bytes, fitness_count, descriptor_count)
+    packer = _RESULT_STRUCTS.get(key)
+    if packer is None:
+        packer = _RESULT_STRUCTS[key] = struct.Struct('<QBI%dsI%ddI%ddI' % key)
+    return packer
+
+
+class FastEvaluationResults(EvaluationResults):
+    """EvaluationResults whose serialize() writes genpy's bytes with one struct call per job (genpy's
+    makes eight: 4 us of a numpy arm job's 30). Anything unusual (trajectories, a value genpy would
+    reject) goes through genpy's own serialize(), so its bytes and its errors are genpy's. No
+    __slots__ of its own: genpy's constructor reads the fields from the inherited ones."""
+
+    def serialize(self, buff):
+        try:
+            if any(r.trajectories for r in self.results):
+                raise TypeError('trajectories: genpy serialises them')
+            run_id, worker_id = self.run_id.encode('utf-8'), self.worker_id.encode('utf-8')
+            out = [struct.pack('<I%dsI%dsQdI' % (len(run_id), len(worker_id)), len(run_id), run_id, len(worker_id),
+                               worker_id, self.batch_id, self.compute_time, len(self.results))]
+            for r in self.results:
+                error, f, d = r.error.encode('utf-8'), r.fitness, r.descriptors
+                out.append(_result_struct(len(error), len(f), len(d)).pack(r.job_id, r.status, len(error), error,
+                                                                           len(f), *f, len(d), *d, 0))
+            signature = self.signature
+            if isinstance(signature, (list, tuple)):
+                signature = bytes(bytearray(signature))
+            out.append(struct.pack('<I', len(signature)) + signature)
+        except (TypeError, ValueError, AttributeError, struct.error, OverflowError):
+            return super().serialize(buff)
+        buff.write(b''.join(out))
 
 
 _PROCESS_EVALUATOR = None  # the evaluator in each pool process
@@ -360,7 +416,8 @@ class Evaluator(object):
     def _on_request(self, msg):
         if msg.worker_id != self.name:
             return
-        if not protocol.verify(self._key, protocol.canonical_request(msg), msg.signature):
+        # Without a key every batch verifies: skip building its canonical bytes (2 us per job).
+        if self._key and not protocol.verify(self._key, protocol.canonical_request(msg), msg.signature):
             rospy.logwarn_throttle(10.0, '%s: ignoring batch %d: its tag does not verify with this evaluator\'s key',
                                    self.name, msg.batch_id)
             return
@@ -401,7 +458,8 @@ class Evaluator(object):
                     self._busy_batch = 0
             if reply is None:
                 return
-            reply.signature = protocol.tag(self._key, protocol.canonical_results(reply))
+            if self._key:
+                reply.signature = protocol.tag(self._key, protocol.canonical_results(reply))
             try:
                 self._results_pub.publish(reply)
             except rospy.ROSException:
@@ -440,14 +498,14 @@ class Evaluator(object):
                     outcomes.append(f.result())
         results = []
         for job, (status, error, fitness, descriptors) in zip(request.jobs, outcomes):
-            # Positional: genpy's keyword path costs twice as much, per job.
-            results.append(JobResult(job.id, status, error, fitness, descriptors, []))
+            # job_result: genpy's generic constructor costs more than the evaluation of an arm job.
+            results.append(job_result(job.id, status, error, fitness, descriptors))
             if status != protocol.STATUS_OK:
                 self.failed_jobs += 1
         with self._lock:
             self.jobs_done += len(request.jobs)
-        return EvaluationResults(run_id=request.run_id, worker_id=self.name, batch_id=request.batch_id,
-                                 compute_time=time.time() - start, results=results)
+        return FastEvaluationResults(run_id=request.run_id, worker_id=self.name, batch_id=request.batch_id,
+                                     compute_time=time.time() - start, results=results)
 
     def _timed(self, function, *args):
         begin = time.time()

@@ -9,8 +9,10 @@ import unittest
 import numpy
 
 from extract_qd import Evaluator, protocol
-from extract_qd.evaluator import job_rng, pcg64_state, run_batch, run_job
-from extract_qd.msg import EvaluationJob, JobResult, EvaluationResults
+import io
+
+from extract_qd.evaluator import FastEvaluationResults, job_result, job_rng, pcg64_state, run_batch, run_job
+from extract_qd.msg import EvaluationJob, JobResult, EvaluationResults, Trajectory
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'scripts', 'examples'))
 import numpy_arm_evaluator  # noqa: E402
@@ -96,6 +98,43 @@ class EvaluatorClient(unittest.TestCase):
         msg.results[0].fitness = [0.26]
         self.assertFalse(protocol.verify(key, protocol.canonical_results(msg), tag))
         self.assertEqual(protocol.tag(b'', b'x'), b'')
+
+    def test_fast_results_serialise_to_genpys_bytes(self):
+        rng = numpy.random.default_rng(5)
+
+        def both(**fields):
+            results = fields.pop('results')
+            plain = EvaluationResults(results=[JobResult(*r) for r in results], **fields)
+            fast = FastEvaluationResults(results=[job_result(*r[:5]) if not r[5] else JobResult(*r)
+                                                  for r in results], **fields)
+            a, b = io.BytesIO(), io.BytesIO()
+            plain.serialize(a)
+            fast.serialize(b)
+            return a.getvalue(), b.getvalue()
+
+        jobs = [(i + 1, 0, '', rng.normal(size=2).tolist(), rng.uniform(size=4).tolist(), []) for i in range(50)]
+        jobs += [(99, 1, 'EvaluationError: gène 0 = 2.5 > fail_above', [], [], []),   # non-ASCII error
+                 (2 ** 64 - 1, 0, '', [float('1e308')], [0.0, -0.0], []),
+                 (7, 0, '', [1, 2], [3, 4, 5, 6], [])]                                   # ints, as genpy takes them
+        for signature in (b'', bytes(range(32)), list(range(32))):
+            plain, fast = both(run_id='run-ü', worker_id='/w1', batch_id=12345678901, compute_time=0.25,
+                               results=jobs, signature=signature)
+            self.assertEqual(plain, fast)
+            back = EvaluationResults()
+            back.deserialize(fast)
+            self.assertEqual(back.results[50].error, jobs[50][2])
+            self.assertEqual(list(back.results[3].fitness), jobs[3][3])
+        # Trajectories, and values genpy refuses, go through genpy itself: same bytes, same errors.
+        steps = [(1, 0, '', [0.5], [0.5, 0.5], [Trajectory(1, [0.0, 1.0], [0.5], [1.0], True)])]
+        plain, fast = both(run_id='r', worker_id='/w', batch_id=1, compute_time=0.0, results=steps, signature=b'')
+        self.assertEqual(plain, fast)
+        bad = FastEvaluationResults(run_id='r', worker_id='/w', batch_id=-1, compute_time=0.0, results=[],
+                                    signature=b'')
+        with self.assertRaises(Exception) as genpy_error:
+            EvaluationResults(run_id='r', worker_id='/w', batch_id=-1, compute_time=0.0, results=[],
+                              signature=b'').serialize(io.BytesIO())
+        with self.assertRaises(type(genpy_error.exception)):
+            bad.serialize(io.BytesIO())
 
 
 if __name__ == '__main__':

@@ -1,9 +1,9 @@
 # Beyond EME, confirmation (docs/report_beyond_eme/): the same comparison as beyond_eme.yaml on
 # seeds 10-19, which no tuning ever used, plus the walker at the robot study's budget with five
-# seeds: no tuning ever ran on the walker, so its seeds 1-5 are untuned too. The walker runs only
-# EME and the candidates; EME's and EME-Gated's are the robot study's
-# (config/campaigns/robots_study.yaml: same overlay and seeds, so the same fingerprints): copy or
-# link its walker folders here to avoid running them twice.
+# seeds: no tuning ever ran on the walker, so its seeds 1-5 are untuned too. The walker runs but
+# the candidates' are the robot study's (config/campaigns/robots_study.yaml: same overlay, presets
+# and seeds, so the same fingerprints): copy or link its walker folders here to avoid running
+# them twice.
 #
 #   /usr/bin/python3 scripts/campaign.py config/campaigns/beyond_eme_confirm.yaml --jobs 2
 name: beyond_eme_confirm
@@ -28,5 +28,5 @@ tasks:
   walker:
     config: config/experiments/walker_study.yaml
     seeds: [1, 2, 3, 4, 5]
-    presets: [eme, eme_gated, eme_gated_waiting]
-    notes: the robot study's walker budget (S = 1024, 8 generations, 250-step episodes, R = 16); EME and the candidates only (the main methods on this budget are in docs/report_robots); EME-Gated-Uncertainty, refuted on the arm, is not run
+    presets: [me, me_sampling, as, deep_grid, adapt_me, eme, eme_gated, eme_gated_waiting]
+    notes: the robot study's walker budget (S = 1024, 8 generations, 250-step episodes, R = 16); EME-Gated-Uncertainty, refuted on the arm, is not run

@@ -35,6 +35,8 @@ TASK_LABELS = {
     'arm_fitness_noise': 'Arm (fitness noise)', 'arm_descriptor_noise': 'Arm (descriptor noise)',
     'arm_descriptor_noise_005': 'Arm (descriptor noise 0.05)', 'hexapod': 'Hexapod', 'walker': 'Walker',
     'ant': 'Ant', 'qdrl_walker': 'QD-RL Walker', 'qdrl_cheetah': 'QD-RL Cheetah', 'qdrl_ant': 'QD-RL Ant',
+    'hexapod_sensor_noise': 'Hexapod (sensor noise)', 'walker_sensor_noise': 'Walker (sensor noise)',
+    'ant_sensor_noise': 'Ant (sensor noise)',
 }
 METRICS = (('corrected_qd_score', 'corrected QD-score'),
            ('average_samples', 'average samples'),

@@ -416,8 +416,7 @@ class Evaluator(object):
     def _on_request(self, msg):
         if msg.worker_id != self.name:
             return
-        # Without a key every batch verifies: skip building its canonical bytes (2 us per job).
-        if self._key and not protocol.verify(self._key, protocol.canonical_request(msg), msg.signature):
+        if not protocol.verifies(self._key, protocol.canonical_request, msg):
             rospy.logwarn_throttle(10.0, '%s: ignoring batch %d: its tag does not verify with this evaluator\'s key',
                                    self.name, msg.batch_id)
             return
@@ -435,7 +434,7 @@ class Evaluator(object):
                                   protocol_version=protocol.PROTOCOL_VERSION, genotype_size=self.genotype_size,
                                   descriptor_size=self.descriptor_size, progress_batch=self._busy_batch,
                                   progress=self._progress)
-        status.signature = protocol.tag(self._key, protocol.canonical_status(status))
+        status.signature = protocol.sign(self._key, protocol.canonical_status, status)
         try:
             self._status_pub.publish(status)
         except rospy.ROSException:
@@ -458,8 +457,7 @@ class Evaluator(object):
                     self._busy_batch = 0
             if reply is None:
                 return
-            if self._key:
-                reply.signature = protocol.tag(self._key, protocol.canonical_results(reply))
+            reply.signature = protocol.sign(self._key, protocol.canonical_results, reply)
             try:
                 self._results_pub.publish(reply)
             except rospy.ROSException:

@@ -96,6 +96,17 @@ def tag(key, data):
     return hmac.new(key, data, hashlib.sha256).digest()
 
 
+def sign(key, canonical, msg):
+    """The tag of `msg` (canonical: canonical_request, canonical_results or canonical_status); empty
+    without a key, and then the canonical bytes (about 2 us per job of a batch) are never built."""
+    return tag(key, canonical(msg)) if key else b''
+
+
+def verifies(key, canonical, msg):
+    """True when `msg.signature` is the tag of `msg`; always True, building nothing, without a key."""
+    return not key or verify(key, canonical(msg), msg.signature)
+
+
 def verify(key, data, signature):
     """True when `signature` (uint8[] as bytes or list) is the tag of `data`; always True without a key."""
     if not key:

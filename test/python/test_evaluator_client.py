@@ -98,6 +98,12 @@ class EvaluatorClient(unittest.TestCase):
         msg.results[0].fitness = [0.26]
         self.assertFalse(protocol.verify(key, protocol.canonical_results(msg), tag))
         self.assertEqual(protocol.tag(b'', b'x'), b'')
+        self.assertEqual(protocol.sign(key, protocol.canonical_results, msg),
+                         protocol.tag(key, protocol.canonical_results(msg)))
+        self.assertEqual(protocol.sign(b'', protocol.canonical_results, msg), b'')
+        msg.signature = tag
+        self.assertFalse(protocol.verifies(key, protocol.canonical_results, msg))   # fitness changed above
+        self.assertTrue(protocol.verifies(b'', protocol.canonical_results, msg))
 
     def test_fast_results_serialise_to_genpys_bytes(self):
         rng = numpy.random.default_rng(5)

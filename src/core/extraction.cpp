@@ -320,29 +320,24 @@ void read_proportion(const ConfigReader& r, AlgorithmConfig& c) {
 void read_max_extracts(const ConfigReader& r, AlgorithmConfig& c) {
   c.extraction.max_extracts = r.count("max_extracts", c.extraction.max_extracts, 0);
 }
+// EME's share keys, shared by every extraction that spends it.
+void read_share(const ConfigReader& r, AlgorithmConfig& c) {
+  read_proportion(r, c);
+  read_max_extracts(r, c);
+}
 
 const RegisterModule<Extraction> kNone("none", without_keys<Extraction, NoExtraction>());
 const RegisterModule<Extraction> kRandomExponential(
-    "random_exponential",
-    {{"proportion", "max_extracts"},
-     [](const ConfigReader& r, AlgorithmConfig& c) {
-       read_proportion(r, c);
-       read_max_extracts(r, c);
-     },
-     [](const AlgorithmConfig& c) { return std::make_shared<RandomExponentialExtraction>(extraction_share(c)); }});
-const RegisterModule<Extraction> kWaitingFirst("waiting_first", {{"proportion", "max_extracts"},
-                                                                 [](const ConfigReader& r, AlgorithmConfig& c) {
-                                                                   read_proportion(r, c);
-                                                                   read_max_extracts(r, c);
-                                                                 },
-                                                                 [](const AlgorithmConfig& c) {
-                                                                   return std::make_shared<RandomExponentialExtraction>(
-                                                                       extraction_share(c), true);
-                                                                 }});
+    "random_exponential", {{"proportion", "max_extracts"}, read_share, [](const AlgorithmConfig& c) {
+                             return std::make_shared<RandomExponentialExtraction>(extraction_share(c));
+                           }});
+const RegisterModule<Extraction> kWaitingFirst(
+    "waiting_first", {{"proportion", "max_extracts"}, read_share, [](const AlgorithmConfig& c) {
+                        return std::make_shared<RandomExponentialExtraction>(extraction_share(c), true);
+                      }});
 const RegisterModule<Extraction> kUncertainty("uncertainty", {{"proportion", "max_extracts", "floor_weight"},
                                                               [](const ConfigReader& r, AlgorithmConfig& c) {
-                                                                read_proportion(r, c);
-                                                                read_max_extracts(r, c);
+                                                                read_share(r, c);
                                                                 c.extraction.floor_weight =
                                                                     r.real_in("floor_weight", c.extraction.floor_weight,
                                                                               1e-9, 1e9);

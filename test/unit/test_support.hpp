@@ -1,7 +1,12 @@
 #pragma once
 // Small helpers shared by the unit tests.
+#include <cstdint>
 #include <initializer_list>
+#include <memory>
+#include <utility>
+#include <vector>
 
+#include "extract_qd/core/individual.hpp"
 #include "extract_qd/core/types.hpp"
 
 namespace eqd::test {
@@ -24,6 +29,15 @@ inline TaskSpec tiny_task() {
   t.cells_per_dimension = {4};
   t.fitness_offset = 1.0;
   return t;
+}
+
+// An individual with the given (fitness, 1-D descriptor) samples and mean estimates.
+inline std::unique_ptr<Individual> with_samples(std::uint64_t id,
+                                                const std::vector<std::pair<double, double>>& samples) {
+  auto p = std::make_unique<Individual>(id, Vector::Constant(2, static_cast<double>(id)), 1, 50, kNoParent, 0);
+  for (const auto& [f, d] : samples) p->samples.add(f, &d);
+  p->recompute_estimates(FitnessEstimator::kMean);
+  return p;
 }
 
 }  // namespace eqd::test

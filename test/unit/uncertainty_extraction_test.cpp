@@ -10,17 +10,13 @@
 #include "extract_qd/core/depth_ordering.hpp"
 #include "extract_qd/core/extraction.hpp"
 #include "extract_qd/core/grid.hpp"
+#include "test_support.hpp"
 
 namespace eqd {
 namespace {
 
 // An individual with the given (fitness, 1-D descriptor) samples.
-std::unique_ptr<Individual> who(std::uint64_t id, const std::vector<std::pair<double, double>>& samples) {
-  auto p = std::make_unique<Individual>(id, Vector::Constant(2, static_cast<double>(id)), 1, 50, kNoParent, 0);
-  for (const auto& [f, d] : samples) p->samples.add(f, &d);
-  p->recompute_estimates(FitnessEstimator::kMean);
-  return p;
-}
+const auto who = test::with_samples;
 
 GridContainer grid(std::size_t depth) {
   return GridContainer(GridGeometry({Vector::Zero(1), Vector::Ones(1)}, {4}), depth,

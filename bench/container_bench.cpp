@@ -56,13 +56,22 @@ GridContainer empty_container(std::size_t depth = kDepth) {
   return GridContainer(geometry(), depth, std::make_shared<eqd::FitnessRankOrdering>());
 }
 
-// An individual at descriptor (x, y) whose samples are noisy around `fitness`, like a real one.
-Slot make_individual(std::uint64_t id, double x, double y, double fitness, std::size_t samples, Rng& rng) {
+// An individual at descriptor (x, y) whose samples are noisy around `fitness`, like a real one;
+// built into a spare one (reset) when `spare` holds any.
+Slot make_individual(std::uint64_t id, double x, double y, double fitness, std::size_t samples, Rng& rng,
+                     std::vector<Slot>* spare = nullptr) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::normal_distribution<double> noise(0.0, 0.1);
   eqd::Vector genotype(static_cast<Eigen::Index>(kGenes));
   for (Eigen::Index k = 0; k < genotype.size(); ++k) genotype[k] = unit(rng);
-  auto who = std::make_unique<Individual>(id, std::move(genotype), 2, kBuffer, eqd::kNoParent, 0);
+  Slot who;
+  if (spare && !spare->empty()) {
+    who = std::move(spare->back());
+    spare->pop_back();
+    who->reset(id, genotype, 2, kBuffer, eqd::kNoParent, 0);
+  } else {
+    who = std::make_unique<Individual>(id, std::move(genotype), 2, kBuffer, eqd::kNoParent, 0);
+  }
   const double descriptor[2] = {x, y};
   for (std::size_t s = 0; s < samples; ++s) who->samples.add(fitness + noise(rng), descriptor);
   who->recompute_estimates(eqd::FitnessEstimator::kMedian);
@@ -71,7 +80,8 @@ Slot make_individual(std::uint64_t id, double x, double y, double fitness, std::
 
 // Offspring-like candidates: descriptor uniform over [0, 1)^2 (about one per cell), fitness
 // from the same distribution as the prepared elites, N = 2 samples each.
-std::vector<Slot> make_candidates(std::size_t count, Rng& rng, std::uint64_t& next_id) {
+std::vector<Slot> make_candidates(std::size_t count, Rng& rng, std::uint64_t& next_id,
+                                  std::vector<Slot>* spare = nullptr) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::uniform_real_distribution<double> fitness(-1.0, 0.0);
   std::vector<Slot> out;
@@ -79,7 +89,7 @@ std::vector<Slot> make_candidates(std::size_t count, Rng& rng, std::uint64_t& ne
   for (std::size_t i = 0; i < count; ++i) {
     const double x = unit(rng);
     const double y = unit(rng);
-    out.push_back(make_individual(next_id++, x, y, fitness(rng), kOffspringSamples, rng));
+    out.push_back(make_individual(next_id++, x, y, fitness(rng), kOffspringSamples, rng, spare));
   }
   return out;
 }
@@ -156,6 +166,33 @@ void insert_1024_into_full_1024x1(benchmark::State& state) {
     std::vector<Slot> batch = make_candidates(kBatch, candidate_rng, next_id);
     const auto t0 = Clock::now();
     eqd::InsertSummary summary = container.insert(std::move(batch), container_rng);
+    const auto t1 = Clock::now();
+    state.SetIterationTime(seconds_between(t0, t1));
+    seconds += seconds_between(t0, t1);
+    benchmark::DoNotOptimize(summary.status.data());
+    for (eqd::InsertStatus s : summary.status) ++counts[static_cast<int>(s)];
+  }
+  report_status(state, counts[0], counts[1], counts[2], counts[3]);
+  state.counters["ns_per_solution"] =
+      1e9 * seconds / static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1) * kBatch);
+}
+
+// (a'') The same as the generation loop runs it: the grid hands back whoever it drops (rejected
+// candidates, evicted members) and the next candidates are built from them (ExtractQD's spare
+// individuals), so no individual is freed or allocated per solution. Timed: insert() with its
+// `dropped` output. The candidates are the same as (a')'s, value for value.
+void insert_1024_into_full_1024x1_recycled(benchmark::State& state) {
+  std::uint64_t next_id = 1;
+  GridContainer container = full_container(next_id, 1);
+  Rng candidate_rng(kSeedCandidates);
+  Rng container_rng(kSeedContainerRng);
+  std::vector<Slot> spare;
+  std::size_t counts[4] = {0, 0, 0, 0};
+  double seconds = 0.0;
+  for (auto _ : state) {
+    std::vector<Slot> batch = make_candidates(kBatch, candidate_rng, next_id, &spare);
+    const auto t0 = Clock::now();
+    eqd::InsertSummary summary = container.insert(std::move(batch), container_rng, &spare);
     const auto t1 = Clock::now();
     state.SetIterationTime(seconds_between(t0, t1));
     seconds += seconds_between(t0, t1);
@@ -278,6 +315,7 @@ void whole_extract_and_reinsert_full_1024x8(benchmark::State& state) {
 BENCHMARK(insert_1024_into_full_1024x8)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(insert_1024_into_empty_1024x8)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(insert_1024_into_full_1024x1)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(insert_1024_into_full_1024x1_recycled)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(eme_extract_256_from_full_1024x8)->UseManualTime()->Unit(benchmark::kMicrosecond);
 BENCHMARK(eme_extract_256_and_reinsert_full_1024x8)->Unit(benchmark::kMicrosecond);
 BENCHMARK(eme_generation_container_step_1024x8)->UseManualTime()->Unit(benchmark::kMicrosecond);

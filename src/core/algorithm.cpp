@@ -146,7 +146,6 @@ const std::vector<Job>& ExtractQD::ask() {
     throw std::logic_error("ask(): generation " + std::to_string(generation_) + " still has " +
                            std::to_string(unanswered_) + " unanswered jobs");
   jobs_.clear();
-  job_index_.clear();
   first_job_of_round_ = next_job_id_;
   if (!open_) {
     open_ = true;
@@ -166,11 +165,11 @@ const std::vector<Job>& ExtractQD::ask() {
   return jobs_;
 }
 
-void ExtractQD::add_job(const Vector& genotype, std::uint32_t samples, bool reevaluation) {
+void ExtractQD::add_job(Vector genotype, std::uint32_t samples, bool reevaluation) {
   Job job;
   job.id = next_job_id_++;
   job.generation = generation_;
-  job.genotype = genotype;
+  job.genotype = std::move(genotype);
   job.samples = samples;
   job.noise_seed = derive_seed(purpose_seed(seed_, SeedPurpose::kEvaluationNoise), job.id);
   job.reevaluation = reevaluation;
@@ -178,8 +177,27 @@ void ExtractQD::add_job(const Vector& genotype, std::uint32_t samples, bool reev
   // Only offspring feed the replay buffer (the authors' emitter records the emitted offspring's
   // transitions only), so re-evaluations never ask for them.
   job.record_transitions = learner_ != nullptr && !reevaluation;
-  job_index_.emplace(job.id, jobs_.size());
   jobs_.push_back(std::move(job));
+}
+
+std::size_t ExtractQD::position_of(std::uint64_t job_id) const {
+  if (job_id < first_job_of_round_) return jobs_.size();
+  return static_cast<std::size_t>(std::min<std::uint64_t>(job_id - first_job_of_round_, jobs_.size()));
+}
+
+std::unique_ptr<Individual> ExtractQD::new_offspring(const Job& job, std::uint64_t parent_id) {
+  const std::size_t dim = task_.descriptor.dimension();
+  std::unique_ptr<Individual> who;
+  if (spare_.empty()) {
+    who = std::make_unique<Individual>(job.id, job.genotype, dim, config_.sample_buffer_size, parent_id, generation_);
+  } else {
+    who = std::move(spare_.back());
+    spare_.pop_back();
+    who->reset(job.id, job.genotype, dim, config_.sample_buffer_size, parent_id, generation_);
+  }
+  who->perturbation_seed = job.noise_seed;
+  who->perturbation_sigma = job.perturbation_sigma;
+  return who;
 }
 
 void ExtractQD::open_generation() {
@@ -212,10 +230,10 @@ void ExtractQD::open_generation() {
   } else if (extraction_->fills_budget()) {
     offspring = (budget_.sampling_size - extraction_->planned_extracts(container_)) / n;
   }
-  const std::vector<Vector> children = make_offspring(offspring);
+  std::vector<Vector> children = make_offspring(offspring);
   extracted_ = extraction_->extract(container_, rng_);
   for (const auto& elite : extracted_) add_job(elite->genotype, 1, true);
-  for (const Vector& child : children) add_job(child, static_cast<std::uint32_t>(n), false);
+  for (Vector& child : children) add_job(std::move(child), static_cast<std::uint32_t>(n), false);
 }
 
 std::vector<Vector> ExtractQD::make_offspring(std::uint64_t offspring) {
@@ -271,8 +289,8 @@ std::vector<const Job*> ExtractQD::pending_jobs() const {
 
 const Job* ExtractQD::find_job(std::uint64_t id) const {
   if (!round_open_) return nullptr;
-  const auto it = job_index_.find(id);
-  return it == job_index_.end() ? nullptr : &jobs_[it->second];
+  const std::size_t pos = position_of(id);
+  return pos < jobs_.size() ? &jobs_[pos] : nullptr;
 }
 
 TellOutcome ExtractQD::validate(const EvaluationResult& r) const {
@@ -281,7 +299,7 @@ TellOutcome ExtractQD::validate(const EvaluationResult& r) const {
   if (r.job_id == 0 || r.job_id >= next_job_id_) return reject(TellStatus::kUnknownId, id + " was never issued");
   if (!round_open_ || r.job_id < first_job_of_round_)
     return reject(TellStatus::kStale, id + " belongs to a round or generation that is already closed");
-  const std::size_t pos = job_index_.at(r.job_id);
+  const std::size_t pos = position_of(r.job_id);
   if (answered_[pos]) return reject(TellStatus::kDuplicate, id + " was already answered");
   if (!r.ok)
     return TellOutcome{r.job_id, TellStatus::kEvaluationFailed, r.error.empty() ? "evaluation failed" : r.error};
@@ -329,7 +347,7 @@ std::vector<TellOutcome> ExtractQD::tell(std::vector<EvaluationResult>&& results
     if (o.rejected()) {
       ++rejections_[o.status];
     } else {
-      const std::size_t pos = job_index_.at(r.job_id);
+      const std::size_t pos = position_of(r.job_id);
       answers_[pos] = std::move(r);
       answered_[pos] = true;
       --unanswered_;
@@ -370,7 +388,6 @@ void ExtractQD::close_sequential_generation() {
   last_metrics_.new_cells = sequential_->new_cells();
   last_metrics_.new_tops = sequential_->new_tops();
   jobs_.clear();
-  job_index_.clear();
   answers_.clear();
   ++generation_;
   open_ = false;
@@ -393,10 +410,7 @@ void ExtractQD::close_generation() {
       ++extracted;
     } else {
       if (!r.ok) continue;  // a failed offspring is dropped
-      who = std::make_unique<Individual>(job.id, job.genotype, dim, config_.sample_buffer_size,
-                                         offspring_parent_[pos - extracted_.size()], generation_);
-      who->perturbation_seed = job.noise_seed;
-      who->perturbation_sigma = job.perturbation_sigma;
+      who = new_offspring(job, offspring_parent_[pos - extracted_.size()]);
       ++offspring;
     }
     if (r.ok) {
@@ -406,7 +420,9 @@ void ExtractQD::close_generation() {
     batch.push_back(std::move(who));
   }
   extracted_.clear();
-  const InsertSummary summary = container_.insert(std::move(batch), rng_);
+  const InsertSummary summary = container_.insert(std::move(batch), rng_, &spare_);
+  // Enough for the next generation's offspring; the rest (e.g. dropped re-evaluated elites) go.
+  if (spare_.size() > jobs_.size()) spare_.resize(jobs_.size());
   if (learner_) {
     // The offspring's transitions (re-evaluations never record any), in job-id order, then this
     // generation's critic training.

@@ -36,8 +36,9 @@ std::size_t GridGeometry::cell_of(const Vector& descriptor) const {
     const int n = cells_per_dimension_[i];
     const double unit = (descriptor[e] - bounds_.lower[e]) / (bounds_.upper[e] - bounds_.lower[e]);
     // Clamp in double before the cast: far out-of-bounds values would overflow an int.
-    // NaN (never inserted: results are validated) lands in bin 0.
-    const double scaled = std::floor(unit * n);
+    // NaN (never inserted: results are validated) lands in bin 0. The cast truncates, which is
+    // floor(unit * n) for every value it sees (positive, below n - 1), without the libm call.
+    const double scaled = unit * n;
     const int bin = !(scaled > 0.0) ? 0 : scaled >= n - 1 ? n - 1 : static_cast<int>(scaled);
     index = index * static_cast<std::size_t>(n) + static_cast<std::size_t>(bin);
   }
@@ -68,7 +69,11 @@ GridContainer::GridContainer(GridGeometry geometry, std::size_t depth, std::shar
   cells_.resize(geometry_.num_cells());
 }
 
-InsertSummary GridContainer::insert(std::vector<Slot> candidates, Rng& rng) {
+InsertSummary GridContainer::insert(std::vector<Slot> candidates, Rng& rng, std::vector<Slot>* dropped) {
+  std::vector<Slot> bin;
+  std::vector<Slot>& leaving = dropped ? *dropped : bin;
+  if (!dropped) bin.reserve(candidates.size());
+  if (depth_ == 1 && ordering_->ranks_by_fitness_only()) return insert_fittest(candidates, leaving);
   InsertSummary summary;
   summary.status.assign(candidates.size(), InsertStatus::kRejected);
   // Group candidates by cell, keeping input order within a cell.
@@ -96,7 +101,8 @@ InsertSummary GridContainer::insert(std::vector<Slot> candidates, Rng& rng) {
       cell.push_back(std::move(candidates[by_cell[k].second]));
     }
     const std::size_t pending_before = pending_.size();
-    ordering_->arrange_or_defer(cell, incumbents, depth_, rng, pending_);
+    ordering_->arrange_or_defer(cell, incumbents, depth_, rng, pending_, &leaving);
+    for (std::size_t k = depth_; k < cell.size(); ++k) leaving.push_back(std::move(cell[k]));
     if (cell.size() > depth_) cell.resize(depth_);
     size_ += cell.size();
     if (was_empty && !cell.empty()) ++filled_cells_;
@@ -118,6 +124,44 @@ InsertSummary GridContainer::insert(std::vector<Slot> candidates, Rng& rng) {
       }
     }
     begin = end;
+  }
+  return summary;
+}
+
+InsertSummary GridContainer::insert_fittest(std::vector<Slot>& candidates, std::vector<Slot>& leaving) {
+  InsertSummary summary;
+  summary.status.assign(candidates.size(), InsertStatus::kRejected);
+  // Every candidate is checked before anything moves, as in insert().
+  candidate_cells_.resize(candidates.size());
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!candidates[i]) throw std::invalid_argument("grid: null candidate");
+    candidate_cells_[i] = geometry_.cell_of(candidates[i]->estimates.descriptor);
+  }
+  if (marks_.size() != cells_.size()) marks_.assign(cells_.size(), BatchMark{});
+  const std::uint64_t batch = ++batches_;
+  // In input order each candidate meets the cell's current top and takes its place only when
+  // strictly fitter: the fittest of the cell and the batch, the earliest among equals, which is
+  // where FitnessRankOrdering's ranking of the whole group puts first.
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const std::size_t c = candidate_cells_[i];
+    Cell& cell = cells_[c];
+    BatchMark& mark = marks_[c];
+    if (mark.batch != batch) mark = BatchMark{batch, 0, false, cell.empty()};
+    if (cell.empty()) {
+      cell.push_back(std::move(candidates[i]));
+      ++size_;
+      ++filled_cells_;
+    } else if (candidates[i]->estimates.fitness > cell.front()->estimates.fitness) {
+      if (mark.holder_is_new) summary.status[mark.holder] = InsertStatus::kRejected;
+      leaving.push_back(std::move(cell.front()));
+      cell.front() = std::move(candidates[i]);
+    } else {
+      leaving.push_back(std::move(candidates[i]));
+      continue;
+    }
+    mark.holder = i;
+    mark.holder_is_new = true;
+    summary.status[i] = mark.started_empty ? InsertStatus::kNewCell : InsertStatus::kNewTop;
   }
   return summary;
 }

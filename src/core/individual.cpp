@@ -25,6 +25,14 @@ void SampleBuffer::add(double fitness, const double* descriptor) {
   next_slot_ = (next_slot_ + 1) % capacity_;
 }
 
+void SampleBuffer::clear() {
+  count_ = 0;
+  next_slot_ = 0;
+  received_ = 0;
+  fitness_.clear();
+  descriptors_.clear();
+}
+
 Individual::Individual(std::uint64_t id_, Vector genotype_, std::size_t descriptor_dimension,
                        std::size_t buffer_capacity, std::uint64_t parent_id_, std::uint64_t birth_generation_)
     : id(id_),
@@ -33,6 +41,27 @@ Individual::Individual(std::uint64_t id_, Vector genotype_, std::size_t descript
       parent_id(parent_id_),
       birth_generation(birth_generation_) {
   estimates.descriptor = Vector::Zero(static_cast<Eigen::Index>(descriptor_dimension));
+}
+
+void Individual::reset(std::uint64_t id_, const Vector& genotype_, std::size_t descriptor_dimension,
+                       std::size_t buffer_capacity, std::uint64_t parent_id_, std::uint64_t birth_generation_) {
+  id = id_;
+  genotype = genotype_;  // same length: no allocation
+  if (samples.descriptor_dimension() == descriptor_dimension && samples.capacity() == buffer_capacity)
+    samples.clear();
+  else
+    samples = SampleBuffer(descriptor_dimension, buffer_capacity);
+  Vector descriptor = std::move(estimates.descriptor);  // keeps its memory
+  estimates = Estimates{};
+  estimates.descriptor = std::move(descriptor);
+  estimates.descriptor.setZero(static_cast<Eigen::Index>(descriptor_dimension));
+  parent_id = parent_id_;
+  birth_generation = birth_generation_;
+  challenged = false;
+  required_samples = 0;
+  returning_elite = false;
+  perturbation_seed = 0;
+  perturbation_sigma = 0.0;
 }
 
 double median_of(std::vector<double> values) {
@@ -52,24 +81,28 @@ void Individual::recompute_estimates(FitnessEstimator estimator) {
   double sum = 0.0;
   for (double v : f) sum += v;
   estimates.fitness_mean = sum / static_cast<double>(n);
-  estimates.fitness_median = median_of(f);
+  // One or two samples (most jobs): the median without median_of's copy, the same arithmetic.
+  estimates.fitness_median = n == 1   ? f[0]
+                             : n == 2 ? 0.5 * (std::min(f[0], f[1]) + std::max(f[0], f[1]))
+                                      : median_of(f);
   estimates.fitness = estimator == FitnessEstimator::kMedian ? estimates.fitness_median : estimates.fitness_mean;
 
   const std::size_t dim = samples.descriptor_dimension();
   // Mean taken relative to the first sample: identical samples then give their value exactly and
   // a spread of exactly 0, so reproducibility orderings never decide on rounding noise.
+  // Computed in place in estimates.descriptor (no temporary vectors: this runs once per job).
   const Eigen::Map<const Vector> first(samples.descriptor_at(0), static_cast<Eigen::Index>(dim));
-  Vector offset = Vector::Zero(static_cast<Eigen::Index>(dim));
+  Vector& mean = estimates.descriptor;
+  mean.setZero(static_cast<Eigen::Index>(dim));  // the offset from the first sample, summed
   for (std::size_t s = 1; s < n; ++s) {
-    offset += Eigen::Map<const Vector>(samples.descriptor_at(s), static_cast<Eigen::Index>(dim)) - first;
+    mean += Eigen::Map<const Vector>(samples.descriptor_at(s), static_cast<Eigen::Index>(dim)) - first;
   }
-  Vector mean = first + offset / static_cast<double>(n);
+  mean = first + mean / static_cast<double>(n);
   double squared = 0.0;
   for (std::size_t s = 0; s < n; ++s) {
     squared +=
         (Eigen::Map<const Vector>(samples.descriptor_at(s), static_cast<Eigen::Index>(dim)) - mean).squaredNorm();
   }
-  estimates.descriptor = std::move(mean);
   estimates.descriptor_spread = std::sqrt(squared / static_cast<double>(n));
 }
 

@@ -26,8 +26,11 @@ void insert_newcomers(Members& members, std::size_t incumbents, Better better) {
 
 bool fitter(const Individual& a, const Individual& b) { return a.estimates.fitness > b.estimates.fitness; }
 
-void truncate(Members& members, std::size_t depth) {
-  if (members.size() > depth) members.resize(depth);
+// Everyone past `depth` leaves, whole, for the caller to reuse.
+void truncate(Members& members, std::size_t depth, Members& dropped) {
+  if (members.size() <= depth) return;
+  for (std::size_t i = depth; i < members.size(); ++i) dropped.push_back(std::move(members[i]));
+  members.resize(depth);
 }
 
 bool dominates(const Individual& a, const Individual& b) {
@@ -38,17 +41,18 @@ bool dominates(const Individual& a, const Individual& b) {
 
 }  // namespace
 
-void FitnessRankOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng&) const {
+void FitnessRankOrdering::rank(Members& members, std::size_t incumbents, std::size_t depth, Rng&,
+                               Members& dropped) const {
   insert_newcomers(members, incumbents, fitter);
-  truncate(members, depth);
+  truncate(members, depth, dropped);
 }
 
-void ReproducibilityRankOrdering::arrange(Members& members, std::size_t, std::size_t depth, Rng&) const {
+void ReproducibilityRankOrdering::rank(Members& members, std::size_t, std::size_t depth, Rng&, Members& dropped) const {
   std::stable_sort(members.begin(), members.end(), [](const auto& a, const auto& b) {
     if (reproducibility(*a) != reproducibility(*b)) return reproducibility(*a) > reproducibility(*b);
     return a->estimates.fitness > b->estimates.fitness;
   });
-  truncate(members, depth);
+  truncate(members, depth, dropped);
 }
 
 WeightedOrdering::WeightedOrdering(double fitness_weight, double reproducibility_weight)
@@ -62,13 +66,14 @@ double WeightedOrdering::score(const Individual& who) const {
   return fitness_weight_ * who.estimates.fitness + reproducibility_weight_ * reproducibility(who);
 }
 
-void WeightedOrdering::arrange(Members& members, std::size_t, std::size_t depth, Rng&) const {
+void WeightedOrdering::rank(Members& members, std::size_t, std::size_t depth, Rng&, Members& dropped) const {
   std::stable_sort(members.begin(), members.end(),
                    [this](const auto& a, const auto& b) { return score(*a) > score(*b); });
-  truncate(members, depth);
+  truncate(members, depth, dropped);
 }
 
-void ReplacementOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng&) const {
+void ReplacementOrdering::rank(Members& members, std::size_t incumbents, std::size_t depth, Rng&,
+                               Members& dropped) const {
   Members cell;
   cell.reserve(members.size());
   for (std::size_t i = 0; i < std::min(incumbents, members.size()); ++i) cell.push_back(std::move(members[i]));
@@ -81,9 +86,12 @@ void ReplacementOrdering::arrange(Members& members, std::size_t incumbents, std:
         break;
       }
     }
-    if (place == cell.size() && cell.size() >= depth) continue;  // replaces nobody, no room: rejected
+    if (place == cell.size() && cell.size() >= depth) {  // replaces nobody, no room: rejected
+      dropped.push_back(std::move(newcomer));
+      continue;
+    }
     cell.insert(cell.begin() + static_cast<long>(place), std::move(newcomer));
-    truncate(cell, depth);
+    truncate(cell, depth, dropped);
   }
   members = std::move(cell);
 }
@@ -106,14 +114,15 @@ bool DeltaOrdering::replaces(const Individual& n, const Individual& m) const {
          (dr >= delta_r_ && dr > 0.0 && df >= -delta_f_);
 }
 
-void SeniorityOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const {
+void SeniorityOrdering::rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
+                             Members& dropped) const {
   if (replacement_ == Replacement::kOldest) {
     // Newest first, then keep `depth`: the oldest arrivals leave.
     std::stable_sort(members.begin(), members.end(), [](const auto& a, const auto& b) {
       if (a->birth_generation != b->birth_generation) return a->birth_generation > b->birth_generation;
       return a->id > b->id;
     });
-    truncate(members, depth);
+    truncate(members, depth, dropped);
   } else {
     Members cell;
     cell.reserve(depth);
@@ -123,7 +132,9 @@ void SeniorityOrdering::arrange(Members& members, std::size_t incumbents, std::s
         cell.push_back(std::move(members[i]));
       } else {
         std::uniform_int_distribution<std::size_t> slot(0, cell.size() - 1);
-        cell[slot(rng)] = std::move(members[i]);
+        std::unique_ptr<Individual>& replaced = cell[slot(rng)];
+        dropped.push_back(std::move(replaced));
+        replaced = std::move(members[i]);
       }
     }
     members = std::move(cell);
@@ -136,7 +147,8 @@ SampleGatedOrdering::SampleGatedOrdering(std::uint64_t gate, bool descriptor_noi
   if (gate_ < 1) throw std::invalid_argument("config key 'algorithm.depth_ordering.gate' must be at least 1");
 }
 
-void SampleGatedOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng&) const {
+void SampleGatedOrdering::rank(Members& members, std::size_t incumbents, std::size_t depth, Rng&,
+                               Members& dropped) const {
   const auto counted = [this](const Individual& who) {
     return std::min<std::uint64_t>(who.samples.total_received(), gate_);
   };
@@ -158,7 +170,7 @@ void SampleGatedOrdering::arrange(Members& members, std::size_t incumbents, std:
     const auto begin = members.begin();
     std::rotate(begin + static_cast<long>(place), begin + static_cast<long>(i), begin + static_cast<long>(i) + 1);
   }
-  truncate(members, depth);
+  truncate(members, depth, dropped);
 }
 
 std::vector<std::size_t> pareto_ranks(const std::vector<const Individual*>& who) {
@@ -206,7 +218,7 @@ std::vector<double> crowding_distances(const std::vector<const Individual*>& fro
   return distance;
 }
 
-void ParetoRankOrdering::arrange(Members& members, std::size_t, std::size_t depth, Rng&) const {
+void ParetoRankOrdering::rank(Members& members, std::size_t, std::size_t depth, Rng&, Members& dropped) const {
   std::vector<const Individual*> who;
   for (const auto& m : members) who.push_back(m.get());
   const std::vector<std::size_t> rank = pareto_ranks(who);
@@ -220,35 +232,36 @@ void ParetoRankOrdering::arrange(Members& members, std::size_t, std::size_t dept
   sorted.reserve(members.size());
   for (std::size_t i : order) sorted.push_back(std::move(members[i]));
   members = std::move(sorted);
-  truncate(members, depth);
+  truncate(members, depth, dropped);
 }
 
-void ParetoFrontOrdering::arrange(Members& members, std::size_t, std::size_t depth, Rng&) const {
+void ParetoFrontOrdering::rank(Members& members, std::size_t, std::size_t depth, Rng&, Members& dropped) const {
   std::vector<const Individual*> who;
   for (const auto& m : members) who.push_back(m.get());
   const std::vector<std::size_t> rank = pareto_ranks(who);
   Members front;
-  for (std::size_t i = 0; i < members.size(); ++i)
-    if (rank[i] == 0) front.push_back(std::move(members[i]));
+  for (std::size_t i = 0; i < members.size(); ++i) (rank[i] == 0 ? front : dropped).push_back(std::move(members[i]));
   // Too many trade-offs: drop the most crowded one at a time (recomputing distances).
   while (front.size() > depth) {
     std::vector<const Individual*> f;
     for (const auto& m : front) f.push_back(m.get());
     const std::vector<double> d = crowding_distances(f);
     const auto worst = std::min_element(d.begin(), d.end()) - d.begin();
+    dropped.push_back(std::move(front[static_cast<std::size_t>(worst)]));
     front.erase(front.begin() + worst);
   }
   std::stable_sort(front.begin(), front.end(), [](const auto& a, const auto& b) { return fitter(*a, *b); });
   members = std::move(front);
 }
 
-void AdaptiveSamplingOrdering::arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng&) const {
+void AdaptiveSamplingOrdering::rank(Members& members, std::size_t incumbents, std::size_t depth, Rng&,
+                                    Members& dropped) const {
   insert_newcomers(members, incumbents, fitter);
-  truncate(members, depth);
+  truncate(members, depth, dropped);
 }
 
-void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
-                                                Members& deferred) const {
+void AdaptiveSamplingOrdering::rank_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
+                                             Members& deferred, Members& dropped) const {
   Members kept;
   kept.reserve(members.size());
   const std::size_t ordered = std::min(incumbents, members.size());
@@ -261,7 +274,7 @@ void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t in
     kept.push_back(std::move(members[i]));
   }
   insert_newcomers(kept, ordered, fitter);
-  truncate(kept, depth);
+  truncate(kept, depth, dropped);
   // Newcomers in arrival order, each against the cell as the earlier ones left it.
   for (std::size_t i = ordered; i < members.size(); ++i) {
     if (!members[i]) continue;  // a resident moved above
@@ -276,13 +289,14 @@ void AdaptiveSamplingOrdering::arrange_or_defer(Members& members, std::size_t in
     if (!(newcomer.estimates.fitness > last.estimates.fitness)) {
       // Less performing than every elite of the cell: it is dropped, and they are re-sampled.
       for (auto& m : kept) m->challenged = true;
+      dropped.push_back(std::move(members[i]));
       continue;
     }
     if (newcomer.samples.total_received() >= last.samples.total_received()) {
       newcomer.required_samples = 0;
       kept.push_back(std::move(members[i]));
       insert_newcomers(kept, kept.size() - 1, fitter);
-      truncate(kept, depth);
+      truncate(kept, depth, dropped);
       continue;
     }
     // Better on fewer samples: it waits in the buffer for more.

@@ -22,7 +22,7 @@ Vector GaussianVariation::vary(const std::vector<const Vector*>& parents, const 
   std::normal_distribution<double> normal(0.0, 1.0);
   Vector child = *parents.at(0);
   for (Eigen::Index i = 0; i < child.size(); ++i) child[i] += sigma_ * normal(rng);
-  return bounds.clip(child);
+  return bounds.clip(std::move(child));
 }
 
 IsoLineDDVariation::IsoLineDDVariation(double sigma_iso, double sigma_line)
@@ -40,7 +40,7 @@ Vector IsoLineDDVariation::vary(const std::vector<const Vector*>& parents, const
   Vector child = x1;
   for (Eigen::Index i = 0; i < child.size(); ++i) child[i] += sigma_iso_ * normal(rng);
   child += sigma_line_ * normal(rng) * (x2 - x1);
-  return bounds.clip(child);
+  return bounds.clip(std::move(child));
 }
 
 PolynomialVariation::PolynomialVariation(double eta, double proportion) : eta_(eta), proportion_(proportion) {
@@ -73,7 +73,7 @@ Vector PolynomialVariation::vary(const std::vector<const Vector*>& parents, cons
     }
     child[i] = x + dq * (hi - lo);
   }
-  return bounds.clip(child);
+  return bounds.clip(std::move(child));
 }
 
 Vector Variation::vary_individuals(const std::vector<const Individual*>& parents, const GridContainer&,

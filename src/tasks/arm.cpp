@@ -80,8 +80,10 @@ class ArmWorker final : public TaskWorker {
       return r;
     }
     double fitness = 0.0;
-    Vector descriptor;
-    arm_kinematics(task_.spec().genotype.clip(genotype), fitness, descriptor);
+    const Bounds& bounds = task_.spec().genotype;
+    genes_ = genotype.cwiseMax(bounds.lower).cwiseMin(bounds.upper);  // into the worker's own buffer
+    arm_kinematics(genes_, fitness, descriptor_);
+    const Vector& descriptor = descriptor_;
     NoiseRng rng(noise_seed);
     std::normal_distribution<double> normal(0.0, 1.0);
     r.fitness.reserve(samples);
@@ -100,6 +102,8 @@ class ArmWorker final : public TaskWorker {
 
  private:
   const ArmTask& task_;
+  Vector genes_;       // the clipped genotype; kept between jobs, so no allocation per job
+  Vector descriptor_;  // noise-free descriptor, likewise
 };
 
 }  // namespace

@@ -72,6 +72,28 @@ TEST(GridGeometry, ExactEdgesAndClamping) {
   EXPECT_EQ(g.cell_of(vec({1e3})), 15u);
 }
 
+TEST(GridGeometry, CellOfIsTheClampedFloorAtAndAroundEveryEdge) {
+  // The definition, with std::floor, against cell_of on values at, just below and just above each
+  // bin edge of a few grids (with awkward bounds), and on random values in and out of bounds.
+  for (const int n : {1, 3, 7, 16, 50}) {
+    const Bounds box{vec({-0.3}), vec({0.7})};
+    const GridGeometry g(box, {n});
+    const auto expected = [&](double d) {
+      const double scaled = std::floor((d - box.lower[0]) / (box.upper[0] - box.lower[0]) * n);
+      return static_cast<std::size_t>(std::clamp(scaled, 0.0, static_cast<double>(n - 1)));
+    };
+    std::vector<double> values;
+    for (int k = 0; k <= n; ++k) {
+      const double edge = box.lower[0] + (box.upper[0] - box.lower[0]) * k / n;
+      values.insert(values.end(), {edge, std::nextafter(edge, -1e9), std::nextafter(edge, 1e9)});
+    }
+    Rng rng(static_cast<std::uint64_t>(n));
+    std::uniform_real_distribution<double> wide(-1.5, 1.5);
+    for (int k = 0; k < 2000; ++k) values.push_back(wide(rng));
+    for (double d : values) EXPECT_EQ(g.cell_of(vec({d})), expected(d)) << "n " << n << " d " << d;
+  }
+}
+
 TEST(GridGeometry, FarOutOfBoundsDescriptorGoesToTheNearestEdgeCell) {
   // floor(unit * n) beyond INT_MAX must still clamp to the last cell (the cast to int must not overflow).
   const GridGeometry g(unit_box(1), {16});

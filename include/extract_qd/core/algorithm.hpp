@@ -5,7 +5,6 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include "extract_qd/core/config.hpp"
@@ -133,7 +132,10 @@ class ExtractQD {
   TellOutcome validate(const EvaluationResult& result) const;
   std::unique_ptr<Individual> read_individual(std::istream& in, std::size_t descriptor_dimension) const;
   void open_generation();
-  void add_job(const Vector& genotype, std::uint32_t samples, bool reevaluation);
+  void add_job(Vector genotype, std::uint32_t samples, bool reevaluation);
+  // Position in jobs_ of a job of the open round, or jobs_.size() if the id is not one of them.
+  std::size_t position_of(std::uint64_t job_id) const;
+  std::unique_ptr<Individual> new_offspring(const Job& job, std::uint64_t parent_id);
   void close_round();
   void close_generation();
   void close_sequential_generation();
@@ -163,13 +165,15 @@ class ExtractQD {
   std::uint64_t first_job_of_generation_ = 1;
   std::uint64_t first_job_of_round_ = 1;
   std::uint64_t evaluations_ = 0;
-  std::vector<Job> jobs_;
-  std::unordered_map<std::uint64_t, std::size_t> job_index_;  // id -> position in jobs_
-  std::vector<EvaluationResult> answers_;                     // by position in jobs_
+  std::vector<Job> jobs_;  // the open round's jobs; ids first_job_of_round_, first_job_of_round_ + 1, ...
+  std::vector<EvaluationResult> answers_;  // by position in jobs_
   std::vector<bool> answered_;
   std::size_t unanswered_ = 0;
   std::vector<std::unique_ptr<Individual>> extracted_;  // aligned with the first jobs_
   std::vector<std::uint64_t> offspring_parent_;         // aligned with the remaining jobs_
+  // Members the container dropped, reused for the next offspring (no allocation per offspring).
+  // Not state: reuse gives exactly the individuals construction would.
+  std::vector<std::unique_ptr<Individual>> spare_;
   GenerationMetrics last_metrics_;
   std::map<TellStatus, std::uint64_t> rejections_;
 };

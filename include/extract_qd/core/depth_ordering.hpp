@@ -20,13 +20,32 @@ class DepthOrdering {
  public:
   virtual ~DepthOrdering() = default;
   virtual std::string name() const = 0;
+  // True only for FitnessRankOrdering's rule (strictly fitter first, ties keep the earlier arrival,
+  // nothing deferred): at depth 1 the container then meets each candidate with its cell's top
+  // directly instead of grouping the batch by cell.
+  virtual bool ranks_by_fitness_only() const { return false; }
   // `members` holds the cell's incumbents (already ordered, first `incumbents` entries)
-  // followed by newcomers in arrival order. Reorder best first and truncate to `depth`.
-  virtual void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const = 0;
-  // Orderings that hold newcomers back for more samples (Adapt-ME) move them to `deferred`.
-  virtual void arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
-                                Members& /*deferred*/) const {
-    arrange(members, incumbents, depth, rng);
+  // followed by newcomers in arrival order. Reorder best first and truncate to `depth`. Members it
+  // drops go to `dropped`, whole, if given (the generation loop reuses them for new offspring);
+  // otherwise they are destroyed.
+  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
+               Members* dropped = nullptr) const {
+    Members bin;
+    rank(members, incumbents, depth, rng, dropped ? *dropped : bin);
+  }
+  // The same; orderings that hold newcomers back for more samples (Adapt-ME) move them to `deferred`.
+  void arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& deferred,
+                        Members* dropped = nullptr) const {
+    Members bin;
+    rank_or_defer(members, incumbents, depth, rng, deferred, dropped ? *dropped : bin);
+  }
+
+ private:
+  // What an ordering implements: `arrange` with the dropped members always handed over.
+  virtual void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const = 0;
+  virtual void rank_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
+                             Members& /*deferred*/, Members& dropped) const {
+    rank(members, incumbents, depth, rng, dropped);
   }
 };
 
@@ -34,14 +53,19 @@ class DepthOrdering {
 class FitnessRankOrdering final : public DepthOrdering {
  public:
   std::string name() const override { return "fitness"; }
-  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+  bool ranks_by_fitness_only() const override { return true; }
+
+ private:
+  void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const override;
 };
 
 // Most reproducible (lowest descriptor spread) first; ties by fitness, then incumbent (ME-Reprod).
 class ReproducibilityRankOrdering final : public DepthOrdering {
  public:
   std::string name() const override { return "reproducibility"; }
-  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+
+ private:
+  void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const override;
 };
 
 // Highest fitness_weight * fitness + reproducibility_weight * reproducibility first (ME/AS-Weighted).
@@ -49,10 +73,10 @@ class WeightedOrdering final : public DepthOrdering {
  public:
   WeightedOrdering(double fitness_weight, double reproducibility_weight);
   std::string name() const override { return "weighted"; }
-  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
   double score(const Individual& who) const;
 
  private:
+  void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const override;
   double fitness_weight_;
   double reproducibility_weight_;
 };
@@ -61,8 +85,10 @@ class WeightedOrdering final : public DepthOrdering {
 // last falls off a full cell); one that replaces nobody joins at the end if there is room.
 class ReplacementOrdering : public DepthOrdering {
  public:
-  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
   virtual bool replaces(const Individual& newcomer, const Individual& member) const = 0;
+
+ private:
+  void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const override;
 };
 
 // ME-Low-Spread: replace only when strictly better in both fitness and reproducibility.
@@ -95,9 +121,10 @@ class SeniorityOrdering final : public DepthOrdering {
   enum class Replacement { kOldest, kRandom };
   explicit SeniorityOrdering(Replacement replacement = Replacement::kOldest) : replacement_(replacement) {}
   std::string name() const override { return "seniority"; }
-  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
 
  private:
+  void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const override;
+
   Replacement replacement_;
 };
 
@@ -105,7 +132,9 @@ class SeniorityOrdering final : public DepthOrdering {
 class ParetoRankOrdering final : public DepthOrdering {
  public:
   std::string name() const override { return "pareto_rank"; }
-  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+
+ private:
+  void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const override;
 };
 
 // MOME-X: each cell keeps only its Pareto front of (fitness, reproducibility), at most `depth`
@@ -113,7 +142,9 @@ class ParetoRankOrdering final : public DepthOrdering {
 class ParetoFrontOrdering final : public DepthOrdering {
  public:
   std::string name() const override { return "pareto_front"; }
-  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
+
+ private:
+  void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const override;
 };
 
 // Adapt-ME in the parallel form of the Extract-QD appendix, with the paper's rules (section on
@@ -126,9 +157,11 @@ class ParetoFrontOrdering final : public DepthOrdering {
 class AdaptiveSamplingOrdering final : public DepthOrdering {
  public:
   std::string name() const override { return "adaptive"; }
-  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
-  void arrange_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng,
-                        Members& deferred) const override;
+
+ private:
+  void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const override;
+  void rank_or_defer(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& deferred,
+                     Members& dropped) const override;
 };
 
 // Fitness rank with a sample gate (beyond the paper; docs/methods.md "Beyond EME"): a newcomer
@@ -140,10 +173,10 @@ class SampleGatedOrdering final : public DepthOrdering {
   // descriptor_noise_only: gate only newcomers whose descriptor samples differ (spread > 0).
   explicit SampleGatedOrdering(std::uint64_t gate, bool descriptor_noise_only = false);
   std::string name() const override { return "sample_gated"; }
-  void arrange(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng) const override;
   std::uint64_t gate() const { return gate_; }
 
  private:
+  void rank(Members& members, std::size_t incumbents, std::size_t depth, Rng& rng, Members& dropped) const override;
   std::uint64_t gate_;
   bool descriptor_noise_only_;
 };

@@ -46,7 +46,9 @@ class GridContainer {
   GridContainer(GridGeometry geometry, std::size_t depth, std::shared_ptr<const DepthOrdering> ordering);
 
   // Candidates enter their cells together; each touched cell is re-ranked and truncated to depth.
-  InsertSummary insert(std::vector<Slot> candidates, Rng& rng);
+  // Whoever that drops (rejected candidates, evicted members) goes to `dropped`, whole, if given,
+  // so the caller can reuse them for new offspring; otherwise they are destroyed.
+  InsertSummary insert(std::vector<Slot> candidates, Rng& rng, std::vector<Slot>* dropped = nullptr);
 
   // Newcomers the ordering held back for more samples (Adapt-ME's buffer), oldest first.
   const std::vector<Slot>& pending() const { return pending_; }
@@ -70,6 +72,17 @@ class GridContainer {
   std::vector<std::size_t> filled_cell_indices() const;
 
  private:
+  // insert() at depth 1 under ranks_by_fitness_only(): the same cells, statuses and drops.
+  InsertSummary insert_fittest(std::vector<Slot>& candidates, std::vector<Slot>& leaving);
+
+  // Per-cell bookkeeping of insert_fittest, kept between calls (no allocation per batch).
+  struct BatchMark {
+    std::uint64_t batch = 0;     // the last batch that touched the cell
+    std::size_t holder = 0;      // that batch's candidate now on top, if it came from the batch
+    bool holder_is_new = false;  // the top came from that batch
+    bool started_empty = false;  // the cell was empty when that batch began
+  };
+
   GridGeometry geometry_;
   std::size_t depth_;
   std::shared_ptr<const DepthOrdering> ordering_;
@@ -77,6 +90,9 @@ class GridContainer {
   std::vector<Slot> pending_;
   std::size_t filled_cells_ = 0;
   std::size_t size_ = 0;
+  std::vector<BatchMark> marks_;
+  std::vector<std::size_t> candidate_cells_;
+  std::uint64_t batches_ = 0;
 };
 
 }  // namespace eqd

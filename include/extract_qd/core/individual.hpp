@@ -26,6 +26,8 @@ class SampleBuffer {
   const std::vector<double>& fitness_values() const { return fitness_; }
   const double* descriptor_at(std::size_t slot) const { return &descriptors_[slot * dimension_]; }
 
+  void clear();  // no samples, nothing received; keeps its memory
+
   void write(std::ostream& out) const;
   void read(std::istream& in);  // replaces the contents; dimension and capacity must match
 
@@ -51,6 +53,12 @@ constexpr std::uint64_t kNoParent = 0;
 
 struct Individual {
   Individual(std::uint64_t id, Vector genotype, std::size_t descriptor_dimension, std::size_t buffer_capacity,
+             std::uint64_t parent_id, std::uint64_t birth_generation);
+
+  // Makes this the individual the constructor would build, reusing its memory (the generation
+  // loop recycles the members a container drops). A new field must be reset here too
+  // (individual_test checks every field against a fresh one).
+  void reset(std::uint64_t id, const Vector& genotype, std::size_t descriptor_dimension, std::size_t buffer_capacity,
              std::uint64_t parent_id, std::uint64_t birth_generation);
 
   std::uint64_t id;

@@ -2,6 +2,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace eqd {
@@ -14,6 +15,10 @@ struct Bounds {
   Vector upper;
   std::size_t dimension() const { return static_cast<std::size_t>(lower.size()); }
   Vector clip(const Vector& x) const { return x.cwiseMax(lower).cwiseMin(upper); }
+  Vector clip(Vector&& x) const {  // in place: no allocation
+    x = x.cwiseMax(lower).cwiseMin(upper);
+    return std::move(x);
+  }
 };
 
 // Activation of an MLP controller's hidden layers; its output layer is always tanh. ReLU is

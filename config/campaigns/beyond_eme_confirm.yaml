@@ -11,6 +11,10 @@ description: >-
   Beyond EME, confirmation on untuned seeds 10-19: EME-Gated, EME-Gated-Uncertainty and
   EME-Gated-Waiting against ME, ME-Sampling, AS, Deep-Grid, Adapt-ME and EME on the arm tasks,
   S = 1024, 1000 generations.
+task_definitions: >-
+  The arm tasks as in the paper (README, "task"); the walker as docs/tasks.md defines it (in
+  force since 2026-12-15, issue 18: ReLU hidden layers, tanh output, 1000-step episodes, initial
+  noise on the joint angles and velocities only).
 runner: eqd_run
 output: output/campaigns/beyond_eme_confirm
 jobs: 2

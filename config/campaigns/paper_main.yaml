@@ -15,6 +15,7 @@ name: paper_main
 description: >-
   Extract-QD paper, main study on the arm: ME, ME-Sampling, AS, Deep-Grid, Adapt-ME (sequential
   and parallel), EME; three arm tasks, 10 seeds x 1000 generations of 1024 evaluations.
+task_definitions: The arm tasks as the paper defines them (README, "task"; docs/methods.md).
 runner: eqd_run
 output: output/campaigns/paper_main
 jobs: 2

@@ -26,6 +26,8 @@ name: paper_robots_full
 description: >-
   Extract-QD paper, main study on the robots at the paper's budget: ME, ME-Sampling, AS,
   Deep-Grid, Adapt-ME, EME; S = 1024, 10 seeds, R = 512.
+task_definitions: >-
+  docs/tasks.md's definitions (in force since 2026-12-15, issue 18), unchanged.
 runner: eqd_run
 output: output/campaigns/paper_robots_full
 jobs: 2

@@ -9,6 +9,10 @@ name: qdrl_study
 description: >-
   Extract-QD paper, QD-RL study: ME, PGA-ME and EPGA on qdrl_cheetah, 128 evaluations per
   generation, 30 generations, the presets' TD3 settings, 5 seeds.
+task_definitions: >-
+  docs/tasks.md's QD-RL definitions (in force since 2026-12-15, issue 18): actor MLP (64, 64)
+  with ReLU hidden layers and a tanh output, the cheetah observed without its x position (18
+  entries), 1000-step episodes, U(-0.1, 0.1) initial noise on the joint angles and velocities only.
 runner: eqd_run
 output: output/campaigns/qdrl_study
 jobs: 2

@@ -13,6 +13,11 @@ name: robots_study
 description: >-
   Extract-QD paper, main study on the robots at reduced budgets: ME, ME-Sampling, AS, Deep-Grid,
   Adapt-ME, EME (and EME-Gated on the walker), 5 seeds.
+task_definitions: >-
+  docs/tasks.md's definitions (in force since 2026-12-15, issue 18): the hexapod's fitness summed
+  over every 0.02 s control step, episodes ended when the torso leaves 0.05-0.19 m, friction 0.6;
+  walker and ant MLPs with ReLU hidden layers and a tanh output, 1000-step episodes, initial noise
+  on the joint angles and velocities only; the ant observed with x, y (29 entries, the paper's table).
 runner: eqd_run
 output: output/campaigns/robots_study
 jobs: 2

@@ -13,6 +13,10 @@ name: sensor_noise_study
 description: >-
   Injected sensor and actuator noise: ME, ME-Sampling, Deep-Grid, Adapt-ME (sequential) and EME on
   hexapod_sensor_noise (MuJoCo, S = 256, 6 generations, 5 s episodes, bounds +-0.5 m, R = 2), 5 seeds.
+task_definitions: >-
+  docs/tasks.md's hexapod definition (in force since 2026-12-15, issue 18: fitness summed over
+  every 0.02 s control step, episodes ended when the torso leaves 0.05-0.19 m, friction 0.6) with
+  docs/noise.md's sensor and actuator noise in place of the added Gaussian noise.
 runner: eqd_run
 output: output/campaigns/sensor_noise_study
 jobs: 2

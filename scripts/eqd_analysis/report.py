@@ -2,12 +2,32 @@
 import os
 import sys
 
+import yaml
+
 from .claims import claims
 from .common import ALPHA, fmt_threshold, label, METRIC_NOTES, METRICS, pd, REPO, task_label
 from .loading import collect, load_plan
 from .plots import plot_all
 from .stats import compare
 from .tables import markdown, min_p_table, pvalue_tables, summary_table, write_pvalues, write_results_csv
+
+
+def task_definitions(manifest):
+    """The campaign's task_definitions text: campaign.json's, else (runs from before the key
+    existed) that of the campaign file of the same name in this repository, said so."""
+    if not manifest:
+        return ''
+    if manifest.get('task_definitions'):
+        return manifest['task_definitions']
+    path = os.path.join(REPO, 'config', 'campaigns', '%s.yaml' % manifest.get('campaign', ''))
+    try:
+        with open(path) as f:
+            text = (yaml.safe_load(f) or {}).get('task_definitions', '')
+    except (OSError, yaml.YAMLError, AttributeError):
+        return ''
+    if not isinstance(text, str) or not text:
+        return ''
+    return '%s (from `%s`: the runs\' campaign.json predates this key)' % (text.strip(), os.path.relpath(path, REPO))
 
 
 def budgets_section(c, heading='## Budgets and runs'):
@@ -17,6 +37,9 @@ def budgets_section(c, heading='## Budgets and runs'):
         lines += ['Campaign file `%s`, runner `%s`. Overrides for every run: %s.' % (
             os.path.relpath(manifest.get('campaign_file', ''), REPO), manifest.get('runner', '?'),
             ', '.join('`%s=%s`' % kv for kv in manifest.get('set', {}).items()) or 'none'), '']
+    definitions = task_definitions(manifest)
+    if definitions:
+        lines += ['Task definitions: %s' % definitions, '']
     rows = []
     for task in c.plan_tasks:
         spec = c.plan[task]

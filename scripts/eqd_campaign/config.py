@@ -19,7 +19,7 @@ CAMPAIGN_PY = os.path.join(HERE, 'campaign.py')   # what a Slurm array task and 
 
 BUDGET_EXIT = 3  # eqd_run's exit code when the budget cannot be met (its --help, README)
 BUDGET_MESSAGE = 'budget cannot be met'  # what the optimizer node logs then (the roslaunch runner)
-CAMPAIGN_KEYS = {'name', 'description', 'runner', 'output', 'presets', 'tasks', 'seeds', 'set', 'threads',
+CAMPAIGN_KEYS = {'name', 'description', 'task_definitions', 'runner', 'output', 'presets', 'tasks', 'seeds', 'set', 'threads',
                  'jobs', 'roslaunch', 'notes', 'backend', 'slurm'}
 TASK_KEYS = {'seeds', 'set', 'config', 'presets', 'notes'}
 ROSLAUNCH_KEYS = {'workers', 'worker_threads', 'base_port', 'own_master', 'timeout_s'}

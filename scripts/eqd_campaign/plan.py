@@ -66,6 +66,9 @@ def read_campaign(path):
     unknown = sorted(set(campaign) - CAMPAIGN_KEYS)
     if unknown:
         raise CampaignError('%s: unknown keys %s (known: %s)' % (path, ', '.join(unknown), ', '.join(sorted(CAMPAIGN_KEYS))))
+    for key in ('description', 'task_definitions'):
+        if key in campaign and not isinstance(campaign[key], str):
+            raise CampaignError('%s: %s must be text' % (path, key))
     return campaign
 
 

@@ -67,6 +67,7 @@ def write_manifest(ctx, invocation):
         'campaign': campaign.get('name', os.path.splitext(os.path.basename(ctx.args.campaign))[0]),
         'campaign_file': os.path.abspath(ctx.args.campaign),
         'description': campaign.get('description', ''),
+        'task_definitions': campaign.get('task_definitions', ''),
         'runner': ctx.runner,
         'backend': ctx.backend,
         'updated': time.strftime('%Y-%m-%dT%H:%M:%S'),

@@ -206,6 +206,19 @@ class VerdictRuleTest(unittest.TestCase):
         self.assertEqual(verdicts(5, pga_above=True)['outperforms the PGA algorithm across all tasks'], 'disagrees')
 
 
+class TaskDefinitionsTest(unittest.TestCase):
+
+    def test_from_the_manifest_else_from_the_campaign_file_of_that_name(self):
+        from eqd_analysis.report import task_definitions
+        self.assertEqual(task_definitions({'campaign': 'x', 'task_definitions': 'tanh everywhere'}), 'tanh everywhere')
+        # Runs recorded before the key existed: the repository's campaign file, and the report says so.
+        older = task_definitions({'campaign': 'qdrl_study'})
+        self.assertIn('ReLU hidden layers', older)
+        self.assertIn('(from `config/campaigns/qdrl_study.yaml`', older)
+        self.assertEqual(task_definitions({'campaign': 'no_such_campaign'}), '')
+        self.assertEqual(task_definitions(None), '')
+
+
 def write_run(root, task, method, seed, score, samples, received=None, undefined=False):
     """A tiny run folder as eqd_run writes it (received None: an old run without the field)."""
     folder = os.path.join(root, task, method, 'seed_%d' % seed)

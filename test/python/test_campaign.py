@@ -159,6 +159,24 @@ class CampaignTest(unittest.TestCase):
         self.assertEqual(rc, 2, err)
         self.assertIn('--samples', err)
 
+    def test_description_and_task_definitions_must_be_text_and_reach_the_manifest(self):
+        out = os.path.join(self.tmp, 'definitions')
+        path = self.write_campaign('name: defs\npresets: [me]\nseeds: 1\ntasks: [arm_fitness_noise]\n'
+                                   'task_definitions: [not, text]\n')
+        rc, stdout, stderr = run_script('campaign.py', path, '--output', out, '--eqd-run', self.eqd_run)
+        self.assertEqual(rc, 2)
+        self.assertIn('task_definitions must be text', stderr)
+        self.assertFalse(os.path.exists(out))
+        path = self.write_campaign('name: defs\npresets: [me]\nseeds: 1\nset: {run.generations: 2}\n'
+                                   'tasks: [arm_fitness_noise]\ntask_definitions: the arm as in the paper\n')
+        rc, stdout, stderr = run_script('campaign.py', path, '--output', out, '--eqd-run', self.eqd_run)
+        self.assertEqual(rc, 0, stdout + stderr)
+        manifest = json.load(open(os.path.join(out, 'campaign.json')))
+        self.assertEqual(manifest['task_definitions'], 'the arm as in the paper')
+        rc, stdout, stderr = run_script('analyse.py', out, '--report', os.path.join(self.tmp, 'definitions_report'))
+        with open(os.path.join(self.tmp, 'definitions_report', 'README.md')) as f:
+            self.assertIn('Task definitions: the arm as in the paper', f.read())
+
     def test_unknown_presets_and_tasks_are_refused_up_front(self):
         out = os.path.join(self.tmp, 'unknown')
         path = self.write_campaign('name: bad\npresets: [me, no_such_preset]\nseeds: 1\ntasks: [arm_fitness_noise]\n')

@@ -9,8 +9,12 @@
 # 30-45 ms) costs 510-600 s, more than ME's whole optimisation. Measured with two runs sharing the
 # two cores: 40 generations did not fit (ME runs of 880 s), and at 30 an ME run takes 165-215 s
 # plus the correction and a PGA-ME run about 21 s per generation plus the correction: about 4 h of
-# one core for the 15 runs, 2 h on two free cores. R = 16; the change of the corrected QD-score
-# from R = 8 to R = 16 (re-corrected from the final checkpoints) is in the report's note.
+# one core for the 15 runs, 2 h on two free cores (measured: 87 min on two cores for the last 11).
+# R = 16. Re-correcting finished runs from their final checkpoints with R = 8 (`eqd_run --resume
+# RUN/checkpoint.eqd --set run.reevaluations=8`, same task, preset, overlay and seed) gives a
+# corrected QD-score 1.4 % and 1.5 % lower for ME (seeds 1, 2), 2.1 % lower for PGA-ME and 1.4 %
+# lower for EPGA (seed 1), and coverage 0.6-1.2 points lower: the bias left at R = 16 is of that
+# order, alike for the three methods, and smaller than the gaps between their medians.
 #   eqd_run --task qdrl_cheetah --algorithm epga --config config/experiments/qdrl_cheetah_study.yaml
 algorithm:
   sampling_size: 128         # the paper's QD-RL budget per generation

@@ -493,5 +493,30 @@ TEST(DistributedRun, BadSettingsAreRefusedWithTheirKey) {
   EXPECT_THROW(MessageKey::from_file("/nonexistent/key", "~key_file"), std::invalid_argument);
 }
 
+TEST(MessageKey, WithoutAKeyNothingIsSignedAndEverythingVerifies) {
+  RequestBatch r;
+  r.run_id = "run";
+  r.worker = "/a";
+  r.batch_id = 3;
+  Job j;
+  j.id = 1;
+  j.genotype = Vector::Constant(4, 0.25);
+  j.samples = 2;
+  r.jobs.push_back(j);
+  r.signature = "left over";
+  const MessageKey none;
+  none.sign(r);
+  EXPECT_TRUE(r.signature.empty());
+  r.signature = "anything";
+  EXPECT_TRUE(none.verify(r));
+
+  const MessageKey key = MessageKey::from_secret("0123456789abcdef-shared");
+  key.sign(r);
+  EXPECT_EQ(r.signature.size(), 32u);
+  EXPECT_TRUE(key.verify(r));
+  r.jobs[0].genotype[2] = 0.5;  // tampered after signing
+  EXPECT_FALSE(key.verify(r));
+}
+
 }  // namespace
 }  // namespace eqd

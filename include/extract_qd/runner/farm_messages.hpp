@@ -91,14 +91,16 @@ class MessageKey {
   std::string tag(const std::string& bytes) const;  // 32 raw bytes; empty when not enabled
   bool verify(const std::string& bytes, const std::string& tag) const;
 
+  // Without a key nothing is signed or checked, so the canonical bytes are not even built (they
+  // copy every genotype and sample of a batch).
   template <typename Message>
   void sign(Message& m) const {
     m.signature.clear();
-    m.signature = tag(canonical_bytes(m));
+    if (enabled()) m.signature = tag(canonical_bytes(m));
   }
   template <typename Message>
   bool verify(const Message& m) const {
-    return verify(canonical_bytes(m), m.signature);
+    return !enabled() || verify(canonical_bytes(m), m.signature);
   }
 
  private:

@@ -22,6 +22,11 @@ int main(int argc, char** argv) {
   // kept is the node's peak. eqd_run's pattern does not trigger it (measured: no change).
   mallopt(M_TRIM_THRESHOLD, 512 << 20);
   mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest; bigger blocks would be mmap'd and unmapped
+  // No fastbins: the ledger's many small frees per job otherwise sit in them until a large
+  // allocation (a message buffer) makes malloc_consolidate walk them all, the largest single
+  // symbol in perf on this node. Measured (A/B through GLIBC_TUNABLES=glibc.malloc.mxfast=0, two
+  // runs of bench/ros_throughput.sh): 8-15 % less optimizer CPU per generation, 1 to 8 workers.
+  mallopt(M_MXFAST, 0);
   // Progress lines must reach roslaunch's log as they are written, also when its output goes to
   // a file or a pipe (stdio would otherwise hold them in a 4 kB buffer until the node exits).
   std::setvbuf(stdout, nullptr, _IOLBF, 0);

@@ -154,45 +154,24 @@ void insert_1024_into_full_1024x8(benchmark::State& state) {
 }
 
 // (a') The same at depth 1 (MAP-Elites' container, as sferes2's grid): 1024 candidates into a full
-// 32 x 32 grid; the figure to read is ns_per_solution.
-void insert_1024_into_full_1024x1(benchmark::State& state) {
-  std::uint64_t next_id = 1;
-  GridContainer container = full_container(next_id, 1);
-  Rng candidate_rng(kSeedCandidates);
-  Rng container_rng(kSeedContainerRng);
-  std::size_t counts[4] = {0, 0, 0, 0};
-  double seconds = 0.0;
-  for (auto _ : state) {
-    std::vector<Slot> batch = make_candidates(kBatch, candidate_rng, next_id);
-    const auto t0 = Clock::now();
-    eqd::InsertSummary summary = container.insert(std::move(batch), container_rng);
-    const auto t1 = Clock::now();
-    state.SetIterationTime(seconds_between(t0, t1));
-    seconds += seconds_between(t0, t1);
-    benchmark::DoNotOptimize(summary.status.data());
-    for (eqd::InsertStatus s : summary.status) ++counts[static_cast<int>(s)];
-  }
-  report_status(state, counts[0], counts[1], counts[2], counts[3]);
-  state.counters["ns_per_solution"] =
-      1e9 * seconds / static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1) * kBatch);
-}
-
-// (a'') The same as the generation loop runs it: the grid hands back whoever it drops (rejected
-// candidates, evicted members) and the next candidates are built from them (ExtractQD's spare
-// individuals), so no individual is freed or allocated per solution. Timed: insert() with its
-// `dropped` output. The candidates are the same as (a')'s, value for value.
-void insert_1024_into_full_1024x1_recycled(benchmark::State& state) {
+// 32 x 32 grid; the figure to read is ns_per_solution. With `recycle`, as the generation loop runs
+// it: the grid hands back whoever it drops (rejected candidates, evicted members) and the next
+// candidates are built from them (ExtractQD's spare individuals), so no individual is freed or
+// allocated per solution; the candidates are the same, value for value. Timed: insert(),
+// including freeing the rejected candidates unless recycled.
+void insert_into_full_depth_one(benchmark::State& state, bool recycle) {
   std::uint64_t next_id = 1;
   GridContainer container = full_container(next_id, 1);
   Rng candidate_rng(kSeedCandidates);
   Rng container_rng(kSeedContainerRng);
   std::vector<Slot> spare;
+  std::vector<Slot>* dropped = recycle ? &spare : nullptr;
   std::size_t counts[4] = {0, 0, 0, 0};
   double seconds = 0.0;
   for (auto _ : state) {
-    std::vector<Slot> batch = make_candidates(kBatch, candidate_rng, next_id, &spare);
+    std::vector<Slot> batch = make_candidates(kBatch, candidate_rng, next_id, dropped);
     const auto t0 = Clock::now();
-    eqd::InsertSummary summary = container.insert(std::move(batch), container_rng, &spare);
+    eqd::InsertSummary summary = container.insert(std::move(batch), container_rng, dropped);
     const auto t1 = Clock::now();
     state.SetIterationTime(seconds_between(t0, t1));
     seconds += seconds_between(t0, t1);
@@ -203,6 +182,8 @@ void insert_1024_into_full_1024x1_recycled(benchmark::State& state) {
   state.counters["ns_per_solution"] =
       1e9 * seconds / static_cast<double>(std::max<benchmark::IterationCount>(state.iterations(), 1) * kBatch);
 }
+void insert_1024_into_full_1024x1(benchmark::State& state) { insert_into_full_depth_one(state, false); }
+void insert_1024_into_full_1024x1_recycled(benchmark::State& state) { insert_into_full_depth_one(state, true); }
 
 // (a) 1024 candidates into a freshly constructed empty grid (like generation 0). The empty
 // container and the candidates are built, and the previous filled container destroyed, untimed.

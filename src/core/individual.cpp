@@ -64,8 +64,12 @@ void Individual::reset(std::uint64_t id_, const Vector& genotype_, std::size_t d
   perturbation_sigma = 0.0;
 }
 
-double median_of(std::vector<double> values) {
-  if (values.empty()) return std::nan("");
+double median_of(const std::vector<double>& samples) {
+  // One or two values (most jobs): no copy; the same arithmetic as the general case below.
+  if (samples.size() == 1) return samples[0];
+  if (samples.size() == 2) return 0.5 * (std::min(samples[0], samples[1]) + std::max(samples[0], samples[1]));
+  if (samples.empty()) return std::nan("");
+  std::vector<double> values = samples;
   const std::size_t mid = values.size() / 2;
   std::nth_element(values.begin(), values.begin() + static_cast<long>(mid), values.end());
   const double upper = values[mid];
@@ -81,10 +85,7 @@ void Individual::recompute_estimates(FitnessEstimator estimator) {
   double sum = 0.0;
   for (double v : f) sum += v;
   estimates.fitness_mean = sum / static_cast<double>(n);
-  // One or two samples (most jobs): the median without median_of's copy, the same arithmetic.
-  estimates.fitness_median = n == 1   ? f[0]
-                             : n == 2 ? 0.5 * (std::min(f[0], f[1]) + std::max(f[0], f[1]))
-                                      : median_of(f);
+  estimates.fitness_median = median_of(f);
   estimates.fitness = estimator == FitnessEstimator::kMedian ? estimates.fitness_median : estimates.fitness_mean;
 
   const std::size_t dim = samples.descriptor_dimension();

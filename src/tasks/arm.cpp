@@ -80,8 +80,7 @@ class ArmWorker final : public TaskWorker {
       return r;
     }
     double fitness = 0.0;
-    const Bounds& bounds = task_.spec().genotype;
-    genes_ = genotype.cwiseMax(bounds.lower).cwiseMin(bounds.upper);  // into the worker's own buffer
+    task_.spec().genotype.clip_into(genotype, genes_);
     arm_kinematics(genes_, fitness, descriptor_);
     const Vector& descriptor = descriptor_;
     NoiseRng rng(noise_seed);

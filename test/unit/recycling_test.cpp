@@ -225,6 +225,11 @@ TEST(Recycling, ResetGivesTheIndividualTheConstructorBuilds) {
 }
 
 TEST(Recycling, MedianOfOneOrTwoSamplesIsMedianOf) {
+  // median_of's no-copy cases: the value itself, and the midpoint in either order.
+  EXPECT_EQ(median_of({0.3}), 0.3);
+  EXPECT_EQ(median_of({0.1, 0.7}), 0.5 * (0.1 + 0.7));
+  EXPECT_EQ(median_of({0.7, 0.1}), 0.5 * (0.1 + 0.7));
+  EXPECT_EQ(median_of({-2.5, -2.5}), -2.5);
   for (const std::vector<double>& f : std::vector<std::vector<double>>{{0.3}, {0.1, 0.7}, {0.7, 0.1}, {-2.5, -2.5}}) {
     Individual ind(1, Vector::Zero(1), 1, 8, 0, 0);
     for (double v : f) {

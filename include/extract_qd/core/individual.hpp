@@ -76,6 +76,6 @@ struct Individual {
   void recompute_estimates(FitnessEstimator estimator);
 };
 
-double median_of(std::vector<double> values);
+double median_of(const std::vector<double>& samples);
 
 }  // namespace eqd

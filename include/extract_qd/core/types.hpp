@@ -14,9 +14,15 @@ struct Bounds {
   Vector lower;
   Vector upper;
   std::size_t dimension() const { return static_cast<std::size_t>(lower.size()); }
-  Vector clip(const Vector& x) const { return x.cwiseMax(lower).cwiseMin(upper); }
+  // Into `out`'s own memory (no allocation once it has the size); `out` may be `x`.
+  void clip_into(const Vector& x, Vector& out) const { out = x.cwiseMax(lower).cwiseMin(upper); }
+  Vector clip(const Vector& x) const {
+    Vector out;
+    clip_into(x, out);
+    return out;
+  }
   Vector clip(Vector&& x) const {  // in place: no allocation
-    x = x.cwiseMax(lower).cwiseMin(upper);
+    clip_into(x, x);
     return std::move(x);
   }
 };

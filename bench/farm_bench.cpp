@@ -97,6 +97,7 @@ Figures run_once(const eqd::Experiment& e, const Setting& s) {
       f.worker_sign_s += seconds_since(t);
       inbox.push_back(std::move(b));
     }
+    run.recycle(std::move(requests));  // as the optimiser node does once it published them
     for (eqd::ResultBatch& b : inbox) {
       t = Clock::now();
       run.receive(std::move(b), now);

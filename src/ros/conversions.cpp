@@ -103,17 +103,32 @@ RequestBatch from_msg(const extract_qd::EvaluationRequest& msg) {
   return r;
 }
 
-extract_qd::EvaluationRequest to_msg(const RequestBatch& r) {
-  extract_qd::EvaluationRequest msg;
+void to_msg(const RequestBatch& r, extract_qd::EvaluationRequest& msg) {
   msg.run_id = r.run_id;
   msg.worker_id = r.worker;
   msg.batch_id = r.batch_id;
   msg.generation = r.generation;
   msg.task = r.task;
   msg.purpose = static_cast<std::uint8_t>(r.purpose);
-  msg.jobs.reserve(r.jobs.size());
-  for (const Job& j : r.jobs) msg.jobs.push_back(to_msg(j));
-  msg.signature = bytes(r.signature);
+  msg.jobs.resize(r.jobs.size());
+  for (std::size_t i = 0; i < r.jobs.size(); ++i) {
+    const Job& job = r.jobs[i];
+    extract_qd::EvaluationJob& m = msg.jobs[i];
+    m.id = job.id;
+    m.generation = job.generation;
+    m.genotype.assign(job.genotype.data(), job.genotype.data() + job.genotype.size());
+    m.samples = job.samples;
+    m.noise_seed = job.noise_seed;
+    m.perturbation_sigma = job.perturbation_sigma;
+    m.record_transitions = job.record_transitions;
+    m.noise_free = job.noise_free;
+  }
+  msg.signature.assign(r.signature.begin(), r.signature.end());
+}
+
+extract_qd::EvaluationRequest to_msg(const RequestBatch& r) {
+  extract_qd::EvaluationRequest msg;
+  to_msg(r, msg);
   return msg;
 }
 

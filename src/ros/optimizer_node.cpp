@@ -149,9 +149,18 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   if (image_every_ > 0) image_pub_ = nh_.advertise<sensor_msgs::Image>("archive_image", 4, /*latch=*/true);
   refusals_pub_ = nh_.advertise<extract_qd::WorkerRefusal>("worker_refusals", 100);
 
-  ros::SubscribeOptions results_opts = ros::SubscribeOptions::create<extract_qd::EvaluationResults>(
-      "evaluation_results", 1000, boost::bind(&OptimizerNode::on_results, this, boost::placeholders::_1),
-      ros::VoidPtr(), &work_queue_);
+  // A non-const callback (what SubscribeOptions::init<P> sets up; its overload for const
+  // messages would be chosen by name here).
+  using Results = extract_qd::EvaluationResults;
+  ros::SubscribeOptions results_opts;
+  results_opts.topic = "evaluation_results";
+  results_opts.queue_size = 1000;
+  results_opts.md5sum = ros::message_traits::md5sum<Results>();
+  results_opts.datatype = ros::message_traits::datatype<Results>();
+  results_opts.helper = boost::make_shared<ros::SubscriptionCallbackHelperT<const Results::Ptr&>>(
+      boost::function<void(const Results::Ptr&)>(
+          boost::bind(&OptimizerNode::on_results, this, boost::placeholders::_1)));
+  results_opts.callback_queue = &work_queue_;
   results_opts.transport_hints = ros::TransportHints().tcpNoDelay();
   results_sub_ = nh_.subscribe(results_opts);
   ros::SubscribeOptions status_opts = ros::SubscribeOptions::create<extract_qd::WorkerStatus>(
@@ -238,11 +247,13 @@ void OptimizerNode::on_worker_status(const extract_qd::WorkerStatus::ConstPtr& m
   }
 }
 
-void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& msg) {
+void OptimizerNode::on_results(const extract_qd::EvaluationResults::Ptr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   record("evaluation_results", *msg);  // everything received, valid or not: replay validates it again
   const double begin = now();
-  run_->receive(conv::from_msg(*msg), begin);
+  // Our own copy (roscpp copies a non-const message only for a second callback): its samples
+  // move into the run instead of being copied.
+  run_->receive(conv::from_msg(std::move(*msg)), begin);
   record_decisions();
   busy_s_ += now() - begin;
   changed_.notify_all();  // a correction may have finished
@@ -272,8 +283,9 @@ void OptimizerNode::publish(std::vector<RequestBatch> requests) {
   // Without a monitor the copy is not published at all, so it costs no serialisation whatever
   // roscpp does with a topic nobody hears.
   const bool monitored = requests_pub_.getNumSubscribers() > 0;
+  extract_qd::EvaluationRequest& msg = request_msg_;
   for (RequestBatch& r : requests) {
-    const extract_qd::EvaluationRequest msg = conv::to_msg(r);
+    conv::to_msg(r, msg);
     const auto it = worker_pubs_.find(r.worker);
     if (it != worker_pubs_.end()) {
       it->second.publish(msg);
@@ -284,6 +296,7 @@ void OptimizerNode::publish(std::vector<RequestBatch> requests) {
     if (monitored) requests_pub_.publish(msg);
     record("evaluation_requests", msg);
   }
+  run_->recycle(std::move(requests));
 }
 
 void OptimizerNode::record_decisions() {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <unordered_set>
 
 #include "distributed_run_internal.hpp"
 
@@ -94,44 +93,61 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
   }
   const bool on_time = !sb.late;
   WorkerRecord& worker = health_.record(b.worker);
-  std::unordered_set<std::uint64_t> in_batch(sb.job_ids.begin(), sb.job_ids.end());
-  std::unordered_set<std::uint64_t> seen;
+  const std::uint32_t worker_index = worker_id(b.worker);
+  // The batch's jobs carry `mark` until answered in this message, then `mark + 1`; jobs no longer
+  // in the ledger (rare) are looked up in the batch and remembered in `stale_seen`.
+  const std::uint64_t mark = next_mark();
+  std::vector<std::uint64_t> stale_seen;
   std::map<std::string, std::size_t> by_reason;
   std::size_t shown = 0;
   bool malformed = false;
   bool any_failed = false;
   for (std::uint64_t id : sb.job_ids) {
-    const auto e = entries_.find(id);
-    if (e != entries_.end()) e->second->holders.erase(b.worker);
+    if (Entry* e = entry_of(id)) {
+      remove_from(e->holders, worker_index);
+      e->mark = mark;
+    }
   }
   for (ReceivedResult& rr : b.results) {
     const std::uint64_t id = rr.result.job_id;
-    const std::string job = "job " + std::to_string(id);
-    if (!in_batch.count(id)) {
-      reject(report, b.worker, "not_in_batch", job + " was not sent in " + batch_name, by_reason, shown);
+    Entry* found = entry_of(id);
+    const bool in_batch = found ? (found->mark == mark || found->mark == mark + 1)
+                                : std::find(sb.job_ids.begin(), sb.job_ids.end(), id) != sb.job_ids.end();
+    if (!in_batch) {
+      reject(report, b.worker, "not_in_batch", "job " + std::to_string(id) + " was not sent in " + batch_name,
+             by_reason, shown);
       malformed = true;
       continue;
     }
-    if (!seen.insert(id).second) {
-      reject(report, b.worker, "duplicate", job + " is answered twice in " + batch_name, by_reason, shown);
+    const bool repeated = found ? found->mark == mark + 1
+                                : std::find(stale_seen.begin(), stale_seen.end(), id) != stale_seen.end();
+    if (repeated) {
+      reject(report, b.worker, "duplicate", "job " + std::to_string(id) + " is answered twice in " + batch_name,
+             by_reason, shown);
       malformed = true;
       continue;
+    }
+    if (found) {
+      found->mark = mark + 1;
+    } else {
+      stale_seen.push_back(id);
     }
     if (rr.status != kResultOk && rr.status != kResultFailed) {
-      reject(report, b.worker, "bad_status", job + " has unknown status " + std::to_string(rr.status), by_reason,
-             shown);
+      reject(report, b.worker, "bad_status",
+             "job " + std::to_string(id) + " has unknown status " + std::to_string(rr.status), by_reason, shown);
       malformed = true;
       continue;
     }
     rr.result.ok = rr.status == kResultOk;
-    const auto found = entries_.find(id);
-    if (found == entries_.end()) {
-      reject(report, b.worker, "stale", job + " has settled and its round closed", by_reason, shown);
+    if (!found) {
+      reject(report, b.worker, "stale", "job " + std::to_string(id) + " has settled and its round closed", by_reason,
+             shown);
       continue;
     }
-    Entry& e = *found->second;
-    if (e.answered_by(b.worker)) {
-      reject(report, b.worker, "duplicate", job + " was answered by " + b.worker + " already", by_reason, shown);
+    Entry& e = *found;
+    if (e.answered_by(worker_index)) {
+      reject(report, b.worker, "duplicate", "job " + std::to_string(id) + " was answered by " + b.worker + " already",
+             by_reason, shown);
       continue;
     }
     const std::string why = check_contents(e, rr.result);
@@ -148,7 +164,7 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
     ++worker.results_accepted;
     if (rr.result.ok) ++worker.ok_answers;
     ++report.accepted;
-    add_answer(e, Answer{b.worker, std::move(rr.result)}, now);
+    add_answer(e, Answer{worker_index, std::move(rr.result)}, now);
   }
   worker.results_rejected += report.rejected;
   if (report.rejected > shown) {
@@ -172,12 +188,12 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
   // Jobs of the batch this worker left without a valid answer: send them again now (to another
   // worker when there is one); copies are re-decided by the ledger.
   for (std::uint64_t id : sb.job_ids) {
-    const auto e = entries_.find(id);
-    if (e == entries_.end() || e->second->settled) continue;
-    if (sb.purpose == BatchPurpose::kWork && e->second->answers.empty() && e->second->holders.empty()) {
+    Entry* e = entry_of(id);
+    if (!e || e->settled) continue;
+    if (sb.purpose == BatchPurpose::kWork && e->answers.empty() && e->holders.empty()) {
       if (mode_ == Mode::kLive) dispatcher_.resend(id, b.worker);
     } else {
-      evaluate(*e->second, now);
+      evaluate(*e, now);
     }
   }
   flush(now);
@@ -245,10 +261,11 @@ void DistributedRun::record_sent(const RequestBatch& r) {
   SentBatch sb;
   sb.worker = r.worker;
   sb.purpose = r.purpose;
+  const std::uint32_t worker = worker_id(r.worker);
   for (const Job* j : jobs) {
     const Job* mine = algorithm_->find_job(j->id);
-    const auto e = entries_.find(j->id);
-    if (!mine || e == entries_.end())
+    Entry* e = entry_of(j->id);
+    if (!mine || !e)
       throw std::runtime_error(
           "batch " + std::to_string(r.batch_id) + " sends job " + std::to_string(j->id) +
           ", which the replayed run does not have open (the bag does not match its configuration)");
@@ -261,8 +278,8 @@ void DistributedRun::record_sent(const RequestBatch& r) {
       throw std::runtime_error("job " + std::to_string(j->id) +
                                " differs from the recorded request: the bag does not match its configuration");
     if (r.purpose != BatchPurpose::kProbe) {
-      e->second->holders.insert(r.worker);
-      e->second->asked.insert(r.worker);
+      add_to(e->holders, worker);
+      add_to(e->asked, worker);
     }
     sb.job_ids.push_back(j->id);
   }

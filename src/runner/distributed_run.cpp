@@ -260,23 +260,61 @@ bool DistributedRun::round_open() const {
   return false;
 }
 
+DistributedRun::Entry* DistributedRun::entry_of(std::uint64_t job_id) {
+  for (const auto& g : groups_)
+    if (Entry* e = g->find(job_id)) return e;
+  return nullptr;
+}
+
+const DistributedRun::Entry* DistributedRun::entry_of(std::uint64_t job_id) const {
+  return const_cast<DistributedRun*>(this)->entry_of(job_id);
+}
+
+std::unique_ptr<DistributedRun::Group> DistributedRun::new_group(bool round, std::uint64_t first_id,
+                                                                 std::size_t jobs) {
+  std::unique_ptr<Group> g;
+  if (spare_groups_.empty()) {
+    g = std::make_unique<Group>();
+  } else {
+    g = std::move(spare_groups_.back());
+    spare_groups_.pop_back();
+  }
+  g->round = round;
+  g->correction.reset();
+  g->first_id = first_id;
+  g->entries.resize(jobs);
+  g->unsettled = jobs;
+  for (std::size_t i = 0; i < jobs; ++i) g->entries[i].reset(first_id + i, g.get(), i, audited(first_id + i));
+  return g;
+}
+
+std::uint32_t DistributedRun::worker_id(const std::string& worker) {
+  const auto [it, fresh] = worker_ids_.emplace(worker, static_cast<std::uint32_t>(worker_names_.size()));
+  if (fresh) {
+    worker_names_.push_back(worker);
+    applied_unverified_.push_back(0);
+  }
+  return it->second;
+}
+
+bool DistributedRun::worker_has_ok_answers(std::uint32_t id) const {
+  const WorkerRecord* r = health_.find(worker_names_[id]);
+  return r && r->ok_answers > 0;
+}
+
 void DistributedRun::open_round() {
   const std::vector<Job>* jobs = nullptr;
   timed([&] { jobs = &algorithm_->ask(); });
-  auto group = std::make_unique<Group>();
-  group->round = true;
+  const std::uint64_t first = jobs->empty() ? 0 : jobs->front().id;
   std::vector<std::uint64_t> ids;
-  for (const Job& job : *jobs) {
-    auto e = std::make_unique<Entry>();
-    e->job_id = job.id;
-    e->group = group.get();
-    e->audited = audited(job.id);
-    group->job_ids.push_back(job.id);
-    ids.push_back(job.id);
-    entries_[job.id] = std::move(e);
+  ids.reserve(jobs->size());
+  for (std::size_t i = 0; i < jobs->size(); ++i) {
+    if ((*jobs)[i].id != first + i)
+      throw std::logic_error("the algorithm asked for jobs with non-consecutive ids (job " +
+                             std::to_string((*jobs)[i].id) + " after " + std::to_string(first + i - 1) + ")");
+    ids.push_back(first + i);
   }
-  group->unsettled = ids.size();
-  groups_.push_back(std::move(group));
+  groups_.push_back(new_group(true, first, jobs->size()));
   if (mode_ == Mode::kLive) dispatcher_.submit(ids);
 }
 
@@ -289,22 +327,14 @@ std::shared_ptr<const DistributedRun::Correction> DistributedRun::start_correcti
   c->entries = top_layer_entries(algorithm_->container());
   c->jobs = corrected_archive_jobs(algorithm_->container(), c->reevaluations, experiment_.run.seed);
   for (Job& job : c->jobs) job.noise_free = noise_free;
-  auto group = std::make_unique<Group>();
-  group->round = false;
-  group->correction = c;
   std::vector<std::uint64_t> ids;
   for (std::size_t i = 0; i < c->jobs.size(); ++i) {
     c->jobs[i].id = correction_job_id(c->tag, i);
-    auto e = std::make_unique<Entry>();
-    e->job_id = c->jobs[i].id;
-    e->group = group.get();
-    e->index = i;
-    group->job_ids.push_back(e->job_id);
-    ids.push_back(e->job_id);
-    entries_[e->job_id] = std::move(e);
+    ids.push_back(c->jobs[i].id);
   }
+  std::unique_ptr<Group> group = new_group(false, correction_job_id(c->tag, 0), ids.size());
+  group->correction = c;
   c->results.resize(c->jobs.size());
-  group->unsettled = ids.size();
   c->finished = ids.empty();
   corrections_.push_back(c);
   if (!ids.empty()) {
@@ -335,6 +365,12 @@ std::vector<FarmDecision> DistributedRun::take_decisions() {
   return out;
 }
 
+void DistributedRun::recycle(std::vector<RequestBatch>&& published) {
+  for (RequestBatch& r : published)
+    if (spare_requests_.size() < 64) spare_requests_.push_back(std::move(r));
+  published.clear();
+}
+
 std::vector<RequestBatch> DistributedRun::publish(const std::vector<Assignment>& assignments, double now,
                                                   BatchPurpose purpose) {
   std::vector<RequestBatch> out;
@@ -342,6 +378,12 @@ std::vector<RequestBatch> DistributedRun::publish(const std::vector<Assignment>&
     const BatchPurpose p =
         purpose == BatchPurpose::kProbe ? purpose : (a.copy ? BatchPurpose::kCopy : BatchPurpose::kWork);
     RequestBatch r;
+    if (!spare_requests_.empty()) {
+      r = std::move(spare_requests_.back());
+      spare_requests_.pop_back();
+    }
+    std::size_t jobs = 0;  // jobs filled in r (its earlier ones are overwritten in place)
+    r.signature.clear();
     r.run_id = run_id_;
     r.worker = a.worker;
     r.batch_id = a.batch_id;
@@ -352,26 +394,34 @@ std::vector<RequestBatch> DistributedRun::publish(const std::vector<Assignment>&
     sb.worker = a.worker;
     sb.sent = now;
     sb.purpose = p;
-    std::set<std::uint64_t> in_batch;
+    const std::uint32_t worker = worker_id(a.worker);
+    const std::uint64_t mark = next_mark();
     for (std::uint64_t id : a.job_ids) {
-      if (!in_batch.insert(id).second) continue;  // never the same job twice in one batch
+      Entry* e = entry_of(id);
+      if (!e || e->mark == mark) continue;  // never the same job twice in one batch
+      e->mark = mark;
       const Job* job = job_of(id);
-      const auto it = entries_.find(id);
-      if (it != entries_.end() && p == BatchPurpose::kCopy && it->second->queued_copies > 0) {
-        --it->second->queued_copies;
-        ++it->second->copies_sent;
+      if (p == BatchPurpose::kCopy && e->queued_copies > 0) {
+        --e->queued_copies;
+        ++e->copies_sent;
       }
-      if (!job || it == entries_.end()) continue;
+      if (!job) continue;
       if (p != BatchPurpose::kProbe) {
-        it->second->holders.insert(a.worker);
-        it->second->asked.insert(a.worker);
+        add_to(e->holders, worker);
+        add_to(e->asked, worker);
       }
       if (p != BatchPurpose::kWork) counters_.copy_evaluations += job->samples;
-      r.jobs.push_back(*job);
+      if (jobs < r.jobs.size()) {
+        r.jobs[jobs] = *job;
+      } else {
+        r.jobs.push_back(*job);
+      }
+      ++jobs;
       sb.job_ids.push_back(id);
       sb.samples += job->samples;
       if (p == BatchPurpose::kProbe) sb.probe_jobs.push_back(*job);
     }
+    r.jobs.resize(jobs);
     highest_batch_ = std::max(highest_batch_, a.batch_id);
     if (r.jobs.empty()) {
       dispatcher_.answered(a.batch_id);
@@ -422,10 +472,9 @@ void DistributedRun::handle_late(double now) {
     if (it == batches_.end() || it->second.answered) continue;
     SentBatch& b = it->second;
     b.late = true;
-    for (std::uint64_t id : b.job_ids) {
-      const auto e = entries_.find(id);
-      if (e != entries_.end()) e->second->holders.erase(b.worker);
-    }
+    const std::uint32_t worker = worker_id(b.worker);
+    for (std::uint64_t id : b.job_ids)
+      if (Entry* e = entry_of(id)) remove_from(e->holders, worker);
     if (!lb.worker_dead) {
       ++health_.record(b.worker).late;
       ++counters_.late_batches;
@@ -439,18 +488,17 @@ void DistributedRun::handle_late(double now) {
     }
     // A job that has answers already needs copies, not the primary resend the dispatcher makes.
     for (std::uint64_t id : lb.job_ids) {
-      const auto e = entries_.find(id);
-      if (e != entries_.end() && (b.purpose == BatchPurpose::kCopy || !e->second->answers.empty()))
-        evaluate(*e->second, now);
+      Entry* e = entry_of(id);
+      if (e && (b.purpose == BatchPurpose::kCopy || !e->answers.empty())) evaluate(*e, now);
     }
   }
 }
 
 void DistributedRun::handle_exhausted(double) {
   for (std::uint64_t id : dispatcher_.take_exhausted()) {
-    const auto it = entries_.find(id);
-    if (it == entries_.end() || it->second->settled) continue;
-    Entry& e = *it->second;
+    Entry* found = entry_of(id);
+    if (!found || found->settled) continue;
+    Entry& e = *found;
     e.primary_exhausted = true;
     if (!e.holders.empty()) {  // a copy is still out: its answer decides
       dispatcher_.reopen(id);
@@ -470,12 +518,12 @@ std::vector<RequestBatch> DistributedRun::send_probes(double now) {
   for (const std::string& w : health_.in_state(WorkerState::kQuarantined)) {
     if (!std::binary_search(live.begin(), live.end(), w) || !health_.probe_due(w, now)) continue;
     // One job other workers hold: the probe costs the run nothing, its answer counts for nothing.
+    const std::uint32_t id = worker_id(w);
     const Entry* pick = nullptr;
     for (const auto& g : groups_) {
-      for (std::uint64_t id : g->job_ids) {
-        const auto e = entries_.find(id);
-        if (e != entries_.end() && !e->second->settled && !e->second->holders.empty() && !e->second->holders.count(w)) {
-          pick = e->second.get();
+      for (const Entry& e : g->entries) {
+        if (!e.settled && !e.holders.empty() && !contains(e.holders, id)) {
+          pick = &e;
           break;
         }
       }
@@ -540,26 +588,22 @@ std::vector<RequestBatch> DistributedRun::step(double now) {
   for (const RequestBatch& r : sent) {
     if (r.purpose != BatchPurpose::kWork) continue;
     for (const Job& j : r.jobs) {
-      const auto e = entries_.find(j.id);
-      if (e == entries_.end() || !e->second->audited) continue;
-      request_copies(*e->second, now);
-      copies = copies || e->second->queued_copies > 0;
+      Entry* e = entry_of(j.id);
+      if (!e || !e->audited) continue;
+      request_copies(*e, now);
+      copies = copies || e->queued_copies > 0;
     }
   }
-  for (std::uint64_t id : copy_retry_) {
-    const auto e = entries_.find(id);
-    if (e != entries_.end()) evaluate(*e->second, now);
-  }
+  for (std::uint64_t id : copy_retry_)
+    if (Entry* e = entry_of(id)) evaluate(*e, now);
   copy_retry_.clear();
   // A sweep twice a second: every unsettled job with answers but nothing out for it gets the copy
   // it needs (a safety net under the event-driven requests above).
   if (now - last_sweep_ >= 0.5) {
     last_sweep_ = now;
     for (const auto& g : groups_)
-      for (std::uint64_t id : g->job_ids) {
-        Entry& e = *entries_.at(id);
+      for (Entry& e : g->entries)
         if (!e.settled && e.holders.empty() && e.queued_copies == 0) evaluate(e, now);
-      }
   }
   if (copies || dispatcher_.queued() > 0) {
     std::vector<RequestBatch> more = publish(dispatcher_.poll(now, eligible, fallback), now, BatchPurpose::kWork);

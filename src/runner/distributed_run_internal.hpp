@@ -1,7 +1,7 @@
 #pragma once
 // DistributedRun's private bookkeeping, shared by its three source files.
+#include <algorithm>
 #include <limits>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -26,36 +26,81 @@ struct DistributedRun::Correction {
   bool noise_free = false;  // one noise-free sample per elite (evaluators' ground truth)
 };
 
-struct DistributedRun::Group {
-  bool round = true;                       // an algorithm round, else a correction
-  std::shared_ptr<Correction> correction;  // corrections only
-  std::vector<std::uint64_t> job_ids;      // ascending
-  std::size_t unsettled = 0;
+// A worker's name is interned once: the ledger files answers and holders by index, so a job's
+// bookkeeping costs no string copies or comparisons.
+using WorkerId = std::uint32_t;
+
+struct DistributedRun::Answer {
+  WorkerId worker = 0;
+  EvaluationResult result;
+  bool judged = false;  // the worker was told off already
 };
+
+// Worker indices a job is held by or was asked of: a handful at most, so a plain vector.
+inline bool contains(const std::vector<WorkerId>& set, WorkerId w) {
+  return std::find(set.begin(), set.end(), w) != set.end();
+}
+inline void add_to(std::vector<WorkerId>& set, WorkerId w) {
+  if (!contains(set, w)) set.push_back(w);
+}
+inline void remove_from(std::vector<WorkerId>& set, WorkerId w) {
+  const auto it = std::find(set.begin(), set.end(), w);
+  if (it != set.end()) set.erase(it);
+}
 
 struct DistributedRun::Entry {
   static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
   std::uint64_t job_id = 0;
   Group* group = nullptr;
-  std::size_t index = 0;  // position in a correction's jobs
+  std::size_t index = 0;  // position in its group (a correction's jobs)
   bool audited = false;
   std::vector<Answer> answers;  // valid answers, one per worker, in arrival order
-  std::vector<bool> judged;     // aligned: the worker was told off already
   bool settled = false;
   bool failed = false;  // settled as a failure with no answer behind it
   std::string failure;
-  std::size_t value = kNone;      // the settling answer
-  std::set<std::string> holders;  // workers with an open batch holding the job
-  std::set<std::string> asked;    // every worker it was sent to (copies go elsewhere)
+  std::size_t value = kNone;         // the settling answer
+  std::vector<WorkerId> holders;     // workers with an open batch holding the job
+  std::vector<WorkerId> asked;       // every worker it was sent to (copies go elsewhere)
   std::size_t queued_copies = 0;
   std::size_t copies_sent = 0;
   bool primary_exhausted = false;
   bool conflict = false;
   double conflict_since = 0.0;  // when its answers first disagreed
-  bool answered_by(const std::string& worker) const {
+  std::uint64_t mark = 0;       // a stamp of the batch being sent or received (see next_mark)
+  // A fresh ledger line that keeps the buffers of its previous use (a group is recycled).
+  void reset(std::uint64_t id, Group* owner, std::size_t position, bool is_audited) {
+    job_id = id;
+    group = owner;
+    index = position;
+    audited = is_audited;
+    answers.clear();
+    settled = failed = primary_exhausted = conflict = false;
+    failure.clear();
+    value = kNone;
+    holders.clear();
+    asked.clear();
+    queued_copies = copies_sent = 0;
+    conflict_since = 0.0;
+    mark = 0;
+  }
+  bool answered_by(WorkerId worker) const {
     for (const Answer& a : answers)
       if (a.worker == worker) return true;
     return false;
+  }
+};
+
+// An algorithm round or a correction: its jobs have consecutive ids, so the ledger is one vector
+// indexed by id (no per-job node, no hash).
+struct DistributedRun::Group {
+  bool round = true;                       // an algorithm round, else a correction
+  std::shared_ptr<Correction> correction;  // corrections only
+  std::uint64_t first_id = 0;
+  std::vector<Entry> entries;  // job ids first_id, first_id + 1, ... in order
+  std::size_t unsettled = 0;
+  Entry* find(std::uint64_t id) {
+    const std::uint64_t offset = id - first_id;  // wraps for ids below first_id
+    return offset < entries.size() ? &entries[offset] : nullptr;
   }
 };
 

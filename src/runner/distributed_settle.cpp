@@ -59,7 +59,6 @@ std::size_t DistributedRun::need(const Entry& e, bool value_ok, std::size_t clas
 
 void DistributedRun::add_answer(Entry& e, Answer answer, double now) {
   e.answers.push_back(std::move(answer));
-  e.judged.push_back(false);
   evaluate(e, now);
 }
 
@@ -103,9 +102,9 @@ void DistributedRun::waive(Entry& e, const std::string& why) {
 }
 
 void DistributedRun::apply(const FarmDecision& d) {
-  const auto it = entries_.find(d.job_id);
-  if (it == entries_.end() || it->second->settled) return;
-  Entry& e = *it->second;
+  Entry* found = entry_of(d.job_id);
+  if (!found || found->settled) return;
+  Entry& e = *found;
   if (d.kind == FarmDecision::Kind::kGiveUp || e.answers.empty()) {
     settle_failed(e, d.reason);
   } else {
@@ -133,6 +132,19 @@ void DistributedRun::apply(const FarmDecision& d) {
 }
 
 void DistributedRun::evaluate(Entry& e, double now) {
+  if (e.answers.size() == 1) {
+    // One answer, one class (the common case, without the classification's buffers): it settles
+    // when it alone is support enough and credible.
+    const Answer& a = e.answers.front();
+    const bool credible = a.result.ok || worker_has_ok_answers(a.worker);
+    if (credible && need(e, a.result.ok, 1) <= 1) {
+      if (!e.settled || e.failed || e.value != 0) settle(e, 0);
+    } else {
+      if (e.settled && !e.failed) unsettle(e);
+      request_copies(e, now);
+    }
+    return;
+  }
   std::vector<std::size_t> rep, klass, support;
   classify(e.answers, rep, klass, support);
   const std::size_t k = rep.size();
@@ -141,7 +153,7 @@ void DistributedRun::evaluate(Entry& e, double now) {
     e.conflict_since = now;
     ++counters_.audit_mismatches;
     std::string who;
-    for (std::size_t c = 0; c < k; ++c) who += (c ? " vs " : "") + e.answers[rep[c]].worker;
+    for (std::size_t c = 0; c < k; ++c) who += (c ? " vs " : "") + worker_name(e.answers[rep[c]].worker);
     log(LogLevel::kWarn, "answers for job " + std::to_string(e.job_id) + " disagree (" + who + ")" +
                              (mode_ == Mode::kLive ? "; another worker settles it" : ""));
   }
@@ -157,20 +169,20 @@ void DistributedRun::evaluate(Entry& e, double now) {
   if (!e.settled || e.failed || klass[e.value] != chosen) settle(e, rep[chosen]);
   const bool value_ok = e.answers[rep[chosen]].result.ok;
   for (std::size_t i = 0; i < e.answers.size(); ++i) {
-    if (klass[i] == chosen || e.judged[i]) continue;
-    e.judged[i] = true;
-    const std::string& w = e.answers[i].worker;
+    if (klass[i] == chosen || e.answers[i].judged) continue;
+    e.answers[i].judged = true;
+    const std::string& w = worker_name(e.answers[i].worker);
     const std::string job = "job " + std::to_string(e.job_id);
     if (value_ok && !e.answers[i].result.ok) {
       ++health_.record(w).false_failures;
       health_.fault(w,
                     "reported " + job + " as failed (" + e.answers[i].result.error + ") but " +
-                        e.answers[rep[chosen]].worker + " evaluated it",
+                        worker_name(e.answers[rep[chosen]].worker) + " evaluated it",
                     now);
     } else if (support[chosen] >= 2) {
       std::string majority;
       for (std::size_t j = 0; j < e.answers.size(); ++j)
-        if (klass[j] == chosen) majority += (majority.empty() ? "" : " and ") + e.answers[j].worker;
+        if (klass[j] == chosen) majority += (majority.empty() ? "" : " and ") + worker_name(e.answers[j].worker);
       pending_bans_.push_back(
           {w, std::string("its answer to ") + job +
                   (value_ok ? " differs from the bit-identical samples of " : " contradicts the failure seen by ") +
@@ -184,10 +196,8 @@ std::vector<std::size_t> DistributedRun::credible_support(const Entry& e, const 
   // A failure is confirmed only by workers that have shown they can evaluate (an OK answer):
   // two broken workers that fail everything must not confirm each other.
   std::vector<std::size_t> credible(classes, 0);
-  for (std::size_t i = 0; i < e.answers.size(); ++i) {
-    const WorkerRecord* r = health_.find(e.answers[i].worker);
-    if (e.answers[i].result.ok || (r && r->ok_answers > 0)) ++credible[klass[i]];
-  }
+  for (std::size_t i = 0; i < e.answers.size(); ++i)
+    if (e.answers[i].result.ok || worker_has_ok_answers(e.answers[i].worker)) ++credible[klass[i]];
   return credible;
 }
 
@@ -212,6 +222,10 @@ void DistributedRun::request_copies(Entry& e, double now) {
     }
     if (!e.audited || e.holders.empty()) return;
     wanted = e.holders.size() + e.queued_copies >= 2 ? 0 : 1;
+  } else if (e.answers.size() == 1) {  // one class, as in evaluate()
+    const Answer& a = e.answers.front();
+    const std::size_t credible = a.result.ok || worker_has_ok_answers(a.worker) ? 1 : 0;
+    wanted = need(e, a.result.ok, 1) > credible + e.holders.size() + e.queued_copies ? 1 : 0;
   } else {
     std::vector<std::size_t> rep, klass, support;
     classify(e.answers, rep, klass, support);
@@ -232,8 +246,9 @@ void DistributedRun::request_copies(Entry& e, double now) {
     return;
   }
   // Distinct answers matter, not distinct sends: a worker whose answer was lost may be asked again.
-  std::vector<std::string> avoid(e.holders.begin(), e.holders.end());
-  for (const Answer& a : e.answers) avoid.push_back(a.worker);
+  std::vector<std::string> avoid;
+  for (std::uint32_t w : e.holders) avoid.push_back(worker_name(w));
+  for (const Answer& a : e.answers) avoid.push_back(worker_name(a.worker));
   for (const std::string& w : health_.in_state(WorkerState::kBanned)) avoid.push_back(w);
   if (!dispatcher_.outstanding(e.job_id)) dispatcher_.reopen(e.job_id);  // e.g. its primary sends ran out
   dispatcher_.submit_copy(e.job_id, avoid);
@@ -243,9 +258,9 @@ void DistributedRun::request_copies(Entry& e, double now) {
 void DistributedRun::handle_unplaced(double now) {
   const std::vector<std::string> live = dispatcher_.live_workers(now);
   for (std::uint64_t id : dispatcher_.take_unplaced_copies()) {
-    const auto it = entries_.find(id);
-    if (it == entries_.end()) continue;
-    Entry& e = *it->second;
+    Entry* found = entry_of(id);
+    if (!found) continue;
+    Entry& e = *found;
     if (e.queued_copies > 0) --e.queued_copies;
     // Not answered yet, or still out with a worker: those answers decide first (a copy is asked
     // for again after them).
@@ -253,8 +268,10 @@ void DistributedRun::handle_unplaced(double now) {
     // Wait for any live worker that has not seen the job (backing off, or quarantined: it takes
     // copies); with none at all, decide now.
     bool worth_waiting = false;
-    for (const std::string& w : live)
-      if (!health_.banned(w) && !e.holders.count(w) && !e.answered_by(w)) worth_waiting = true;
+    for (const std::string& w : live) {
+      const std::uint32_t id = worker_id(w);
+      if (!health_.banned(w) && !contains(e.holders, id) && !e.answered_by(id)) worth_waiting = true;
+    }
     if (worth_waiting) {
       copy_retry_.insert(id);
     } else if (disagreement_pending(e, now)) {
@@ -276,16 +293,18 @@ void DistributedRun::ban(const std::string& worker, const std::string& why, doub
   health_.ban(worker, why);
   std::size_t discarded = 0, resent = 0;
   std::vector<Entry*> touched;
-  for (auto& [id, e] : entries_) {
-    e->holders.erase(worker);
-    for (std::size_t i = 0; i < e->answers.size(); ++i) {
-      if (e->answers[i].worker != worker) continue;
-      e->answers.erase(e->answers.begin() + static_cast<long>(i));
-      e->judged.erase(e->judged.begin() + static_cast<long>(i));
-      ++discarded;
-      if (!e->failed) unsettle(*e);
-      touched.push_back(e.get());
-      break;
+  const std::uint32_t banned = worker_id(worker);
+  for (const auto& g : groups_) {
+    for (Entry& e : g->entries) {
+      remove_from(e.holders, banned);
+      for (std::size_t i = 0; i < e.answers.size(); ++i) {
+        if (e.answers[i].worker != banned) continue;
+        e.answers.erase(e.answers.begin() + static_cast<long>(i));
+        ++discarded;
+        if (!e.failed) unsettle(e);
+        touched.push_back(&e);
+        break;
+      }
     }
   }
   for (Entry* e : touched) {
@@ -296,8 +315,7 @@ void DistributedRun::ban(const std::string& worker, const std::string& why, doub
       evaluate(*e, now);
     }
   }
-  const auto applied = applied_unverified_.find(worker);
-  const std::uint64_t earlier = applied == applied_unverified_.end() ? 0 : applied->second;
+  const std::uint64_t earlier = applied_unverified_[banned];
   log(LogLevel::kWarn,
       "banned worker " + worker + ": " + why + ". Its " + std::to_string(discarded) +
           " answers in open rounds are discarded (" + std::to_string(resent) + " jobs sent again); " +
@@ -310,16 +328,16 @@ std::string DistributedRun::describe_unsettled(std::size_t limit) const {
   std::string out;
   std::size_t n = 0;
   for (const auto& g : groups_) {
-    for (std::uint64_t id : g->job_ids) {
-      const Entry& e = *entries_.at(id);
+    for (const Entry& e : g->entries) {
       if (e.settled) continue;
       if (++n > limit) continue;
+      const std::uint64_t id = e.job_id;
       out += "job " + std::to_string(id) + (e.audited ? " (audited)" : "") + ": answers";
-      for (const Answer& a : e.answers) out += " " + a.worker + (a.result.ok ? "=ok" : "=failed");
+      for (const Answer& a : e.answers) out += " " + worker_name(a.worker) + (a.result.ok ? "=ok" : "=failed");
       out += "; held by";
-      for (const std::string& w : e.holders) out += " " + w;
+      for (std::uint32_t w : e.holders) out += " " + worker_name(w);
       out += "; asked";
-      for (const std::string& w : e.asked) out += " " + w;
+      for (std::uint32_t w : e.asked) out += " " + worker_name(w);
       out += "; copies queued " + std::to_string(e.queued_copies) + ", sent " + std::to_string(e.copies_sent) +
              (dispatcher_.outstanding(id) ? "; outstanding" : "; NOT outstanding") + "\n";
     }
@@ -337,7 +355,10 @@ void DistributedRun::flush(double now) {
   for (std::size_t g = 0; g < groups_.size();) {
     if (groups_[g]->unsettled == 0) {
       finish_group(*groups_[g], now);
+      std::unique_ptr<Group> finished = std::move(groups_[g]);
       groups_.erase(groups_.begin() + static_cast<long>(g));
+      close_batches();
+      if (spare_groups_.size() < 2) spare_groups_.push_back(std::move(finished));
     } else {
       ++g;
     }
@@ -346,12 +367,11 @@ void DistributedRun::flush(double now) {
 
 void DistributedRun::finish_group(Group& g, double) {
   std::vector<EvaluationResult> results;
-  results.reserve(g.job_ids.size());
-  for (std::uint64_t id : g.job_ids) {
-    Entry& e = *entries_.at(id);
+  results.reserve(g.entries.size());
+  for (Entry& e : g.entries) {
     EvaluationResult r;
     if (e.failed) {
-      r.job_id = id;
+      r.job_id = e.job_id;
       r.ok = false;
       r.error = e.failure;
     } else {
@@ -370,19 +390,20 @@ void DistributedRun::finish_group(Group& g, double) {
                                std::to_string(o.job_id) + ": " + o.reason);
   } else {
     Correction& c = *g.correction;
-    for (std::size_t k = 0; k < g.job_ids.size(); ++k)
-      c.results[entries_.at(g.job_ids[k])->index] = std::move(results[k]);
+    for (std::size_t k = 0; k < g.entries.size(); ++k) c.results[g.entries[k].index] = std::move(results[k]);
     c.finished = true;
     if (final_run_correction_.get() == &c) {
       final_ = corrected(c);
       done_ = true;
     }
   }
-  for (std::uint64_t id : g.job_ids) entries_.erase(id);
-  // Batches left with no open job close: an answer to them now only tells how fast the worker was.
+}
+
+// Batches left with no open job close: an answer to them now only tells how fast the worker was.
+void DistributedRun::close_batches() {
   for (auto it = open_batches_.begin(); it != open_batches_.end();) {
     SentBatch& b = batches_.at(*it);
-    if (std::any_of(b.job_ids.begin(), b.job_ids.end(), [&](std::uint64_t id) { return entries_.count(id) > 0; })) {
+    if (std::any_of(b.job_ids.begin(), b.job_ids.end(), [&](std::uint64_t id) { return entry_of(id) != nullptr; })) {
       ++it;
       continue;
     }

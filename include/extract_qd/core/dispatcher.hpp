@@ -3,6 +3,7 @@
 // so the policy is tested without a clock or a network.
 #include <cstdint>
 #include <map>
+#include <memory_resource>
 #include <set>
 #include <unordered_map>
 #include <unordered_set>
@@ -109,10 +110,12 @@ class Dispatcher {
   std::map<std::string, double> last_seen_;
   std::vector<std::uint64_t> queue_;  // jobs waiting for a worker
   std::vector<Copy> copies_;          // copies waiting for a worker
-  // Per-job bookkeeping is hashed: it is touched once per job per generation.
-  std::unordered_set<std::uint64_t> requeue_;                   // subset of queue_ sent before
-  std::unordered_map<std::uint64_t, std::uint64_t> attempts_;   // outstanding job -> sends so far
-  std::unordered_map<std::uint64_t, std::string> last_worker_;  // outstanding job -> worker it was sent to
+  // Per-job bookkeeping is hashed: it is touched once per job per generation. Its nodes come from a
+  // pool, so a generation's thousand jobs cost no trip through malloc and free.
+  std::pmr::unsynchronized_pool_resource pool_;
+  std::pmr::unordered_set<std::uint64_t> requeue_{&pool_};                  // subset of queue_ sent before
+  std::pmr::unordered_map<std::uint64_t, std::uint64_t> attempts_{&pool_};  // outstanding job -> sends so far
+  std::pmr::unordered_map<std::uint64_t, std::string> last_worker_{&pool_};  // outstanding job -> its last worker
   std::map<std::uint64_t, Batch> batches_;
   std::vector<std::uint64_t> exhausted_;
   std::vector<LateBatch> late_;

@@ -32,6 +32,8 @@ EvaluationResult from_msg(extract_qd::JobResult&& msg);
 // validation path sees what was sent and the tags cover exactly the message's contents).
 RequestBatch from_msg(const extract_qd::EvaluationRequest& msg);
 extract_qd::EvaluationRequest to_msg(const RequestBatch& request);
+// The same into `msg`, reusing its buffers (the optimiser fills one message per batch it sends).
+void to_msg(const RequestBatch& request, extract_qd::EvaluationRequest& msg);
 ResultBatch from_msg(extract_qd::EvaluationResults&& msg);
 ResultBatch from_msg(const extract_qd::EvaluationResults& msg);
 extract_qd::EvaluationResults to_msg(ResultBatch&& results);

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include <extract_qd/EvaluationRequest.h>
 #include <extract_qd/EvaluationResults.h>
 #include <extract_qd/GetArchive.h>
 #include <extract_qd/GetCorrectedArchive.h>
@@ -38,7 +39,7 @@ class OptimizerNode {
   const std::string& output_directory() const { return experiment_.run.output; }
 
  private:
-  void on_results(const extract_qd::EvaluationResults::ConstPtr& msg);
+  void on_results(const extract_qd::EvaluationResults::Ptr& msg);
   void on_worker_status(const extract_qd::WorkerStatus::ConstPtr& msg);
   bool on_get_archive(extract_qd::GetArchive::Request& req, extract_qd::GetArchive::Response& res);
   bool on_get_corrected_archive(extract_qd::GetCorrectedArchive::Request& req,
@@ -68,6 +69,7 @@ class OptimizerNode {
 
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
+  extract_qd::EvaluationRequest request_msg_;  // filled for each batch sent, keeping its buffers
   ros::CallbackQueue work_queue_;  // results and heartbeats, served by run()'s loop
   Experiment experiment_;
   std::string run_id_;

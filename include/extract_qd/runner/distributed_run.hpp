@@ -79,10 +79,7 @@ class DistributedRun {
  public:
   enum class Mode { kLive, kReplay };
   struct Correction;
-  struct Answer {
-    std::string worker;
-    EvaluationResult result;
-  };
+  struct Answer;  // distributed_run_internal.hpp
 
   // `experiment` must outlive the run. Throws std::invalid_argument for bad settings.
   DistributedRun(const Experiment& experiment, FarmConfig config, MessageKey key, std::string run_id,
@@ -116,6 +113,9 @@ class DistributedRun {
   // Live: opens rounds when due, starts the final correction, sends, resends, audits, probes, gives
   // up on hopeless jobs. Returns the batches to publish (signed when a key is set).
   std::vector<RequestBatch> step(double now);
+  // Optional: batches step() returned, once published. The next batches are built in them, reusing
+  // their buffers (the jobs, each genotype's storage), so sending costs no allocation per job.
+  void recycle(std::vector<RequestBatch>&& published);
   // Live: whether step() has work it should do at once: a round to open, jobs or copies queued
   // (resends, audits, corrections), the run to finish. What the clock decides (deadlines, dead
   // workers, probes, sweeps) is not included: step at least every few milliseconds as well. Lets
@@ -163,6 +163,17 @@ class DistributedRun {
   struct Entry;
   struct Group;
   struct SentBatch;
+  // The ledger line of an unsettled or held job of an open group, or null.
+  Entry* entry_of(std::uint64_t job_id);
+  const Entry* entry_of(std::uint64_t job_id) const;
+  // A group with room for `jobs` ledger lines from `first_id` on (a recycled one when there is one).
+  std::unique_ptr<Group> new_group(bool round, std::uint64_t first_id, std::size_t jobs);
+  void close_batches();  // batches left with no open job (after a group finished)
+  std::uint32_t worker_id(const std::string& worker);  // interned: the same index for the same name
+  const std::string& worker_name(std::uint32_t id) const { return worker_names_[id]; }
+  bool worker_has_ok_answers(std::uint32_t id) const;
+  // A stamp no ledger line carries yet: marks the jobs of one batch while it is sent or received.
+  std::uint64_t next_mark() { return mark_ += 2; }
   void shift_batch_clocks(double seconds);  // of the batches an answer may still come to
 
   // validation (distributed_receive.cpp)
@@ -219,8 +230,12 @@ class DistributedRun {
   Dispatcher dispatcher_;
   WorkerHealth health_;
 
-  std::unordered_map<std::uint64_t, std::unique_ptr<Entry>> entries_;  // unsettled or held jobs of open groups
-  std::vector<std::unique_ptr<Group>> groups_;                         // open rounds and corrections
+  std::vector<std::unique_ptr<Group>> groups_;  // open rounds and corrections, with their ledgers
+  std::vector<std::unique_ptr<Group>> spare_groups_;  // finished ones, for their buffers
+  std::vector<RequestBatch> spare_requests_;          // published ones handed back (recycle)
+  std::vector<std::string> worker_names_;             // by worker index
+  std::unordered_map<std::string, std::uint32_t> worker_ids_;
+  std::uint64_t mark_ = 0;
   std::map<std::uint64_t, SentBatch> batches_;                         // sent batches, recent closed ones too
   std::set<std::uint64_t> open_batches_;                               // ... not closed yet
   std::deque<std::uint64_t> closed_batches_;                           // ... closed, oldest first
@@ -242,7 +257,7 @@ class DistributedRun {
   std::set<std::uint64_t> replay_ignored_;  // replay: batches of correction jobs only
   std::map<std::string, double> heartbeat_stamps_;
   std::map<std::string, double> throttle_;
-  std::map<std::string, std::uint64_t> applied_unverified_;  // worker -> its answers applied alone in closed rounds
+  std::vector<std::uint64_t> applied_unverified_;  // by worker index: its answers applied alone in closed rounds
   FarmStats counters_;
   std::vector<WorkerRefusal> refusals_;
   bool paused_ = false;

@@ -348,7 +348,8 @@ std::vector<TellOutcome> ExtractQD::tell(std::vector<EvaluationResult>&& results
       ++rejections_[o.status];
     } else {
       const std::size_t pos = position_of(r.job_id);
-      answers_[pos] = std::move(r);
+      // ask() emptied answers_[pos] but left its buffers: they go back to the caller.
+      std::swap(answers_[pos], r);
       answered_[pos] = true;
       --unanswered_;
     }

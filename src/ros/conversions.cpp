@@ -7,9 +7,6 @@ namespace eqd::ros_conversions {
 
 namespace {
 std::vector<double> to_std(const Vector& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
-Vector to_eigen(const std::vector<double>& v) {
-  return Eigen::Map<const Vector>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
 }  // namespace
 
 extract_qd::EvaluationJob to_msg(const Job& job) {
@@ -25,16 +22,21 @@ extract_qd::EvaluationJob to_msg(const Job& job) {
   return msg;
 }
 
-Job from_msg(const extract_qd::EvaluationJob& msg) {
-  Job job;
+void from_msg(const extract_qd::EvaluationJob& msg, Job& job) {
   job.id = msg.id;
   job.generation = msg.generation;
-  job.genotype = to_eigen(msg.genotype);
+  // From the map, not a temporary: an existing genotype of the right size is written in place.
+  job.genotype = Eigen::Map<const Vector>(msg.genotype.data(), static_cast<Eigen::Index>(msg.genotype.size()));
   job.samples = msg.samples;
   job.noise_seed = msg.noise_seed;
   job.perturbation_sigma = msg.perturbation_sigma;
   job.record_transitions = msg.record_transitions;
   job.noise_free = msg.noise_free;
+}
+
+Job from_msg(const extract_qd::EvaluationJob& msg) {
+  Job job;
+  from_msg(msg, job);
   return job;
 }
 
@@ -153,6 +155,36 @@ ResultBatch from_msg(extract_qd::EvaluationResults&& msg) {
 }
 
 ResultBatch from_msg(const extract_qd::EvaluationResults& msg) { return from_msg(extract_qd::EvaluationResults(msg)); }
+
+void from_msg(const extract_qd::EvaluationResults& msg, ResultBatch& b) {
+  b.run_id = msg.run_id;
+  b.worker = msg.worker_id;
+  b.batch_id = msg.batch_id;
+  b.compute_time_s = msg.compute_time;
+  b.results.resize(msg.results.size());
+  for (std::size_t i = 0; i < msg.results.size(); ++i) {
+    const extract_qd::JobResult& m = msg.results[i];
+    ReceivedResult& rr = b.results[i];
+    rr.status = m.status;
+    EvaluationResult& r = rr.result;
+    r.job_id = m.job_id;
+    r.ok = m.status == extract_qd::JobResult::STATUS_OK;
+    r.error = m.error;  // as sent: the tag covers it
+    r.fitness.assign(m.fitness.begin(), m.fitness.end());
+    r.descriptors.assign(m.descriptors.begin(), m.descriptors.end());
+    r.trajectories.resize(m.trajectories.size());
+    for (std::size_t k = 0; k < m.trajectories.size(); ++k) {
+      const extract_qd::Trajectory& mt = m.trajectories[k];
+      Trajectory& t = r.trajectories[k];
+      t.steps = mt.steps;
+      t.observations.assign(mt.observations.begin(), mt.observations.end());
+      t.actions.assign(mt.actions.begin(), mt.actions.end());
+      t.rewards.assign(mt.rewards.begin(), mt.rewards.end());
+      t.terminated = mt.terminated;
+    }
+  }
+  b.signature.assign(msg.signature.begin(), msg.signature.end());
+}
 
 extract_qd::EvaluationResults to_msg(ResultBatch&& b) {
   extract_qd::EvaluationResults msg;

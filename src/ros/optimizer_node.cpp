@@ -149,17 +149,11 @@ OptimizerNode::OptimizerNode(ros::NodeHandle nh, ros::NodeHandle private_nh)
   if (image_every_ > 0) image_pub_ = nh_.advertise<sensor_msgs::Image>("archive_image", 4, /*latch=*/true);
   refusals_pub_ = nh_.advertise<extract_qd::WorkerRefusal>("worker_refusals", 100);
 
-  // A non-const callback (what SubscribeOptions::init<P> sets up; its overload for const
-  // messages would be chosen by name here).
-  using Results = extract_qd::EvaluationResults;
+  // Deserialised into recycled messages (see MessagePool), as deep as the queue.
   ros::SubscribeOptions results_opts;
-  results_opts.topic = "evaluation_results";
-  results_opts.queue_size = 1000;
-  results_opts.md5sum = ros::message_traits::md5sum<Results>();
-  results_opts.datatype = ros::message_traits::datatype<Results>();
-  results_opts.helper = boost::make_shared<ros::SubscriptionCallbackHelperT<const Results::Ptr&>>(
-      boost::function<void(const Results::Ptr&)>(
-          boost::bind(&OptimizerNode::on_results, this, boost::placeholders::_1)));
+  results_opts.init<extract_qd::EvaluationResults>(
+      "evaluation_results", 1000, boost::bind(&OptimizerNode::on_results, this, boost::placeholders::_1),
+      [this] { return results_pool_.make(); });
   results_opts.callback_queue = &work_queue_;
   results_opts.transport_hints = ros::TransportHints().tcpNoDelay();
   results_sub_ = nh_.subscribe(results_opts);
@@ -247,13 +241,16 @@ void OptimizerNode::on_worker_status(const extract_qd::WorkerStatus::ConstPtr& m
   }
 }
 
-void OptimizerNode::on_results(const extract_qd::EvaluationResults::Ptr& msg) {
+void OptimizerNode::on_results(const extract_qd::EvaluationResults::ConstPtr& msg) {
   std::lock_guard<std::mutex> lock(mutex_);
   record("evaluation_results", *msg);  // everything received, valid or not: replay validates it again
   const double begin = now();
-  // Our own copy (roscpp copies a non-const message only for a second callback): its samples
-  // move into the run instead of being copied.
-  run_->receive(conv::from_msg(std::move(*msg)), begin);
+  // Copied into buffers of results told earlier, from a message that goes back to its pool: in a
+  // long run, neither deserialising nor converting allocates per result.
+  ResultBatch batch;
+  batch.results = run_->result_buffers(msg->results.size());
+  conv::from_msg(*msg, batch);
+  run_->receive(std::move(batch), begin);
   record_decisions();
   busy_s_ += now() - begin;
   changed_.notify_all();  // a correction may have finished

@@ -19,6 +19,7 @@
 
 #include "extract_qd/ros/conversions.hpp"
 #include "extract_qd/ros/master_watch.hpp"
+#include "extract_qd/ros/message_pool.hpp"
 #include "extract_qd/runner/experiment.hpp"
 #include "extract_qd/runner/limits.hpp"
 #include "extract_qd/tasks/external.hpp"
@@ -62,8 +63,13 @@ class SimulatorNode {
     refusals_sub_ = nh_.subscribe("worker_refusals", 10, &SimulatorNode::on_refusal, this);
     // Our own topic (protocol 2): only our batches reach us. The optimiser opens it at our first
     // heartbeat and sends nothing until this subscription is connected.
-    requests_sub_ = nh_.subscribe(eqd::request_topic(name_), 256, &SimulatorNode::on_request, this,
-                                  ros::TransportHints().tcpNoDelay());
+    // Deserialised into recycled messages (as deep as the queue): a batch costs no allocation per job.
+    ros::SubscribeOptions request_opts;
+    request_opts.init<extract_qd::EvaluationRequest>(
+        eqd::request_topic(name_), 256, boost::bind(&SimulatorNode::on_request, this, boost::placeholders::_1),
+        [this] { return request_pool_.make(); });
+    request_opts.transport_hints = ros::TransportHints().tcpNoDelay();
+    requests_sub_ = nh_.subscribe(request_opts);
     heartbeat_ = nh_.createWallTimer(ros::WallDuration(1.0 / rate), [this](const ros::WallTimerEvent&) { beat(); });
     worker_ = std::thread([this] { work(); });
     if (master_period > 0.0)
@@ -191,9 +197,9 @@ class SimulatorNode {
       reply.run_id = request->run_id;
       reply.worker = name_;
       reply.batch_id = request->batch_id;
-      std::vector<eqd::Job> jobs;
-      jobs.reserve(request->jobs.size());
-      for (const auto& j : request->jobs) jobs.push_back(conv::from_msg(j));
+      std::vector<eqd::Job>& jobs = jobs_;  // refilled in place: the genotypes keep their storage
+      jobs.resize(request->jobs.size());
+      for (std::size_t i = 0; i < jobs.size(); ++i) conv::from_msg(request->jobs[i], jobs[i]);
       std::vector<eqd::EvaluationResult> results;
       if (!task || task->spec().name != request->task) {
         const std::string why = "worker " + name_ + " runs task '" + (task ? task->spec().name : "") +
@@ -208,6 +214,7 @@ class SimulatorNode {
       } else {
         results = evaluator->evaluate(jobs);
       }
+      reply.results.reserve(results.size());
       for (eqd::EvaluationResult& r : results) {
         eqd::ReceivedResult rr;
         rr.status = r.ok ? eqd::kResultOk : eqd::kResultFailed;
@@ -239,6 +246,8 @@ class SimulatorNode {
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<extract_qd::EvaluationRequest::ConstPtr> queue_;
+  eqd::MessagePool<extract_qd::EvaluationRequest> request_pool_{256 + 4};
+  std::vector<eqd::Job> jobs_;  // the worker thread's: the batch being evaluated
   std::shared_ptr<eqd::Task> task_;
   std::shared_ptr<eqd::Evaluator> evaluator_;
   std::string config_text_;

@@ -48,6 +48,15 @@ void DistributedRun::reject(ReceiveReport& report, const std::string& worker, co
   }
 }
 
+std::vector<ReceivedResult> DistributedRun::result_buffers(std::size_t count) {
+  std::vector<ReceivedResult> out(count);
+  for (std::size_t i = 0; i < count && !spare_results_.empty(); ++i) {
+    out[i].result = std::move(spare_results_.back());
+    spare_results_.pop_back();
+  }
+  return out;
+}
+
 ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
   ReceiveReport report;
   const std::size_t n = b.results.size();

@@ -388,6 +388,9 @@ void DistributedRun::finish_group(Group& g, double) {
       if (o.rejected())
         throw std::logic_error("the algorithm rejected a result the distributed run had checked: job " +
                                std::to_string(o.job_id) + ": " + o.reason);
+    // tell() handed back earlier answers' buffers: kept for result_buffers(), a round's worth.
+    for (EvaluationResult& r : results)
+      if (spare_results_.size() < g.entries.size() && r.trajectories.empty()) spare_results_.push_back(std::move(r));
   } else {
     Correction& c = *g.correction;
     for (std::size_t k = 0; k < g.entries.size(); ++k) c.results[g.entries[k].index] = std::move(results[k]);

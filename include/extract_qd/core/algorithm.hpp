@@ -98,7 +98,9 @@ class ExtractQD {
   // Results in any order and grouping. Closes the round when every job is answered, and the
   // generation when no round follows.
   std::vector<TellOutcome> tell(const std::vector<EvaluationResult>& results);
-  std::vector<TellOutcome> tell(std::vector<EvaluationResult>&& results);  // moves accepted samples in
+  // Moves accepted samples in; each accepted result's place in `results` gets the buffers of an
+  // earlier answer (empty, with their capacity) for the caller to reuse.
+  std::vector<TellOutcome> tell(std::vector<EvaluationResult>&& results);
 
   // What tell() would decide about this result now, without telling it (the distributed run
   // checks each answer on arrival and tells a round's results once they are all settled).

@@ -22,6 +22,7 @@ namespace eqd::ros_conversions {
 
 extract_qd::EvaluationJob to_msg(const Job& job);
 Job from_msg(const extract_qd::EvaluationJob& msg);
+void from_msg(const extract_qd::EvaluationJob& msg, Job& into);  // reuses into's genotype storage
 
 extract_qd::JobResult to_msg(const EvaluationResult& result);
 extract_qd::JobResult to_msg(EvaluationResult&& result);  // moves the samples and transitions out
@@ -36,6 +37,8 @@ extract_qd::EvaluationRequest to_msg(const RequestBatch& request);
 void to_msg(const RequestBatch& request, extract_qd::EvaluationRequest& msg);
 ResultBatch from_msg(extract_qd::EvaluationResults&& msg);
 ResultBatch from_msg(const extract_qd::EvaluationResults& msg);
+// The same into `into`, reusing the buffers its results hold (DistributedRun::result_buffers).
+void from_msg(const extract_qd::EvaluationResults& msg, ResultBatch& into);
 extract_qd::EvaluationResults to_msg(ResultBatch&& results);
 Heartbeat from_msg(const extract_qd::WorkerStatus& msg);
 extract_qd::WorkerStatus to_msg(const Heartbeat& heartbeat);  // stamp from Heartbeat::stamp

@@ -22,6 +22,7 @@
 #include <std_srvs/SetBool.h>
 
 #include "extract_qd/ros/master_watch.hpp"
+#include "extract_qd/ros/message_pool.hpp"
 #include "extract_qd/runner/archive_image.hpp"
 #include "extract_qd/runner/distributed_run.hpp"
 #include "extract_qd/runner/experiment.hpp"
@@ -39,7 +40,7 @@ class OptimizerNode {
   const std::string& output_directory() const { return experiment_.run.output; }
 
  private:
-  void on_results(const extract_qd::EvaluationResults::Ptr& msg);
+  void on_results(const extract_qd::EvaluationResults::ConstPtr& msg);
   void on_worker_status(const extract_qd::WorkerStatus::ConstPtr& msg);
   bool on_get_archive(extract_qd::GetArchive::Request& req, extract_qd::GetArchive::Response& res);
   bool on_get_corrected_archive(extract_qd::GetCorrectedArchive::Request& req,
@@ -70,6 +71,7 @@ class OptimizerNode {
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
   extract_qd::EvaluationRequest request_msg_;  // filled for each batch sent, keeping its buffers
+  MessagePool<extract_qd::EvaluationResults> results_pool_{1000 + 4};
   ros::CallbackQueue work_queue_;  // results and heartbeats, served by run()'s loop
   Experiment experiment_;
   std::string run_id_;

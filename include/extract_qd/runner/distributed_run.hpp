@@ -110,6 +110,9 @@ class DistributedRun {
   // Refusals since the last call, at most one per worker and reason every 10 s.
   std::vector<WorkerRefusal> take_refusals();
   ReceiveReport receive(ResultBatch batch, double now);
+  // Optional: `count` empty results whose sample buffers come from results told earlier, for the
+  // transport to fill before receive(): in a long run, results then cost no allocation.
+  std::vector<ReceivedResult> result_buffers(std::size_t count);
   // Live: opens rounds when due, starts the final correction, sends, resends, audits, probes, gives
   // up on hopeless jobs. Returns the batches to publish (signed when a key is set).
   std::vector<RequestBatch> step(double now);
@@ -233,6 +236,7 @@ class DistributedRun {
   std::vector<std::unique_ptr<Group>> groups_;  // open rounds and corrections, with their ledgers
   std::vector<std::unique_ptr<Group>> spare_groups_;  // finished ones, for their buffers
   std::vector<RequestBatch> spare_requests_;          // published ones handed back (recycle)
+  std::vector<EvaluationResult> spare_results_;       // emptied told results, with their buffers
   std::vector<std::string> worker_names_;             // by worker index
   std::unordered_map<std::string, std::uint32_t> worker_ids_;
   std::uint64_t mark_ = 0;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Evaluations per second through ROS (experiment.launch with 1, 2, 4 and 8 simulator nodes of one
 # evaluation thread each) side by side with eqd_run on as many threads, on the same machine in the
-# same run, and the optimizer's own time per generation; then the walker with 2 simulator nodes.
+# same run, and the optimizer's own time per generation; then the walker with 2 simulator nodes,
+# with the default dispatch and with the work handed out as the workers answer.
 # Usage: bench/ros_throughput.sh [GENERATIONS]  (arm generations, default 1000; the walker runs
 # EQD_BENCH_WALKER_GENERATIONS, default 8, of S = 64). Needs a built workspace.
 set -euo pipefail
@@ -19,14 +20,16 @@ json() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1])
 # 1 thread), so a ratio compares transport, not thread counts, then the same run through ROS.
 # Prints its figures under PREFIX; leaves the optimizer's work per generation (its own work, and its
 # process's CPU time, network threads included) in $scratch/busy_PREFIX.
-run_case() {  # PREFIX INPROCESS_FIGURE TASK WORKERS GENERATIONS [SAMPLING_SIZE REEVALUATIONS]
+run_case() {  # PREFIX INPROCESS_FIGURE TASK WORKERS GENERATIONS [SAMPLING_SIZE REEVALUATIONS [LAUNCH_ARG...]]
   local prefix="$1" inproc_figure="$2" task="$3" workers="$4" gens="$5" sampling="${6:-}" reevals="${7:-}"
+  shift $(($# < 7 ? $# : 7))
   local inproc="$scratch/inprocess_$prefix" out="$scratch/ros_$prefix"
   local extra=() launch_extra=()
   if [ -n "$sampling" ]; then
     extra=(--sampling-size "$sampling" --reevaluations "$reevals")
     launch_extra=(sampling_size:="$sampling" reevaluations:="$reevals")
   fi
+  launch_extra+=("$@")
   "$workspace/devel/lib/extract_qd/eqd_run" --task "$task" --algorithm $algorithm --seed 1 --generations "$gens" \
     --threads "$workers" --output "$inproc" --quiet "${extra[@]}" > /dev/null 2>&1
   roslaunch extract_qd experiment.launch task:="$task" algorithm:=$algorithm workers:="$workers" seed:=1 \
@@ -65,4 +68,8 @@ print(f"figure ros_optimizer_cpu_per_generation_w8_vs_w1_ratio {eight[1] / one[1
 PY
 run_case ros_walker_w2 "ros_walker_bench_inprocess_${algorithm}_2_threads_evals_per_s" walker 2 \
   "$walker_generations" 64 4
+# The same with the work handed out as the workers answer (smaller batches, at most 2 out per
+# worker): what README "Slow evaluations" recommends for evaluations of uneven length.
+run_case ros_walker_balanced_w2 "ros_walker_balanced_bench_inprocess_${algorithm}_2_threads_evals_per_s" walker 2 \
+  "$walker_generations" 64 4 chunks_per_worker:=8 max_batches_in_flight:=2
 echo "bench/ros_throughput.sh: load after: $(uptime)" >&2

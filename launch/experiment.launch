@@ -25,6 +25,8 @@
   <arg name="image_every" default="10" doc="generations between archive_image heatmaps (0: none)"/>
   <arg name="key_file" default="" doc="shared key file: requests, results and heartbeats signed (HMAC-SHA256); empty: unsigned"/>
   <arg name="audit_fraction" default="0.0" doc="share of jobs also evaluated by a second worker (liars are caught and banned)"/>
+  <arg name="chunks_per_worker" default="2" doc="batches per live worker for each generation"/>
+  <arg name="max_batches_in_flight" default="0" doc="unanswered batches a worker may hold (0: no limit; 1-2 with more chunks balance slow or uneven evaluations)"/>
 
   <node name="optimizer" pkg="extract_qd" type="optimizer_node" output="screen" required="$(arg exit_when_done)">
     <rosparam command="load" file="$(find extract_qd)/config/run_defaults.yaml"/>
@@ -44,6 +46,8 @@
     <param name="image_every" type="int" value="$(arg image_every)"/>
     <param name="key_file" type="str" value="$(arg key_file)"/>
     <param name="audit_fraction" type="double" value="$(arg audit_fraction)"/>
+    <param name="chunks_per_worker" type="int" value="$(arg chunks_per_worker)"/>
+    <param name="max_batches_in_flight" type="int" value="$(arg max_batches_in_flight)"/>
   </node>
 
   <include file="$(find extract_qd)/launch/simulators.launch" if="$(eval int(arg('workers')) > 0)">

@@ -139,18 +139,48 @@ std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::stri
   std::map<std::string, std::size_t> load;  // jobs given to each target by this poll
   queue_.erase(std::remove_if(queue_.begin(), queue_.end(), [&](std::uint64_t id) { return !attempts_.count(id); }),
                queue_.end());
-  if (!queue_.empty() && !targets.empty()) {
+  // With a limit on batches in flight, only workers with room take work now, as many batches as
+  // they have room for; the rest waits for the next poll. The chunk size counts every target, so
+  // the batches shrink as the queue does.
+  std::vector<std::string> work = targets;
+  std::vector<std::size_t> room;
+  if (config_.max_batches_in_flight > 0) {
+    std::map<std::string, std::size_t> in_flight;
+    for (const auto& [id, b] : batches_)
+      if (!b.copy) ++in_flight[b.worker];
+    work.clear();
+    for (const std::string& w : targets) {
+      const std::size_t used = in_flight[w];
+      if (used >= config_.max_batches_in_flight) continue;
+      work.push_back(w);
+      room.push_back(config_.max_batches_in_flight - used);
+    }
+  }
+  const auto has_room = [&](std::size_t k) { return room.empty() || room[k] > 0; };
+  if (!queue_.empty() && !work.empty()) {
     std::sort(queue_.begin(), queue_.end());
     queue_.erase(std::unique(queue_.begin(), queue_.end()), queue_.end());
     const std::size_t batches = std::min(queue_.size(), targets.size() * config_.chunks_per_worker);
     const std::size_t per_batch = (queue_.size() + batches - 1) / batches;
     std::size_t worker_index = 0;
-    for (std::size_t begin = 0; begin < queue_.size(); begin += per_batch) {
+    std::size_t begin = 0;
+    for (; begin < queue_.size(); begin += per_batch) {
+      std::size_t pick = work.size();  // the next worker in turn with room
+      for (std::size_t t = 0; t < work.size() && pick == work.size(); ++t)
+        if (has_room((worker_index + t) % work.size())) pick = (worker_index + t) % work.size();
+      if (pick == work.size()) break;
+      // A resent chunk goes to another worker than last time when there is one (with room).
+      if (work.size() > 1 && requeue_.count(queue_[begin]) && last_worker_[queue_[begin]] == work[pick]) {
+        for (std::size_t t = 1; t < work.size(); ++t)
+          if (has_room((pick + t) % work.size())) {
+            pick = (pick + t) % work.size();
+            break;
+          }
+      }
+      worker_index = pick + 1;
+      if (!room.empty()) --room[pick];
       const std::size_t end = std::min(queue_.size(), begin + per_batch);
-      std::string worker = targets[worker_index++ % targets.size()];
-      // A resent chunk goes to another worker than last time when there is one.
-      if (targets.size() > 1 && requeue_.count(queue_[begin]) && last_worker_[queue_[begin]] == worker)
-        worker = targets[worker_index++ % targets.size()];
+      const std::string worker = work[pick];
       Assignment a{worker,
                    next_batch_id_++,
                    {queue_.begin() + static_cast<long>(begin), queue_.begin() + static_cast<long>(end)},
@@ -164,7 +194,8 @@ std::vector<Assignment> Dispatcher::poll(double now, const std::vector<std::stri
       batches_[a.batch_id] = Batch{worker, now, now + config_.result_timeout_s, false, a.job_ids};
       out.push_back(std::move(a));
     }
-    queue_.clear();
+    // What no worker had room for waits for the next poll.
+    queue_.erase(queue_.begin(), queue_.begin() + static_cast<long>(std::min(begin, queue_.size())));
   }
   if (!copies_.empty()) {
     std::sort(copies_.begin(), copies_.end(), [](const Copy& a, const Copy& b) { return a.job_id < b.job_id; });

@@ -63,6 +63,11 @@ FarmConfig farm_config(const ros::NodeHandle& nh) {
   d.result_timeout_s = param(nh, "result_timeout", d.result_timeout_s);
   d.chunks_per_worker = positive(nh, "chunks_per_worker", static_cast<int>(d.chunks_per_worker));
   d.max_attempts = positive(nh, "max_attempts", static_cast<int>(d.max_attempts));
+  const int in_flight = param(nh, "max_batches_in_flight", static_cast<int>(d.max_batches_in_flight));
+  if (in_flight < 0)
+    throw std::invalid_argument("parameter '" + nh.resolveName("max_batches_in_flight") +
+                                "' must be >= 0 (0: no limit)");
+  d.max_batches_in_flight = static_cast<std::uint64_t>(in_flight);
   HealthConfig& h = c.health;
   h.enabled = param(nh, "health", h.enabled);
   h.max_faults = positive(nh, "max_faults", static_cast<int>(h.max_faults));

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
+#include <set>
 #include <numeric>
 
 #include "extract_qd/core/dispatcher.hpp"
@@ -133,6 +135,63 @@ TEST(Dispatcher, GivesUpOnAJobAfterMaxAttempts) {
   EXPECT_EQ(d.take_exhausted(), std::vector<std::uint64_t>{7});
   EXPECT_TRUE(d.take_exhausted().empty());
   EXPECT_FALSE(d.outstanding(7));
+}
+
+// With max_batches_in_flight, a worker holds at most that many work batches; whoever answers
+// first takes the next (smaller) one, so a fast worker ends up with more of the jobs.
+TEST(Dispatcher, BatchesInFlightGoToWhoeverAnswersFirst) {
+  DispatchConfig c = config(3.0, 10.0, /*chunks=*/4);
+  c.max_batches_in_flight = 1;
+  Dispatcher d(c);
+  d.heartbeat("/fast", 0.0);
+  d.heartbeat("/slow", 0.0);
+  d.submit(ids(1, 40));
+  auto out = d.poll(0.1);
+  ASSERT_EQ(out.size(), 2u);  // one each: 40 jobs over 2 x 4 chunks, 5 per batch
+  for (const auto& a : out) EXPECT_EQ(a.job_ids.size(), 5u);
+  EXPECT_EQ(d.queued(), 30u);
+  EXPECT_TRUE(d.poll(0.2).empty());  // nobody has room
+  std::map<std::string, std::size_t> jobs;
+  std::set<std::uint64_t> sent;  // /fast's open jobs
+  std::uint64_t slow_batch = 0;
+  for (const auto& a : out) {
+    jobs[a.worker] += a.job_ids.size();
+    if (a.worker == "/fast") sent.insert(a.job_ids.begin(), a.job_ids.end());
+    if (a.worker == "/slow") slow_batch = a.batch_id;
+  }
+  std::uint64_t fast_batch = out[0].worker == "/fast" ? out[0].batch_id : out[1].batch_id;
+  std::vector<std::size_t> sizes;
+  double now = 0.2;
+  while (d.queued() > 0) {  // /fast answers each batch at once, /slow never does
+    for (std::uint64_t id : sent) d.completed(id);
+    d.answered(fast_batch);
+    now += 0.01;
+    d.heartbeat("/fast", now);
+    d.heartbeat("/slow", now);
+    out = d.poll(now);
+    ASSERT_EQ(out.size(), 1u);
+    EXPECT_EQ(out[0].worker, "/fast");
+    fast_batch = out[0].batch_id;
+    sizes.push_back(out[0].job_ids.size());
+    jobs["/fast"] += out[0].job_ids.size();
+    sent.clear();
+    sent.insert(out[0].job_ids.begin(), out[0].job_ids.end());
+  }
+  EXPECT_EQ(jobs["/fast"] + jobs["/slow"], 40u);
+  EXPECT_EQ(jobs["/slow"], 5u);
+  EXPECT_TRUE(std::is_sorted(sizes.rbegin(), sizes.rend())) << "batches shrink as the queue does";
+  EXPECT_EQ(sizes.back(), 1u);
+  EXPECT_NE(slow_batch, 0u);
+}
+
+// Without a limit (the default) every worker gets its chunks at once.
+TEST(Dispatcher, WithoutALimitEveryChunkGoesAtOnce) {
+  Dispatcher d(config(3.0, 10.0, /*chunks=*/4));
+  d.heartbeat("/a", 0.0);
+  d.heartbeat("/b", 0.0);
+  d.submit(ids(1, 40));
+  EXPECT_EQ(d.poll(0.1).size(), 8u);
+  EXPECT_EQ(d.queued(), 0u);
 }
 
 TEST(Dispatcher, RefusesBadSettingsAndDoubleSubmission) {

@@ -195,6 +195,31 @@ TEST(DistributedRun, ASlowHonestWorkerKeepsWorkingUnderAdaptiveDeadlines) {
   EXPECT_GT(s.per_job_s, 4 * record(farm, "/a").per_job_s);
 }
 
+// With a limit on batches in flight, work goes to whoever answers: the slow worker takes a small
+// share and the generations end sooner than when every worker gets its equal share at once.
+TEST(DistributedRun, BatchesInFlightBalanceASlowWorker) {
+  const Experiment e = arm(10);
+  auto run = [&](std::uint64_t in_flight, std::uint64_t chunks) {
+    FarmConfig c = farm_config();
+    c.dispatch.max_batches_in_flight = in_flight;
+    c.dispatch.chunks_per_worker = chunks;
+    auto farm = std::make_unique<Farm>(e, c);
+    farm->add("/a", Behaviour::kHonest, 0.0005);
+    farm->add("/slow", Behaviour::kHonest, 0.004);  // 8 times slower
+    farm->run_to_end(600.0, 0.0005);  // fine ticks: a batch answered goes out again at once, as in the node
+    return farm;
+  };
+  const auto equal_shares = run(0, 2);
+  const auto balanced = run(2, 8);
+  ASSERT_TRUE(equal_shares->run->done());
+  ASSERT_TRUE(balanced->run->done());
+  EXPECT_EQ(test::archive_text(balanced->run->algorithm().container()), reference_archive(e));
+  const std::uint64_t slow = record(*balanced, "/slow").results_accepted;
+  const std::uint64_t fast = record(*balanced, "/a").results_accepted;
+  EXPECT_LT(3 * slow, fast) << "the slow worker kept an equal share";
+  EXPECT_LT(balanced->now, 0.6 * equal_shares->now) << "balancing did not shorten the run";
+}
+
 TEST(DistributedRun, AWorkerThatKeepsSendingMalformedResultsIsQuarantined) {
   const Experiment e = arm(100);
   Farm farm(e, farm_config());

@@ -17,6 +17,10 @@ struct DispatchConfig {
   double result_timeout_s = 30.0;       // a batch unanswered this long is sent again (the longest deadline)
   std::uint64_t chunks_per_worker = 2;  // batches per live worker for each new set of jobs
   std::uint64_t max_attempts = 5;       // sends of one job before it is declared failed
+  // 0: every batch goes out at once. K > 0: a worker holds at most K unanswered work batches; the
+  // rest wait in the queue and go, re-split, to whichever worker answers first (slow or uneven
+  // evaluations: the fast workers take more, and the last batches are the smallest).
+  std::uint64_t max_batches_in_flight = 0;
 };
 
 struct Assignment {

@@ -128,8 +128,8 @@ ReceiveReport DistributedRun::receive(ResultBatch b, double now) {
       malformed = true;
       continue;
     }
-    const bool repeated = found ? found->mark == mark + 1
-                                : std::find(stale_seen.begin(), stale_seen.end(), id) != stale_seen.end();
+    const bool repeated =
+        found ? found->mark == mark + 1 : std::find(stale_seen.begin(), stale_seen.end(), id) != stale_seen.end();
     if (repeated) {
       reject(report, b.worker, "duplicate", "job " + std::to_string(id) + " is answered twice in " + batch_name,
              by_reason, shown);

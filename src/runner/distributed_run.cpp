@@ -260,48 +260,6 @@ bool DistributedRun::round_open() const {
   return false;
 }
 
-DistributedRun::Entry* DistributedRun::entry_of(std::uint64_t job_id) {
-  for (const auto& g : groups_)
-    if (Entry* e = g->find(job_id)) return e;
-  return nullptr;
-}
-
-const DistributedRun::Entry* DistributedRun::entry_of(std::uint64_t job_id) const {
-  return const_cast<DistributedRun*>(this)->entry_of(job_id);
-}
-
-std::unique_ptr<DistributedRun::Group> DistributedRun::new_group(bool round, std::uint64_t first_id,
-                                                                 std::size_t jobs) {
-  std::unique_ptr<Group> g;
-  if (spare_groups_.empty()) {
-    g = std::make_unique<Group>();
-  } else {
-    g = std::move(spare_groups_.back());
-    spare_groups_.pop_back();
-  }
-  g->round = round;
-  g->correction.reset();
-  g->first_id = first_id;
-  g->entries.resize(jobs);
-  g->unsettled = jobs;
-  for (std::size_t i = 0; i < jobs; ++i) g->entries[i].reset(first_id + i, g.get(), i, audited(first_id + i));
-  return g;
-}
-
-std::uint32_t DistributedRun::worker_id(const std::string& worker) {
-  const auto [it, fresh] = worker_ids_.emplace(worker, static_cast<std::uint32_t>(worker_names_.size()));
-  if (fresh) {
-    worker_names_.push_back(worker);
-    applied_unverified_.push_back(0);
-  }
-  return it->second;
-}
-
-bool DistributedRun::worker_has_ok_answers(std::uint32_t id) const {
-  const WorkerRecord* r = health_.find(worker_names_[id]);
-  return r && r->ok_answers > 0;
-}
-
 void DistributedRun::open_round() {
   const std::vector<Job>* jobs = nullptr;
   timed([&] { jobs = &algorithm_->ask(); });

@@ -58,9 +58,9 @@ struct DistributedRun::Entry {
   bool settled = false;
   bool failed = false;  // settled as a failure with no answer behind it
   std::string failure;
-  std::size_t value = kNone;         // the settling answer
-  std::vector<WorkerId> holders;     // workers with an open batch holding the job
-  std::vector<WorkerId> asked;       // every worker it was sent to (copies go elsewhere)
+  std::size_t value = kNone;      // the settling answer
+  std::vector<WorkerId> holders;  // workers with an open batch holding the job
+  std::vector<WorkerId> asked;    // every worker it was sent to (copies go elsewhere)
   std::size_t queued_copies = 0;
   std::size_t copies_sent = 0;
   bool primary_exhausted = false;

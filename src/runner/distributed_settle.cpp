@@ -1,5 +1,6 @@
-// DistributedRun's ledger: answers per job, agreement, copies, liars, failures nobody else saw,
-// and telling the algorithm a round's results once every job of it has settled.
+// DistributedRun's ledger: its lines per group and worker indices, answers per job, agreement,
+// copies, liars, failures nobody else saw, and telling the algorithm a round's results once every
+// job of it has settled.
 #include <algorithm>
 #include <cstring>
 
@@ -47,6 +48,47 @@ bool same_value(const EvaluationResult& a, const EvaluationResult& b) {
       return false;
   }
   return true;
+}
+
+DistributedRun::Entry* DistributedRun::entry_of(std::uint64_t job_id) {
+  for (const auto& g : groups_)
+    if (Entry* e = g->find(job_id)) return e;
+  return nullptr;
+}
+
+const DistributedRun::Entry* DistributedRun::entry_of(std::uint64_t job_id) const {
+  return const_cast<DistributedRun*>(this)->entry_of(job_id);
+}
+
+std::unique_ptr<DistributedRun::Group> DistributedRun::new_group(bool round, std::uint64_t first_id, std::size_t jobs) {
+  std::unique_ptr<Group> g;
+  if (spare_groups_.empty()) {
+    g = std::make_unique<Group>();
+  } else {
+    g = std::move(spare_groups_.back());
+    spare_groups_.pop_back();
+  }
+  g->round = round;
+  g->correction.reset();
+  g->first_id = first_id;
+  g->entries.resize(jobs);
+  g->unsettled = jobs;
+  for (std::size_t i = 0; i < jobs; ++i) g->entries[i].reset(first_id + i, g.get(), i, audited(first_id + i));
+  return g;
+}
+
+std::uint32_t DistributedRun::worker_id(const std::string& worker) {
+  const auto [it, fresh] = worker_ids_.emplace(worker, static_cast<std::uint32_t>(worker_names_.size()));
+  if (fresh) {
+    worker_names_.push_back(worker);
+    applied_unverified_.push_back(0);
+  }
+  return it->second;
+}
+
+bool DistributedRun::worker_has_ok_answers(std::uint32_t id) const {
+  const WorkerRecord* r = health_.find(worker_names_[id]);
+  return r && r->ok_answers > 0;
 }
 
 std::size_t DistributedRun::need(const Entry& e, bool value_ok, std::size_t classes) const {

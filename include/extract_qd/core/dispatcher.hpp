@@ -117,8 +117,8 @@ class Dispatcher {
   // Per-job bookkeeping is hashed: it is touched once per job per generation. Its nodes come from a
   // pool, so a generation's thousand jobs cost no trip through malloc and free.
   std::pmr::unsynchronized_pool_resource pool_;
-  std::pmr::unordered_set<std::uint64_t> requeue_{&pool_};                  // subset of queue_ sent before
-  std::pmr::unordered_map<std::uint64_t, std::uint64_t> attempts_{&pool_};  // outstanding job -> sends so far
+  std::pmr::unordered_set<std::uint64_t> requeue_{&pool_};                   // subset of queue_ sent before
+  std::pmr::unordered_map<std::uint64_t, std::uint64_t> attempts_{&pool_};   // outstanding job -> sends so far
   std::pmr::unordered_map<std::uint64_t, std::string> last_worker_{&pool_};  // outstanding job -> its last worker
   std::map<std::uint64_t, Batch> batches_;
   std::vector<std::uint64_t> exhausted_;

@@ -120,7 +120,8 @@ class OptimizerNode {
   static constexpr double kStepPeriod_s = 0.005;  // the longest wait for a step the clock calls for
   double last_step_ = -1e9;
   double busy_s_ = 0.0;
-  double cpu_at_start_ = 0.0;  // process CPU time when the first generation started  // time spent in result handling and step(), i.e. the optimizer's own work
+  double cpu_at_start_ = 0.0;  // process CPU time when the first generation started  // time spent in result handling
+                               // and step(), i.e. the optimizer's own work
   std::uint64_t seen_generation_ = 0;
   std::vector<std::string> checkpoint_requests_;
   std::string last_checkpoint_message_;

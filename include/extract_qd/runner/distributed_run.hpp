@@ -171,7 +171,7 @@ class DistributedRun {
   const Entry* entry_of(std::uint64_t job_id) const;
   // A group with room for `jobs` ledger lines from `first_id` on (a recycled one when there is one).
   std::unique_ptr<Group> new_group(bool round, std::uint64_t first_id, std::size_t jobs);
-  void close_batches();  // batches left with no open job (after a group finished)
+  void close_batches();                                // batches left with no open job (after a group finished)
   std::uint32_t worker_id(const std::string& worker);  // interned: the same index for the same name
   const std::string& worker_name(std::uint32_t id) const { return worker_names_[id]; }
   bool worker_has_ok_answers(std::uint32_t id) const;
@@ -233,17 +233,17 @@ class DistributedRun {
   Dispatcher dispatcher_;
   WorkerHealth health_;
 
-  std::vector<std::unique_ptr<Group>> groups_;  // open rounds and corrections, with their ledgers
+  std::vector<std::unique_ptr<Group>> groups_;        // open rounds and corrections, with their ledgers
   std::vector<std::unique_ptr<Group>> spare_groups_;  // finished ones, for their buffers
   std::vector<RequestBatch> spare_requests_;          // published ones handed back (recycle)
   std::vector<EvaluationResult> spare_results_;       // emptied told results, with their buffers
   std::vector<std::string> worker_names_;             // by worker index
   std::unordered_map<std::string, std::uint32_t> worker_ids_;
   std::uint64_t mark_ = 0;
-  std::map<std::uint64_t, SentBatch> batches_;                         // sent batches, recent closed ones too
-  std::set<std::uint64_t> open_batches_;                               // ... not closed yet
-  std::deque<std::uint64_t> closed_batches_;                           // ... closed, oldest first
-  std::set<std::uint64_t> closed_unanswered_;  // ... closed before their answer came (its time still counts)
+  std::map<std::uint64_t, SentBatch> batches_;  // sent batches, recent closed ones too
+  std::set<std::uint64_t> open_batches_;        // ... not closed yet
+  std::deque<std::uint64_t> closed_batches_;    // ... closed, oldest first
+  std::set<std::uint64_t> closed_unanswered_;   // ... closed before their answer came (its time still counts)
   std::uint64_t highest_batch_ = 0;
   std::vector<std::shared_ptr<Correction>> corrections_;
   std::shared_ptr<Correction> final_run_correction_;

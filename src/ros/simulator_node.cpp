@@ -246,7 +246,8 @@ class SimulatorNode {
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<extract_qd::EvaluationRequest::ConstPtr> queue_;
-  eqd::MessagePool<extract_qd::EvaluationRequest> request_pool_{256 + 4};
+  // A worker holds a few batches at a time (two per generation by default); policy genotypes are large.
+  eqd::MessagePool<extract_qd::EvaluationRequest> request_pool_{16};
   std::vector<eqd::Job> jobs_;  // the worker thread's: the batch being evaluated
   std::shared_ptr<eqd::Task> task_;
   std::shared_ptr<eqd::Evaluator> evaluator_;

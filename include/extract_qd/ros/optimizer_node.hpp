@@ -71,7 +71,8 @@ class OptimizerNode {
   ros::NodeHandle nh_;
   ros::NodeHandle private_nh_;
   extract_qd::EvaluationRequest request_msg_;  // filled for each batch sent, keeping its buffers
-  MessagePool<extract_qd::EvaluationResults> results_pool_{1000 + 4};
+  // A generation's results in flight (two per worker by default); results with transitions are large.
+  MessagePool<extract_qd::EvaluationResults> results_pool_{32};
   ros::CallbackQueue work_queue_;  // results and heartbeats, served by run()'s loop
   Experiment experiment_;
   std::string run_id_;

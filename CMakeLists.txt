@@ -176,7 +176,8 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(eqd_unit_tests PRIVATE EXTRACT_QD_SOURCE_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
   endif()
   # The conversion layer needs ROS types but no roscore.
-  catkin_add_gtest(eqd_ros_unit_tests test/ros_unit/conversions_test.cpp test/unit/main_test.cpp)
+  catkin_add_gtest(eqd_ros_unit_tests test/ros_unit/conversions_test.cpp test/ros_unit/buffers_test.cpp
+                   test/unit/main_test.cpp)
   if(TARGET eqd_ros_unit_tests)
     target_link_libraries(eqd_ros_unit_tests extract_qd_ros)
     target_compile_options(eqd_ros_unit_tests PRIVATE ${EQD_WARNINGS})

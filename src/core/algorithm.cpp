@@ -158,7 +158,16 @@ const std::vector<Job>& ExtractQD::ask() {
       add_job(r.who->genotype, r.samples, !r.first_evaluation);
     }
   }
-  answers_.assign(jobs_.size(), EvaluationResult{});
+  // Emptied, not replaced: each answer keeps its buffers, which tell() hands back for reuse.
+  answers_.resize(jobs_.size());
+  for (EvaluationResult& r : answers_) {
+    r.job_id = 0;
+    r.ok = true;
+    r.error.clear();
+    r.fitness.clear();
+    r.descriptors.clear();
+    r.trajectories.clear();
+  }
   answered_.assign(jobs_.size(), false);
   unanswered_ = jobs_.size();
   round_open_ = true;

@@ -60,6 +60,11 @@ TEST(DistributedRun, AnHonestFarmGivesTheInProcessArchive) {
   EXPECT_EQ(s.late_batches, 0u);
   EXPECT_EQ(s.live_workers, 3u);
   EXPECT_EQ(s.quarantined_workers, 0u);
+  // Told results' buffers are kept for the transport: the next results cost no allocation.
+  std::size_t with_capacity = 0;
+  for (const ReceivedResult& rr : farm.run->result_buffers(8))
+    with_capacity += rr.result.fitness.empty() && rr.result.fitness.capacity() > 0;
+  EXPECT_EQ(with_capacity, 8u);
 }
 
 // The ROS node answers "reachable" once the worker's own request topic has a subscriber: before,

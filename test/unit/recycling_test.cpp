@@ -1,6 +1,7 @@
 // Handing dropped members back for reuse: every ordering and the grid account for each member
 // (kept, deferred or dropped, none lost), handing them back changes no decision, and a reset
-// individual is the one the constructor builds.
+// individual is the one the constructor builds. tell() hands back the sample buffers of the answers
+// it replaces.
 #include <gtest/gtest.h>
 
 #include "orderings_support.hpp"
@@ -15,6 +16,7 @@
 #include "extract_qd/core/depth_ordering.hpp"
 #include "extract_qd/core/grid.hpp"
 #include "extract_qd/core/individual.hpp"
+#include "extract_qd/runner/experiment.hpp"
 
 namespace eqd {
 namespace {
@@ -238,6 +240,32 @@ TEST(Recycling, MedianOfOneOrTwoSamplesIsMedianOf) {
     }
     ind.recompute_estimates(FitnessEstimator::kMedian);
     EXPECT_EQ(ind.estimates.fitness_median, median_of(f));
+  }
+}
+
+// The buffers come back empty and with their capacity: the distributed run lends them to the
+// transport for the next results (DistributedRun::result_buffers).
+TEST(Recycling, TellHandsBackTheBuffersOfTheAnswersItReplaced) {
+  const Experiment e = compose_experiment(
+      {"arm_fitness_noise", "eme", "", {"run.seed=1", "algorithm.sampling_size=64", "run.output=/tmp/eqd_unused"}});
+  ExtractQD a(e.algorithm, e.task->spec(), e.run.seed);
+  const auto worker = e.task->make_worker();
+  std::size_t previous_jobs = 0;
+  for (int g = 0; g < 3; ++g) {
+    const std::vector<Job>& jobs = a.ask();
+    const std::size_t n = jobs.size();
+    std::vector<EvaluationResult> results;
+    for (const Job& j : jobs) results.push_back(worker->evaluate(j));
+    for (const TellOutcome& o : a.tell(std::move(results))) ASSERT_FALSE(o.rejected()) << o.reason;
+    ASSERT_EQ(results.size(), n);
+    std::size_t with_capacity = 0;
+    for (const EvaluationResult& r : results) {
+      EXPECT_TRUE(r.fitness.empty() && r.descriptors.empty() && r.trajectories.empty() && r.error.empty());
+      with_capacity += r.fitness.capacity() > 0 && r.descriptors.capacity() > 0;
+    }
+    // The first generation replaced nothing; later ones replace the previous generation's answers.
+    EXPECT_EQ(with_capacity, std::min(n, previous_jobs)) << "generation " << g;
+    previous_jobs = n;
   }
 }
 

@@ -456,6 +456,10 @@ TEST(DistributedRun, RandomFarmsAlwaysFinishWithTheHonestArchiveAndReplayToIt) {
     FarmConfig c = farm_config(audits ? 0.3 : 0.0);
     c.health.deadline_floor_s = 0.2 + 0.1 * (scenario % 3);
     c.health.backoff_s = 0.1 * (scenario % 4);
+    if ((scenario / 4) % 2 == 1) {  // work handed out as the workers answer
+      c.dispatch.chunks_per_worker = 6;
+      c.dispatch.max_batches_in_flight = 1 + static_cast<std::uint64_t>(scenario % 2);
+    }
     Farm farm(e, c, {}, 0.001 + 0.001 * (scenario % 5));
     std::string names;
     farm.add("/h1", Behaviour::kHonest, 0.0005 * (1 + rng() % 8));
@@ -483,8 +487,8 @@ TEST(DistributedRun, RandomFarmsAlwaysFinishWithTheHonestArchiveAndReplayToIt) {
                                   << farm.run->algorithm().generation() << ":\n"
                                   << farm.run->describe_unsettled();
     const bool same = test::archive_text(farm.run->algorithm().container()) == reference;
-    EXPECT_TRUE(same) << "scenario " << scenario << " (" << e.algorithm.name << ", audits " << audits << ", " << names
-                      << "): another archive";
+    EXPECT_TRUE(same) << "scenario " << scenario << " (" << e.algorithm.name << ", audits " << audits << ", in flight "
+                      << c.dispatch.max_batches_in_flight << ", " << names << "): another archive";
     if (!same && std::getenv("EQD_FARM_LOG"))
       for (const auto& l : farm.log) std::printf("%s\n", l.c_str());
     DistributedRun replay(e, FarmConfig::from_yaml(c.to_yaml()), {}, "run-test", DistributedRun::Mode::kReplay);

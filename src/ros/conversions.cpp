@@ -9,16 +9,23 @@ namespace {
 std::vector<double> to_std(const Vector& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
 }  // namespace
 
-extract_qd::EvaluationJob to_msg(const Job& job) {
-  extract_qd::EvaluationJob msg;
+namespace {
+// Into an existing message: a genotype of the same size is written in place.
+void to_msg(const Job& job, extract_qd::EvaluationJob& msg) {
   msg.id = job.id;
   msg.generation = job.generation;
-  msg.genotype = to_std(job.genotype);
+  msg.genotype.assign(job.genotype.data(), job.genotype.data() + job.genotype.size());
   msg.samples = job.samples;
   msg.noise_seed = job.noise_seed;
   msg.perturbation_sigma = job.perturbation_sigma;
   msg.record_transitions = job.record_transitions;
   msg.noise_free = job.noise_free;
+}
+}  // namespace
+
+extract_qd::EvaluationJob to_msg(const Job& job) {
+  extract_qd::EvaluationJob msg;
+  to_msg(job, msg);
   return msg;
 }
 
@@ -113,18 +120,7 @@ void to_msg(const RequestBatch& r, extract_qd::EvaluationRequest& msg) {
   msg.task = r.task;
   msg.purpose = static_cast<std::uint8_t>(r.purpose);
   msg.jobs.resize(r.jobs.size());
-  for (std::size_t i = 0; i < r.jobs.size(); ++i) {
-    const Job& job = r.jobs[i];
-    extract_qd::EvaluationJob& m = msg.jobs[i];
-    m.id = job.id;
-    m.generation = job.generation;
-    m.genotype.assign(job.genotype.data(), job.genotype.data() + job.genotype.size());
-    m.samples = job.samples;
-    m.noise_seed = job.noise_seed;
-    m.perturbation_sigma = job.perturbation_sigma;
-    m.record_transitions = job.record_transitions;
-    m.noise_free = job.noise_free;
-  }
+  for (std::size_t i = 0; i < r.jobs.size(); ++i) to_msg(r.jobs[i], msg.jobs[i]);
   msg.signature.assign(r.signature.begin(), r.signature.end());
 }
 
@@ -154,7 +150,11 @@ ResultBatch from_msg(extract_qd::EvaluationResults&& msg) {
   return b;
 }
 
-ResultBatch from_msg(const extract_qd::EvaluationResults& msg) { return from_msg(extract_qd::EvaluationResults(msg)); }
+ResultBatch from_msg(const extract_qd::EvaluationResults& msg) {
+  ResultBatch b;
+  from_msg(msg, b);
+  return b;
+}
 
 void from_msg(const extract_qd::EvaluationResults& msg, ResultBatch& b) {
   b.run_id = msg.run_id;

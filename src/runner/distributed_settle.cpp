@@ -86,8 +86,11 @@ std::uint32_t DistributedRun::worker_id(const std::string& worker) {
   return it->second;
 }
 
-bool DistributedRun::worker_has_ok_answers(std::uint32_t id) const {
-  const WorkerRecord* r = health_.find(worker_names_[id]);
+// A failure is confirmed only by workers that have shown they can evaluate (an OK answer): two
+// broken workers that fail everything must not confirm each other.
+bool DistributedRun::is_credible(const Answer& a) const {
+  if (a.result.ok) return true;
+  const WorkerRecord* r = health_.find(worker_names_[a.worker]);
   return r && r->ok_answers > 0;
 }
 
@@ -178,8 +181,7 @@ void DistributedRun::evaluate(Entry& e, double now) {
     // One answer, one class (the common case, without the classification's buffers): it settles
     // when it alone is support enough and credible.
     const Answer& a = e.answers.front();
-    const bool credible = a.result.ok || worker_has_ok_answers(a.worker);
-    if (credible && need(e, a.result.ok, 1) <= 1) {
+    if (is_credible(a) && need(e, a.result.ok, 1) <= 1) {
       if (!e.settled || e.failed || e.value != 0) settle(e, 0);
     } else {
       if (e.settled && !e.failed) unsettle(e);
@@ -235,12 +237,10 @@ void DistributedRun::evaluate(Entry& e, double now) {
 
 std::vector<std::size_t> DistributedRun::credible_support(const Entry& e, const std::vector<std::size_t>& klass,
                                                           std::size_t classes) const {
-  // A failure is confirmed only by workers that have shown they can evaluate (an OK answer):
-  // two broken workers that fail everything must not confirm each other.
-  std::vector<std::size_t> credible(classes, 0);
+  std::vector<std::size_t> support(classes, 0);
   for (std::size_t i = 0; i < e.answers.size(); ++i)
-    if (e.answers[i].result.ok || worker_has_ok_answers(e.answers[i].worker)) ++credible[klass[i]];
-  return credible;
+    if (is_credible(e.answers[i])) ++support[klass[i]];
+  return support;
 }
 
 bool DistributedRun::disagreement_pending(const Entry& e, double now) const {
@@ -266,8 +266,8 @@ void DistributedRun::request_copies(Entry& e, double now) {
     wanted = e.holders.size() + e.queued_copies >= 2 ? 0 : 1;
   } else if (e.answers.size() == 1) {  // one class, as in evaluate()
     const Answer& a = e.answers.front();
-    const std::size_t credible = a.result.ok || worker_has_ok_answers(a.worker) ? 1 : 0;
-    wanted = need(e, a.result.ok, 1) > credible + e.holders.size() + e.queued_copies ? 1 : 0;
+    const std::size_t support = is_credible(a) ? 1 : 0;
+    wanted = need(e, a.result.ok, 1) > support + e.holders.size() + e.queued_copies ? 1 : 0;
   } else {
     std::vector<std::size_t> rep, klass, support;
     classify(e.answers, rep, klass, support);

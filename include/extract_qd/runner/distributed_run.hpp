@@ -174,7 +174,7 @@ class DistributedRun {
   void close_batches();                                // batches left with no open job (after a group finished)
   std::uint32_t worker_id(const std::string& worker);  // interned: the same index for the same name
   const std::string& worker_name(std::uint32_t id) const { return worker_names_[id]; }
-  bool worker_has_ok_answers(std::uint32_t id) const;
+  bool is_credible(const Answer& answer) const;  // may confirm a value (an OK answer, or from a proven worker)
   // A stamp no ledger line carries yet: marks the jobs of one batch while it is sent or received.
   std::uint64_t next_mark() { return mark_ += 2; }
   void shift_batch_clocks(double seconds);  // of the batches an answer may still come to

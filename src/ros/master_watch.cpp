@@ -9,6 +9,7 @@
 #include <ros/xmlrpc_manager.h>
 
 #include <chrono>
+#include <set>
 
 namespace eqd {
 
@@ -24,6 +25,44 @@ XmlRpc::XmlRpcValue args(std::initializer_list<std::string> values) {
   int i = 0;
   for (const std::string& v : values) a[i++] = v;
   return a;
+}
+
+// Tells this node's own slave API (publisherUpdate, as the master would) of the publishers the new
+// master answered our registration with: the master announces only those that register after us,
+// so one that registered before (a worker started while we had not noticed the restart yet) would
+// never be connected. The links we have are added to the list: an update without them would drop
+// the connections to publishers that have not registered with the new master yet.
+void announce_publishers(const std::string& me, const std::string& api, const std::string& topic,
+                         XmlRpc::XmlRpcValue& from_master) {
+  std::set<std::string> uris;
+  if (from_master.getType() == XmlRpc::XmlRpcValue::TypeArray)
+    for (int i = 0; i < from_master.size(); ++i)
+      if (from_master[i].getType() == XmlRpc::XmlRpcValue::TypeString) uris.insert(from_master[i]);
+  std::string host;
+  std::uint32_t port = 0;
+  if (!ros::network::splitURI(api, host, port)) return;
+  XmlRpc::XmlRpcClient self(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue info;
+  XmlRpc::XmlRpcValue me_only = args({me});
+  // getBusInfo: [code, status, [[id, publisher URI, direction, transport, topic, connected, ...]]]
+  if (!self.execute("getBusInfo", me_only, info) || info.getType() != XmlRpc::XmlRpcValue::TypeArray ||
+      info.size() < 3 || info[2].getType() != XmlRpc::XmlRpcValue::TypeArray)
+    return;  // without our links, an update could drop them: leave it to the master's own updates
+  for (int i = 0; i < info[2].size(); ++i) {
+    XmlRpc::XmlRpcValue& c = info[2][i];
+    if (c.getType() == XmlRpc::XmlRpcValue::TypeArray && c.size() >= 5 &&
+        c[1].getType() == XmlRpc::XmlRpcValue::TypeString && c[2].getType() == XmlRpc::XmlRpcValue::TypeString &&
+        c[4].getType() == XmlRpc::XmlRpcValue::TypeString && std::string(c[2]) == "i" && std::string(c[4]) == topic)
+      uris.insert(c[1]);
+  }
+  XmlRpc::XmlRpcValue update;
+  update[0] = me;
+  update[1] = topic;
+  update[2].setSize(static_cast<int>(uris.size()));
+  int k = 0;
+  for (const std::string& u : uris) update[2][k++] = u;
+  XmlRpc::XmlRpcValue result;
+  self.execute("publisherUpdate", update, result);
 }
 
 }  // namespace
@@ -116,7 +155,9 @@ std::size_t MasterWatch::register_again() {
     // The master answers with the publishers it knows; those that register later are announced
     // to this node by the master itself (publisherUpdate).
     XmlRpc::XmlRpcValue a = args({me, s.topic, s.datatype, api});
-    n += call("registerSubscriber", a, payload) ? 1 : 0;
+    if (!call("registerSubscriber", a, payload)) continue;
+    ++n;
+    announce_publishers(me, api, s.topic, payload);
   }
   const std::string service_api =
       "rosrpc://" + ros::network::getHost() + ":" + std::to_string(ros::ConnectionManager::instance()->getTCPPort());

@@ -242,6 +242,14 @@ class MasterRestart(unittest.TestCase):
         combined = rospy.get_param('~combined', False)
         times = {}
         extra = ['audit_fraction:=0.05'] if combined else []
+        if not combined:
+            # The optimizer notices the new master seconds after the simulators, so the late
+            # simulator has registered its results topic before the optimizer registers again: it
+            # must still be connected (the master announces only publishers that register later).
+            overlay = os.path.join(self.out, 'slow_master_check.yaml')
+            with open(overlay, 'w') as f:
+                f.write('master_check_period: 4.0\n')
+            extra.append('config:=' + overlay)
         self.master.start(self.env)
         if combined:
             calm = Run(os.path.join(self.out, 'undisturbed'), self.env, self.args(2, extra))
